@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.20)
+project(cfsim VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(CFSIM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(CFSIM_TESTS "Build the test suite" ON)
+
+# snprintf into fixed buffers truncates by design; the warning would flag every one of them.
+add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation)
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+if(CFSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(CycloneDDS REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(CBOR REQUIRED IMPORTED_TARGET libcbor)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+if(CFSIM_TESTS)
+  pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+endif()
+
+set(CFSIM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CFSIM_BIN_DIR})
+
+# The IDL's hash is compiled into every participant; the time-master refuses a mismatch.
+file(SHA256 ${CMAKE_SOURCE_DIR}/idl/cfsim.idl CFSIM_IDL_SHA256)
+string(SUBSTRING ${CFSIM_IDL_SHA256} 0 16 CFSIM_TYPE_HASH)
+configure_file(services/runtime/cfs_build.h.in ${CMAKE_BINARY_DIR}/generated/cfs_build.h @ONLY)
+
+idlc_generate(TARGET cfsim_idl FILES idl/cfsim.idl WARNINGS no-implicit-extensibility)
+
+
+if(CFSIM_TESTS)
+  enable_testing()
+endif()
+
+# Order matters: libraries first, then services and clients that link them, then tests.
+foreach(dir
+    services/runtime
+    services/physics services/controller services/sensors services/estimator
+    services/odemodel services/timemaster
+    clients/trajectory clients/recorder clients/launcher clients/tools)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(CFSIM_TESTS)
+  add_subdirectory(tests)
+endif()

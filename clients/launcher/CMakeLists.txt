@@ -1,0 +1,2 @@
+add_executable(cfsim-launch main.c)
+target_link_libraries(cfsim-launch PRIVATE cfsim_core cfsim_registry)

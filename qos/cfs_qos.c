@@ -1,0 +1,25 @@
+#include "cfs_qos.h"
+
+static void liveliness(dds_qos_t *q, double lease_s) {
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, (dds_duration_t)(lease_s * 1e9));
+}
+
+dds_qos_t *cfs_qos_data(double lease_s) {
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  liveliness(q, lease_s);
+  return q;
+}
+
+dds_qos_t *cfs_qos_control(double lease_s) {
+  dds_qos_t *q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, 1, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  liveliness(q, lease_s);
+  return q;
+}

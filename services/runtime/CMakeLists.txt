@@ -1,0 +1,19 @@
+# cfsim_core: DDS-free shared code (parameters, scenarios, schedule arithmetic, CBOR log).
+# cfsim_runtime: the DDS participant lifecycle every service links.
+# cfsim_registry: every parameter table, for whole-scenario checks (launcher, time-master).
+set(CORE_SOURCES cfs_param.c cfs_scenario.c cfs_sched.c cfs_run.c)
+foreach(src cfs_log.c cfs_export.c)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT CFSIM_SKIP_${src})
+    list(APPEND CORE_SOURCES ${src})
+  endif()
+endforeach()
+add_library(cfsim_core STATIC ${CORE_SOURCES})
+target_include_directories(cfsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(cfsim_core PUBLIC PkgConfig::CBOR PkgConfig::YAML m)
+
+add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)
+target_include_directories(cfsim_runtime PUBLIC ${CMAKE_SOURCE_DIR}/qos)
+target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_idl CycloneDDS::ddsc)
+
+add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
+target_link_libraries(cfsim_registry PUBLIC cfsim_core)

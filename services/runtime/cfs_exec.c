@@ -1,0 +1,237 @@
+/* cfs_exec: run a participant's tasks in lockstep over DDS, and the common service main. */
+#include <getopt.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfs_build.h"
+#include "cfs_node.h"
+#include "cfs_participant.h"
+#include "cfs_sched.h"
+
+typedef struct {
+  int reader[CFS_MAX_TASK_PORTS]; /* node reader index per input */
+  int writer[CFS_MAX_TASK_PORTS]; /* node writer index per output */
+  void *in_buf[CFS_MAX_TASK_PORTS], *out_buf[CFS_MAX_TASK_PORTS];
+  const cfs_type_info *in_type[CFS_MAX_TASK_PORTS], *out_type[CFS_MAX_TASK_PORTS];
+  int64_t period, next;
+} task_rt;
+
+void cfs_participant_destroy(cfs_participant *p) {
+  if (p->destroy && p->self) p->destroy(p->self);
+  p->self = NULL;
+}
+
+static int find_reader(cfs_node *node, const char **topics, int *n_topics, int *indices,
+                       const cfs_port *port, char *err, size_t errlen) {
+  for (int i = 0; i < *n_topics; i++)
+    if (strcmp(topics[i], port->topic) == 0) return indices[i];
+  int r = cfs_node_add_reader(node, port->topic, port->type, err, errlen);
+  if (r < 0) return -1;
+  topics[*n_topics] = port->topic;
+  indices[(*n_topics)++] = r;
+  return r;
+}
+
+static int publish(cfs_node *node, task_rt *rt, const cfs_task *t, int o, int n_vehicles,
+                   int64_t stamp, char *err, size_t errlen) {
+  for (int v = 0; v < n_vehicles; v++) {
+    void *s = (char *)rt->out_buf[o] + (size_t)v * rt->out_type[o]->size;
+    cfs_sample_stamp(rt->out_type[o], s, (uint32_t)v, stamp);
+    if (cfs_node_write(node, rt->writer[o], s, err, errlen) != 0) return -1;
+  }
+  (void)t;
+  return 0;
+}
+
+static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+                     const cfs_start_info *start, char *err, size_t errlen) {
+  /* outputs that lead by a period start with their tick-0 sample */
+  for (int k = 0; k < p->n_tasks; k++) {
+    const cfs_task *t = &p->tasks[k];
+    task_rt *rt = &rts[k];
+    rt->period = start->base_rate_hz / t->rate_hz;
+    rt->next = 0;
+    if (!t->initial) continue;
+    void *outs[CFS_MAX_TASK_PORTS] = {0};
+    for (int o = 0; o < t->n_out; o++)
+      if (t->out[o].offset_periods > 0) outs[o] = rt->out_buf[o];
+    cfs_step_ctx ctx = {0, 0, 1.0 / t->rate_hz, n_vehicles};
+    if (t->initial(p->self, &ctx, NULL, outs, err, errlen) != 0) return -1;
+    for (int o = 0; o < t->n_out; o++)
+      if (outs[o] && publish(node, rt, t, o, n_vehicles, 0, err, errlen) != 0) return -1;
+  }
+  for (;;) {
+    int64_t tick = INT64_MAX;
+    for (int k = 0; k < p->n_tasks; k++)
+      if (rts[k].next < tick) tick = rts[k].next;
+    if (tick > start->end_tick) break;
+    int g = cfs_node_await_grant(node, tick, err, errlen);
+    if (g != 0) return g < 0 ? -1 : 0;
+    for (int k = 0; k < p->n_tasks; k++) {
+      const cfs_task *t = &p->tasks[k];
+      task_rt *rt = &rts[k];
+      if (rt->next != tick) continue;
+      for (int i = 0; i < t->n_in; i++) {
+        int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
+        for (int v = 0; v < n_vehicles; v++) {
+          void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
+          if (cfs_node_read(node, rt->reader[i], (uint32_t)v, stamp, dst, err, errlen) != 0)
+            return -1;
+        }
+      }
+      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles};
+      if (t->step(p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, err, errlen) != 0)
+        return -1;
+      for (int o = 0; o < t->n_out; o++)
+        if (publish(node, rt, t, o, n_vehicles, tick + t->out[o].offset_periods * rt->period, err,
+                    errlen) != 0)
+          return -1;
+      rt->next += rt->period;
+    }
+    if (cfs_node_progress(node, tick, err, errlen) != 0) return -1;
+  }
+  /* every tick done: report the end and wait for Stop */
+  int g = cfs_node_await_grant(node, start->end_tick + 1, err, errlen);
+  if (g == 1) return 0;
+  if (g == 0) {
+    snprintf(err, errlen, "time-master granted beyond the end tick");
+    return -1;
+  }
+  return -1;
+}
+
+int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_digest,
+                 uint64_t type_hash) {
+  char err[1024] = "";
+  int rc = CFS_EXIT_ERROR;
+  cfs_node_config cfg = {p->name, p->role, run, config_digest, type_hash};
+  cfs_node *node = cfs_node_create(&cfg, err, sizeof err);
+  task_rt rts[CFS_MAX_TASKS];
+  memset(rts, 0, sizeof rts);
+  int n_vehicles = (int)run->vehicles;
+  if (!node) goto done;
+  const char *topics[CFS_MAX_TASKS * CFS_MAX_TASK_PORTS];
+  int indices[CFS_MAX_TASKS * CFS_MAX_TASK_PORTS], n_topics = 0;
+  for (int k = 0; k < p->n_tasks; k++) {
+    const cfs_task *t = &p->tasks[k];
+    task_rt *rt = &rts[k];
+    cfs_node_add_rate(node, t->rate_hz);
+    for (int i = 0; i < t->n_in; i++) {
+      if ((rt->reader[i] = find_reader(node, topics, &n_topics, indices, &t->in[i], err,
+                                       sizeof err)) < 0)
+        goto done;
+      rt->in_type[i] = cfs_type_find(t->in[i].type);
+      rt->in_buf[i] = calloc((size_t)n_vehicles, rt->in_type[i]->size);
+      if (!rt->in_buf[i]) goto oom;
+    }
+    for (int o = 0; o < t->n_out; o++) {
+      if ((rt->writer[o] = cfs_node_add_writer(node, t->out[o].topic, t->out[o].type, t->rate_hz,
+                                               t->out[o].offset_periods, err, sizeof err)) < 0)
+        goto done;
+      rt->out_type[o] = cfs_type_find(t->out[o].type);
+      rt->out_buf[o] = calloc((size_t)n_vehicles, rt->out_type[o]->size);
+      if (!rt->out_buf[o]) goto oom;
+    }
+  }
+  cfs_start_info start;
+  if (cfs_node_join(node, &start, err, sizeof err) != 0) goto done;
+  for (int k = 0; k < p->n_tasks; k++) {
+    if (p->tasks[k].rate_hz == 0 || start.base_rate_hz % p->tasks[k].rate_hz != 0) {
+      snprintf(err, sizeof err, "task '%s': rate %u Hz does not divide the base rate %u Hz",
+               p->tasks[k].name, p->tasks[k].rate_hz, start.base_rate_hz);
+      goto done;
+    }
+  }
+  if (cfs_node_ready(node, err, sizeof err) != 0) goto done;
+  if (run_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) == 0) rc = CFS_EXIT_OK;
+  goto done;
+oom:
+  snprintf(err, sizeof err, "out of memory");
+done:
+  if (rc != CFS_EXIT_OK) {
+    if (node && cfs_node_aborted(node, NULL, 0)) rc = CFS_EXIT_ABORTED;
+    fprintf(stderr, "cfsim-%s (%s): %s\n", p->role, p->name, err);
+  }
+  for (int k = 0; k < CFS_MAX_TASKS; k++)
+    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
+      free(rts[k].in_buf[i]);
+      free(rts[k].out_buf[i]);
+    }
+  cfs_node_destroy(node);
+  return rc;
+}
+
+static void usage(const char *role) {
+  fprintf(stderr,
+          "usage: cfsim-%s --scenario NAME|FILE [--set key=value]... [--name NAME]\n"
+          "  Runs the %s participant of a cfsim run; DDS settings come from CYCLONEDDS_URI.\n",
+          role, role);
+}
+
+int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
+  const char *scenario = NULL, *name = NULL;
+  const char *sets[64];
+  int n_sets = 0;
+  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
+                                       {"set", required_argument, 0, 'S'},
+                                       {"name", required_argument, 0, 'n'},
+                                       {"type-hash", required_argument, 0, 'T'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
+  /* --type-hash exists to test the time-master's refusal of a participant built from another IDL */
+  uint64_t type_hash = CFS_TYPE_HASH;
+  const char *role = svc->role;
+  int c;
+  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    switch (c) {
+    case 's': scenario = optarg; break;
+    case 'n': name = optarg; break;
+    case 'T': type_hash = strtoull(optarg, NULL, 16); break;
+    case 'S':
+      if (n_sets == 64) {
+        fprintf(stderr, "cfsim-%s: too many --set options\n", role ? role : "participant");
+        return CFS_EXIT_USAGE;
+      }
+      sets[n_sets++] = optarg;
+      break;
+    case 'h': usage(role ? role : "<name>"); return CFS_EXIT_OK;
+    default: usage(role ? role : "<name>"); return CFS_EXIT_USAGE;
+    }
+  }
+  if (!scenario || optind != argc || (!role && !name)) {
+    usage(svc->role ? svc->role : "<name>");
+    return CFS_EXIT_USAGE;
+  }
+  if (!role) role = name; /* services without a fixed role take their name as role */
+  char err[1024];
+  cfs_scenario sc;
+  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
+    fprintf(stderr, "cfsim-%s: %s\n", role, err);
+    return CFS_EXIT_USAGE;
+  }
+  for (int i = 0; i < n_sets; i++) {
+    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) {
+      fprintf(stderr, "cfsim-%s: %s\n", role, err);
+      cfs_scenario_free(&sc);
+      return CFS_EXIT_USAGE;
+    }
+  }
+  cfs_run_params run;
+  cfs_participant p;
+  memset(&p, 0, sizeof p);
+  snprintf(p.name, sizeof p.name, "%s", name ? name : role);
+  snprintf(p.role, sizeof p.role, "%s", role);
+  if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
+      svc->create(&p, &sc, &run, err, sizeof err) != 0) {
+    fprintf(stderr, "cfsim-%s: %s\n", role, err);
+    cfs_scenario_free(&sc);
+    return CFS_EXIT_USAGE;
+  }
+  uint64_t digest = cfs_scenario_digest(&sc);
+  cfs_scenario_free(&sc);
+  int rc = cfs_exec_dds(&p, &run, digest, type_hash);
+  cfs_participant_destroy(&p);
+  return rc;
+}

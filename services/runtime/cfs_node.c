@@ -1,0 +1,624 @@
+/* cfs_node: the DDS side of a participant (registration, Start, grants, stamped inputs). */
+#include "cfs_node.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cfs_build.h"
+#include "cfs_qos.h"
+#include "cfs_time.h"
+
+#define MAX_PORTS 32
+#define TAKE_BATCH 64
+
+/* Samples of one reader and one vehicle, in stamp order (a producer writes in tick order). */
+typedef struct {
+  char *buf;
+  int64_t *stamps;
+  size_t head, count, cap, size;
+} ring;
+
+typedef struct {
+  char topic[64];
+  const cfs_type_info *type;
+  dds_entity_t reader, cond;
+  ring *rings; /* per vehicle */
+  int64_t period;
+  uint32_t expect_writers;
+} in_port;
+
+typedef struct {
+  char topic[64];
+  const cfs_type_info *type;
+  dds_entity_t writer;
+  uint32_t rate_hz;
+  int offset_periods;
+  uint32_t expect_readers;
+} out_port;
+
+typedef struct {
+  char name[80];
+  dds_entity_t topic;
+} topic_cache;
+
+struct cfs_node {
+  cfs_node_config cfg;
+  char name[64], role[32];
+  int n_vehicles;
+  dds_entity_t dp, ws;
+  dds_entity_t w_reg, w_prog;
+  dds_entity_t r_start, r_grant, r_stop, r_abort;
+  dds_entity_t c_grant, c_stop, c_abort, c_grant_status;
+  in_port in[MAX_PORTS];
+  int n_in;
+  out_port out[MAX_PORTS];
+  int n_out;
+  topic_cache topics[MAX_PORTS + 8];
+  int n_topics;
+  uint32_t rates[16];
+  int n_rates;
+  int read_all;
+  cfs_start_info start;
+  int started;
+  int64_t horizon;      /* granted: steps at tick <= horizon may run */
+  int64_t reported;     /* last progress published */
+  int64_t report_every; /* publish progress at least this often (ticks) */
+  int master_alive;     /* grant writer seen alive */
+  int stopped, aborted;
+  char reason[512];
+  double wait_timeout_s;
+  uint64_t dropped;     /* samples refused (unknown vehicle, stamp out of order) */
+};
+
+/* ---- small helpers ------------------------------------------------------------------------ */
+
+static int dds_fail(char *err, size_t errlen, const char *what, dds_return_t rc) {
+  snprintf(err, errlen, "%s: %s", what, dds_strretcode(rc));
+  return -1;
+}
+
+static dds_entity_t get_topic(cfs_node *n, const char *name, const dds_topic_descriptor_t *desc,
+                              char *err, size_t errlen) {
+  char full[80];
+  snprintf(full, sizeof full, "cfsim_%s", name);
+  for (int i = 0; i < n->n_topics; i++)
+    if (strcmp(n->topics[i].name, full) == 0) return n->topics[i].topic;
+  if (n->n_topics == (int)(sizeof n->topics / sizeof n->topics[0])) {
+    snprintf(err, errlen, "too many topics");
+    return -1;
+  }
+  dds_entity_t t = dds_create_topic(n->dp, desc, full, NULL, NULL);
+  if (t < 0) {
+    dds_fail(err, errlen, full, t);
+    return -1;
+  }
+  snprintf(n->topics[n->n_topics].name, sizeof n->topics[0].name, "%s", full);
+  n->topics[n->n_topics++].topic = t;
+  return t;
+}
+
+static dds_entity_t control_endpoint(cfs_node *n, const char *name,
+                                     const dds_topic_descriptor_t *desc, int writer, char *err,
+                                     size_t errlen) {
+  dds_entity_t t = get_topic(n, name, desc, err, errlen);
+  if (t < 0) return -1;
+  dds_qos_t *q = cfs_qos_control(n->cfg.run->lease_s);
+  dds_entity_t e = writer ? dds_create_writer(n->dp, t, q, NULL) : dds_create_reader(n->dp, t, q, NULL);
+  dds_delete_qos(q);
+  if (e < 0) {
+    dds_fail(err, errlen, name, e);
+    return -1;
+  }
+  return e;
+}
+
+static dds_entity_t attach_read_cond(cfs_node *n, dds_entity_t reader, char *err, size_t errlen) {
+  dds_entity_t c = dds_create_readcondition(reader, DDS_ANY_STATE);
+  if (c < 0) return dds_fail(err, errlen, "read condition", c);
+  dds_return_t rc = dds_waitset_attach(n->ws, c, c);
+  if (rc < 0) return dds_fail(err, errlen, "waitset attach", rc);
+  return c;
+}
+
+/* ---- rings -------------------------------------------------------------------------------- */
+
+static int ring_push(ring *r, int64_t stamp, const void *sample) {
+  if (r->count && r->stamps[(r->head + r->count - 1) % r->cap] >= stamp) return -1;
+  if (r->count == r->cap) {
+    size_t cap = r->cap ? 2 * r->cap : 16;
+    char *buf = malloc(cap * r->size);
+    int64_t *st = malloc(cap * sizeof *st);
+    if (!buf || !st) {
+      free(buf);
+      free(st);
+      return -2;
+    }
+    for (size_t i = 0; i < r->count; i++) {
+      size_t j = (r->head + i) % (r->cap ? r->cap : 1);
+      memcpy(buf + i * r->size, r->buf + j * r->size, r->size);
+      st[i] = r->stamps[j];
+    }
+    free(r->buf);
+    free(r->stamps);
+    r->buf = buf;
+    r->stamps = st;
+    r->head = 0;
+    r->cap = cap;
+  }
+  size_t j = (r->head + r->count) % r->cap;
+  memcpy(r->buf + j * r->size, sample, r->size);
+  r->stamps[j] = stamp;
+  r->count++;
+  return 0;
+}
+
+/* 1: sample with stamp found (copied), 0: not yet, -1: it was skipped (a later one is there). */
+static int ring_get(ring *r, int64_t stamp, void *out, int64_t *next) {
+  while (r->count && r->stamps[r->head] < stamp) {
+    r->head = (r->head + 1) % r->cap;
+    r->count--;
+  }
+  if (!r->count) return 0;
+  if (r->stamps[r->head] != stamp) {
+    *next = r->stamps[r->head];
+    return -1;
+  }
+  memcpy(out, r->buf + r->head * r->size, r->size);
+  return 1;
+}
+
+/* ---- draining readers --------------------------------------------------------------------- */
+
+static int drain_data(cfs_node *n, in_port *p) {
+  void *samples[TAKE_BATCH];
+  dds_sample_info_t infos[TAKE_BATCH];
+  for (;;) {
+    samples[0] = NULL;
+    dds_return_t got = dds_take(p->reader, samples, infos, TAKE_BATCH, TAKE_BATCH);
+    if (got < 0) return -1;
+    for (int i = 0; i < got; i++) {
+      if (!infos[i].valid_data) continue;
+      uint32_t v = cfs_sample_vehicle(p->type, samples[i]);
+      int64_t stamp = cfs_sample_tick(p->type, samples[i]);
+      if ((int)v >= n->n_vehicles || ring_push(&p->rings[v], stamp, samples[i]) != 0) n->dropped++;
+    }
+    dds_return_loan(p->reader, samples, got);
+    if (got < TAKE_BATCH) return 0;
+  }
+}
+
+static void drain_control(cfs_node *n) {
+  void *s[1] = {NULL};
+  dds_sample_info_t info;
+  while (dds_take(n->r_grant, s, &info, 1, 1) > 0) {
+    if (info.valid_data) {
+      const cfsim_Grant *g = s[0];
+      if (g->horizon > n->horizon) n->horizon = g->horizon;
+    }
+    dds_return_loan(n->r_grant, s, 1);
+    s[0] = NULL;
+  }
+  while (dds_take(n->r_stop, s, &info, 1, 1) > 0) {
+    if (info.valid_data && !n->aborted) {
+      const cfsim_Stop *st = s[0];
+      n->stopped = 1;
+      snprintf(n->reason, sizeof n->reason, "%s", st->reason);
+    }
+    dds_return_loan(n->r_stop, s, 1);
+    s[0] = NULL;
+  }
+  while (dds_take(n->r_abort, s, &info, 1, 1) > 0) {
+    if (info.valid_data) {
+      const cfsim_Abort *a = s[0];
+      n->aborted = 1;
+      snprintf(n->reason, sizeof n->reason, "run aborted at tick %lld: %s%s%s", (long long)a->tick,
+               a->participant[0] ? a->participant : "", a->participant[0] ? ": " : "", a->reason);
+    }
+    dds_return_loan(n->r_abort, s, 1);
+    s[0] = NULL;
+  }
+  dds_liveliness_changed_status_t lc;
+  if (dds_get_liveliness_changed_status(n->r_grant, &lc) == 0) {
+    if (lc.alive_count > 0) n->master_alive = 1;
+    else if (n->master_alive && !n->stopped && !n->aborted) {
+      n->aborted = 1;
+      snprintf(n->reason, sizeof n->reason, "lost the time-master (liveliness)");
+    }
+  }
+}
+
+/* Wait up to timeout for anything, then take everything that arrived. */
+static int pump(cfs_node *n, dds_duration_t timeout) {
+  dds_attach_t trig[MAX_PORTS + 8];
+  dds_return_t rc = dds_waitset_wait(n->ws, trig, MAX_PORTS + 8, timeout);
+  if (rc < 0) return -1;
+  drain_control(n);
+  for (int i = 0; i < n->n_in; i++)
+    if (drain_data(n, &n->in[i]) < 0) return -1;
+  return 0;
+}
+
+/* ---- lifecycle ---------------------------------------------------------------------------- */
+
+cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) {
+  cfs_node *n = calloc(1, sizeof *n);
+  if (!n) {
+    snprintf(err, errlen, "out of memory");
+    return NULL;
+  }
+  n->cfg = *cfg;
+  snprintf(n->name, sizeof n->name, "%s", cfg->name);
+  snprintf(n->role, sizeof n->role, "%s", cfg->role);
+  n->n_vehicles = (int)cfg->run->vehicles;
+  n->horizon = -1;
+  n->reported = -2;
+  n->wait_timeout_s = cfg->run->stall_timeout_s + 5.0;
+  n->dp = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
+  if (n->dp < 0) {
+    dds_fail(err, errlen, "create DDS participant (check CYCLONEDDS_URI)", n->dp);
+    free(n);
+    return NULL;
+  }
+  n->ws = dds_create_waitset(n->dp);
+  if (n->ws < 0 ||
+      (n->w_reg = control_endpoint(n, "registration", &cfsim_Registration_desc, 1, err, errlen)) < 0 ||
+      (n->w_prog = control_endpoint(n, "progress", &cfsim_Progress_desc, 1, err, errlen)) < 0 ||
+      (n->r_start = control_endpoint(n, "start", &cfsim_Start_desc, 0, err, errlen)) < 0 ||
+      (n->r_grant = control_endpoint(n, "grant", &cfsim_Grant_desc, 0, err, errlen)) < 0 ||
+      (n->r_stop = control_endpoint(n, "stop", &cfsim_Stop_desc, 0, err, errlen)) < 0 ||
+      (n->r_abort = control_endpoint(n, "abort", &cfsim_Abort_desc, 0, err, errlen)) < 0 ||
+      (n->c_grant = attach_read_cond(n, n->r_grant, err, errlen)) < 0 ||
+      (n->c_stop = attach_read_cond(n, n->r_stop, err, errlen)) < 0 ||
+      (n->c_abort = attach_read_cond(n, n->r_abort, err, errlen)) < 0) {
+    cfs_node_destroy(n);
+    return NULL;
+  }
+  /* wake on master liveliness changes too */
+  dds_set_status_mask(n->r_grant, DDS_LIVELINESS_CHANGED_STATUS | DDS_DATA_AVAILABLE_STATUS);
+  n->c_grant_status = n->r_grant;
+  dds_waitset_attach(n->ws, n->r_grant, n->r_grant);
+  return n;
+}
+
+void cfs_node_destroy(cfs_node *n) {
+  if (!n) return;
+  for (int i = 0; i < n->n_in; i++) {
+    for (int v = 0; n->in[i].rings && v < n->n_vehicles; v++) {
+      free(n->in[i].rings[v].buf);
+      free(n->in[i].rings[v].stamps);
+    }
+    free(n->in[i].rings);
+  }
+  if (n->dp > 0) dds_delete(n->dp);
+  free(n);
+}
+
+int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
+                        size_t errlen) {
+  const cfs_type_info *ti = cfs_type_find(type);
+  if (!ti) {
+    snprintf(err, errlen, "topic '%s': unknown type '%s'", topic, type);
+    return -1;
+  }
+  if (n->n_in == MAX_PORTS) {
+    snprintf(err, errlen, "too many inputs");
+    return -1;
+  }
+  dds_entity_t t = get_topic(n, topic, ti->desc, err, errlen);
+  if (t < 0) return -1;
+  in_port *p = &n->in[n->n_in];
+  memset(p, 0, sizeof *p);
+  snprintf(p->topic, sizeof p->topic, "%s", topic);
+  p->type = ti;
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s);
+  p->reader = dds_create_reader(n->dp, t, q, NULL);
+  dds_delete_qos(q);
+  if (p->reader < 0) return dds_fail(err, errlen, topic, p->reader);
+  p->rings = calloc((size_t)n->n_vehicles, sizeof *p->rings);
+  if (!p->rings) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  for (int v = 0; v < n->n_vehicles; v++) p->rings[v].size = ti->size;
+  if ((p->cond = attach_read_cond(n, p->reader, err, errlen)) < 0) return -1;
+  return n->n_in++;
+}
+
+int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32_t rate_hz,
+                        int offset_periods, char *err, size_t errlen) {
+  const cfs_type_info *ti = cfs_type_find(type);
+  if (!ti) {
+    snprintf(err, errlen, "topic '%s': unknown type '%s'", topic, type);
+    return -1;
+  }
+  if (n->n_out == MAX_PORTS) {
+    snprintf(err, errlen, "too many outputs");
+    return -1;
+  }
+  dds_entity_t t = get_topic(n, topic, ti->desc, err, errlen);
+  if (t < 0) return -1;
+  out_port *p = &n->out[n->n_out];
+  memset(p, 0, sizeof *p);
+  snprintf(p->topic, sizeof p->topic, "%s", topic);
+  p->type = ti;
+  p->rate_hz = rate_hz;
+  p->offset_periods = offset_periods;
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s);
+  p->writer = dds_create_writer(n->dp, t, q, NULL);
+  dds_delete_qos(q);
+  if (p->writer < 0) return dds_fail(err, errlen, topic, p->writer);
+  return n->n_out++;
+}
+
+void cfs_node_add_rate(cfs_node *n, uint32_t rate_hz) {
+  if (n->n_rates < (int)(sizeof n->rates / sizeof n->rates[0])) n->rates[n->n_rates++] = rate_hz;
+}
+
+void cfs_node_read_all(cfs_node *n) { n->read_all = 1; }
+
+static int publish_registration(cfs_node *n, char *err, size_t errlen) {
+  cfsim_Registration r;
+  memset(&r, 0, sizeof r);
+  uint32_t vehicles[256];
+  int nv = n->n_vehicles < 256 ? n->n_vehicles : 256;
+  for (int v = 0; v < nv; v++) vehicles[v] = (uint32_t)v;
+  char *reads[MAX_PORTS + 1];
+  cfsim_PortDecl writes[MAX_PORTS];
+  char *star = "*";
+  int nr = 0;
+  for (int i = 0; i < n->n_in; i++) reads[nr++] = n->in[i].topic;
+  if (n->read_all) reads[nr++] = star;
+  for (int i = 0; i < n->n_out; i++) {
+    writes[i].topic = n->out[i].topic;
+    writes[i].type_name = (char *)n->out[i].type->name;
+    writes[i].rate_hz = n->out[i].rate_hz;
+    writes[i].offset_periods = n->out[i].offset_periods;
+  }
+  r.name = n->name;
+  r.role = n->role;
+  r.vehicles = (dds_sequence_uint32){(uint32_t)nv, (uint32_t)nv, vehicles, false};
+  r.rates_hz = (dds_sequence_uint32){(uint32_t)n->n_rates, (uint32_t)n->n_rates, n->rates, false};
+  r.reads = (dds_sequence_string){(uint32_t)nr, (uint32_t)nr, reads, false};
+  r.writes = (dds_sequence_cfsim_PortDecl){(uint32_t)n->n_out, (uint32_t)n->n_out, writes, false};
+  r.type_hash = n->cfg.type_hash;
+  r.build_version = CFS_BUILD_VERSION;
+  r.pid = (int32_t)getpid();
+  dds_return_t rc = dds_write(n->w_reg, &r);
+  return rc < 0 ? dds_fail(err, errlen, "publish registration", rc) : 0;
+}
+
+int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) {
+  if (publish_registration(n, err, errlen) != 0) return -1;
+  dds_entity_t c = attach_read_cond(n, n->r_start, err, errlen);
+  if (c < 0) return -1;
+  double deadline = cfs_now_s() + n->cfg.run->start_timeout_s + 5.0;
+  while (!n->started) {
+    void *s[1] = {NULL};
+    dds_sample_info_t info;
+    if (dds_take(n->r_start, s, &info, 1, 1) > 0) {
+      if (info.valid_data) {
+        const cfsim_Start *st = s[0];
+        cfs_start_info *si = &n->start;
+        memset(si, 0, sizeof *si);
+        snprintf(si->run_id, sizeof si->run_id, "%s", st->run_id);
+        si->seed = st->seed;
+        si->end_tick = st->end_tick;
+        si->base_rate_hz = st->base_rate_hz;
+        si->window_ticks = st->window_ticks;
+        for (uint32_t i = 0; i < st->topics._length && i < CFS_MAX_TOPICS; i++) {
+          const cfsim_TopicInfo *ti = &st->topics._buffer[i];
+          cfs_topic_info *o = &si->topics[si->n_topics++];
+          snprintf(o->topic, sizeof o->topic, "%s", ti->topic);
+          snprintf(o->type_name, sizeof o->type_name, "%s", ti->type_name);
+          snprintf(o->writer, sizeof o->writer, "%s", ti->writer);
+          o->period_ticks = ti->period_ticks;
+          o->writers = ti->writers;
+          o->readers = ti->readers;
+        }
+        n->started = 1;
+        if (st->config_digest != n->cfg.config_digest) {
+          dds_return_loan(n->r_start, s, 1);
+          snprintf(err, errlen, "scenario differs from the time-master's (digest %016llx, "
+                   "master %016llx): start every participant with the same scenario and --set",
+                   (unsigned long long)n->cfg.config_digest,
+                   (unsigned long long)st->config_digest);
+          return -1;
+        }
+      }
+      dds_return_loan(n->r_start, s, 1);
+      continue;
+    }
+    drain_control(n);
+    if (n->aborted) {
+      snprintf(err, errlen, "%s", n->reason);
+      return -1;
+    }
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "no Start from the time-master within %.1f s",
+               n->cfg.run->start_timeout_s + 5.0);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+  dds_waitset_detach(n->ws, c);
+  dds_delete(c);
+  *start = n->start;
+  return 0;
+}
+
+static const cfs_topic_info *find_topic(const cfs_node *n, const char *topic) {
+  for (int i = 0; i < n->start.n_topics; i++)
+    if (strcmp(n->start.topics[i].topic, topic) == 0) return &n->start.topics[i];
+  return NULL;
+}
+
+int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
+  for (int i = 0; i < n->n_in; i++) {
+    const cfs_topic_info *ti = find_topic(n, n->in[i].topic);
+    if (!ti) {
+      snprintf(err, errlen, "input topic '%s' has no writer in this run", n->in[i].topic);
+      return -1;
+    }
+    n->in[i].period = ti->period_ticks;
+    n->in[i].expect_writers = ti->writers;
+  }
+  for (int i = 0; i < n->n_out; i++) {
+    const cfs_topic_info *ti = find_topic(n, n->out[i].topic);
+    n->out[i].expect_readers = ti ? ti->readers : 0;
+  }
+  double deadline = cfs_now_s() + n->cfg.run->start_timeout_s;
+  for (;;) {
+    const char *missing = NULL;
+    uint32_t have = 0, want = 0;
+    for (int i = 0; i < n->n_in && !missing; i++) {
+      dds_subscription_matched_status_t st;
+      if (dds_get_subscription_matched_status(n->in[i].reader, &st) == 0 &&
+          st.current_count < n->in[i].expect_writers) {
+        missing = n->in[i].topic;
+        have = st.current_count;
+        want = n->in[i].expect_writers;
+      }
+    }
+    for (int i = 0; i < n->n_out && !missing; i++) {
+      dds_publication_matched_status_t st;
+      if (dds_get_publication_matched_status(n->out[i].writer, &st) == 0 &&
+          st.current_count < n->out[i].expect_readers) {
+        missing = n->out[i].topic;
+        have = st.current_count;
+        want = n->out[i].expect_readers;
+      }
+    }
+    if (!missing) break;
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "topic '%s': %u of %u endpoints matched after %.1f s (a QoS or type "
+               "mismatch, or a participant that is gone)", missing, have, want,
+               n->cfg.run->start_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(5)) < 0) return -1;
+    if (n->aborted) {
+      snprintf(err, errlen, "%s", n->reason);
+      return -1;
+    }
+  }
+  /* report often enough that the master can slide the window without waiting for us */
+  n->report_every = n->start.window_ticks / 2;
+  if (n->report_every < 1) n->report_every = 1;
+  return cfs_node_progress(n, -1, err, errlen);
+}
+
+int64_t cfs_node_input_period(const cfs_node *n, int reader) { return n->in[reader].period; }
+
+static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
+  cfsim_Progress p = {.name = n->name, .tick = tick};
+  dds_return_t rc = dds_write(n->w_prog, &p);
+  if (rc < 0) return dds_fail(err, errlen, "publish progress", rc);
+  n->reported = tick;
+  return 0;
+}
+
+int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
+  if (tick < 0) return publish_progress(n, tick, err, errlen);
+  if (tick - n->reported >= n->report_every) return publish_progress(n, tick, err, errlen);
+  return 0;
+}
+
+static int check_run(cfs_node *n, char *err, size_t errlen) {
+  if (n->aborted) {
+    snprintf(err, errlen, "%s", n->reason);
+    return -1;
+  }
+  return 0;
+}
+
+int cfs_node_await_grant(cfs_node *n, int64_t tick, char *err, size_t errlen) {
+  if (tick <= n->horizon) return 0;
+  drain_control(n);
+  double deadline = cfs_now_s() + n->wait_timeout_s;
+  while (tick > n->horizon) {
+    if (check_run(n, err, errlen) != 0) return -1;
+    if (n->stopped) return 1;
+    /* all steps before tick are done: say so, then wait */
+    if (n->reported < tick - 1 && publish_progress(n, tick - 1, err, errlen) != 0) return -1;
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "no grant for tick %lld from the time-master within %.1f s",
+               (long long)tick, n->wait_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+  return check_run(n, err, errlen);
+}
+
+static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out,
+                       int wait, char *err, size_t errlen) {
+  in_port *p = &n->in[reader];
+  if ((int)vehicle >= n->n_vehicles) {
+    snprintf(err, errlen, "topic '%s': vehicle %u not served", p->topic, vehicle);
+    return -1;
+  }
+  ring *r = &p->rings[vehicle];
+  double deadline = 0;
+  for (;;) {
+    int64_t next = 0;
+    int got = ring_get(r, stamp, out, &next);
+    if (got == 1) return 1;
+    if (got < 0) {
+      snprintf(err, errlen, "topic '%s' vehicle %u: no sample stamped %lld (next is %lld)",
+               p->topic, vehicle, (long long)stamp, (long long)next);
+      return -1;
+    }
+    if (check_run(n, err, errlen) != 0) return -1;
+    if (!wait) {
+      if (drain_data(n, p) < 0) return -1;
+      if (ring_get(r, stamp, out, &next) == 1) return 1;
+      return 0;
+    }
+    if (deadline == 0) deadline = cfs_now_s() + n->wait_timeout_s;
+    else if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "topic '%s' vehicle %u: sample stamped %lld did not arrive within "
+               "%.1f s", p->topic, vehicle, (long long)stamp, n->wait_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+}
+
+int cfs_node_read(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
+                  size_t errlen) {
+  return read_sample(n, reader, vehicle, stamp, out, 1, err, errlen) == 1 ? 0 : -1;
+}
+
+int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
+                  size_t errlen) {
+  return read_sample(n, reader, vehicle, stamp, out, 0, err, errlen);
+}
+
+int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
+  dds_return_t rc = dds_write(n->out[writer].writer, sample);
+  if (rc < 0) {
+    snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic,
+             dds_strretcode(rc));
+    return -1;
+  }
+  return 0;
+}
+
+const char *cfs_node_stop_reason(const cfs_node *n) { return n->reason; }
+
+int cfs_node_aborted(const cfs_node *n, char *why, size_t whylen) {
+  if (n->aborted && why) snprintf(why, whylen, "%s", n->reason);
+  return n->aborted;
+}

@@ -1,0 +1,95 @@
+/* cfs_node: one DDS participant of a cfsim run, and its lockstep lifecycle.
+ *
+ *   create -> add readers/writers -> register -> wait for Start (config, periods, matching)
+ *   -> loop { wait for grant; read inputs by stamp; step; publish; report progress }
+ *   -> Stop (exit 0) or Abort (exit non-zero).
+ *
+ * Inputs are selected by the lockstep rule: a consumer at tick t takes, per vehicle, the sample
+ * stamped floor(t/P)*P of a producer of period P, waiting for exactly that stamp. Every wait
+ * has a deadline; a lost time-master, an Abort or a timeout ends the wait with an error. */
+#ifndef CFS_NODE_H
+#define CFS_NODE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cfs_run.h"
+#include "cfs_types.h"
+
+#define CFS_MAX_TOPICS 32
+
+typedef struct cfs_node cfs_node;
+
+typedef struct {
+  const char *name;            /* unique participant name */
+  const char *role;            /* physics, controller, ..., recorder */
+  const cfs_run_params *run;   /* lease, timeouts, vehicles */
+  uint64_t config_digest;      /* digest of the resolved scenario, checked against Start */
+  uint64_t type_hash;          /* normally CFS_TYPE_HASH; tests may lie */
+} cfs_node_config;
+
+/* What Start told us about one topic. */
+typedef struct {
+  char topic[64];
+  char type_name[32];
+  char writer[64];
+  int64_t period_ticks;
+  uint32_t writers, readers;
+} cfs_topic_info;
+
+typedef struct {
+  char run_id[64];
+  uint64_t seed;
+  int64_t end_tick;
+  uint32_t base_rate_hz;
+  int64_t window_ticks;
+  int n_topics;
+  cfs_topic_info topics[CFS_MAX_TOPICS];
+} cfs_start_info;
+
+cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen);
+void cfs_node_destroy(cfs_node *n);
+
+/* Endpoints, before cfs_node_register. Return a small index, or -1 with err. */
+int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
+                        size_t errlen);
+int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32_t rate_hz,
+                        int offset_periods, char *err, size_t errlen);
+/* Declare the rate of one task (for the base-rate LCM); 0 = follows the base rate. */
+void cfs_node_add_rate(cfs_node *n, uint32_t rate_hz);
+
+/* Publish the registration and wait for Start (checks the config digest). */
+int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen);
+/* Wait until every endpoint matched as Start says, then report ready. Readers may still be
+ * added between join and ready (the recorder subscribes to what Start lists). */
+int cfs_node_ready(cfs_node *n, char *err, size_t errlen);
+/* A reader reading "*" (every data topic) declares it with this before join. */
+void cfs_node_read_all(cfs_node *n);
+
+/* Period in ticks of the producer of a read topic (known after start). */
+int64_t cfs_node_input_period(const cfs_node *n, int reader);
+
+/* Block until steps at tick may run (tick <= horizon). Returns 0, 1 when the run stopped
+ * (Stop received), or -1 on abort/timeout/lost master with err. Reports progress tick-1...
+ * whenever it has to block. */
+int cfs_node_await_grant(cfs_node *n, int64_t tick, char *err, size_t errlen);
+
+/* Copy the sample stamped exactly `stamp` for `vehicle` from a reader into out (waiting for it);
+ * older samples are dropped. Returns 0 or -1 with err. */
+int cfs_node_read(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
+                  size_t errlen);
+/* Non-blocking: take whatever has arrived. Returns 1 if the sample is there, 0 if not yet. */
+int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
+                  size_t errlen);
+
+int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen);
+
+/* Every step with tick <= tick is done. Published lazily (when blocking, or every few ticks). */
+int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen);
+
+/* The run's end: why we stopped, for messages. */
+const char *cfs_node_stop_reason(const cfs_node *n);
+/* Set when the time-master aborted the run; the Abort's text. */
+int cfs_node_aborted(const cfs_node *n, char *why, size_t whylen);
+
+#endif

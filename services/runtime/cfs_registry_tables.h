@@ -1,0 +1,16 @@
+/* The list of every parameter table (included once, by cfs_registry.c). Add a module's table
+ * here when it gains one. */
+#ifndef CFS_REGISTRY_TABLES_H
+#define CFS_REGISTRY_TABLES_H
+
+#include "cfs_param.h"
+#include "cfs_run.h"
+
+extern const cfs_param_table cfs_test_param_table;
+
+static const cfs_param_table *const cfs_registry_all[] = {
+    &cfs_run_param_table,
+    &cfs_test_param_table,
+};
+
+#endif

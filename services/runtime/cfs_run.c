@@ -1,0 +1,116 @@
+#include "cfs_run.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "cfs_scenario.h"
+
+static const char *const object_choices[] = {"whitebox", "ode", "none", NULL};
+
+static const cfs_param_def run_defs[] = {
+    CFS_PARAM_E(cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
+                "engine-specific object: whitebox (physics, controller, sensors, estimator), "
+                "ode (odemodel) or none"),
+    CFS_PARAM_I(cfs_run_params, seed, "run.seed", 1, "random seed"),
+    CFS_PARAM_I(cfs_run_params, rows, "run.rows", 240,
+                "run length in rows of run.row_rate_hz (trajectory.rows overrides)"),
+    CFS_PARAM_I(cfs_run_params, row_rate_hz, "run.row_rate_hz", 240, "rate of exported rows, Hz"),
+    CFS_PARAM_I(cfs_run_params, vehicles, "run.vehicles", 1, "number of vehicles"),
+    CFS_PARAM_I(cfs_run_params, record, "run.record", 1,
+                "1: the recorder takes part and writes run.cbor; 0: no log"),
+    CFS_PARAM_I(cfs_run_params, window, "run.window", 1,
+                "lockstep window, in periods of the fastest participant (1 = strict)"),
+    CFS_PARAM_D(cfs_run_params, realtime, "run.realtime", 0,
+                "0: as fast as possible; F > 0: paced to wall-clock time x F"),
+    CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
+                "wall-clock deadline for every participant to register and match, s"),
+    CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5,
+                "a participant without progress for this long aborts the run, s"),
+    CFS_PARAM_D(cfs_run_params, lease_s, "run.lease_s", 0.25, "writer liveliness lease, s"),
+    CFS_PARAM_D(cfs_run_params, start_x, "run.start_x", 0, "initial x of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, start_y, "run.start_y", 0, "initial y of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, start_z, "run.start_z", 2, "initial z of the vehicle, m"),
+};
+
+const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],
+                                             sizeof(cfs_run_params)};
+
+static int add(cfs_lineup *l, const char *name, size_t name_len, const char *role, size_t role_len,
+               const char *program, char *err, size_t errlen) {
+  if (l->n == CFS_MAX_LINEUP) {
+    snprintf(err, errlen, "too many participants (max %d)", CFS_MAX_LINEUP);
+    return -1;
+  }
+  cfs_lineup_entry *e = &l->e[l->n];
+  if (name_len == 0 || name_len >= sizeof e->name || role_len >= sizeof e->role) {
+    snprintf(err, errlen, "participant '%.*s': empty or too long name", (int)name_len, name);
+    return -1;
+  }
+  snprintf(e->name, sizeof e->name, "%.*s", (int)name_len, name);
+  snprintf(e->role, sizeof e->role, "%.*s", (int)role_len, role);
+  for (int i = 0; i < l->n; i++) {
+    if (strcmp(l->e[i].name, e->name) == 0) {
+      snprintf(err, errlen, "participant name '%s' appears twice in the scenario", e->name);
+      return -1;
+    }
+  }
+  char prog[sizeof e->program];
+  if (program) snprintf(prog, sizeof prog, "%s", program);
+  else snprintf(prog, sizeof prog, "cfsim-%.*s", (int)role_len, role);
+  memcpy(e->program, prog, sizeof prog);
+  l->n++;
+  return 0;
+}
+
+static int add_role(cfs_lineup *l, const char *role, char *err, size_t errlen) {
+  return add(l, role, strlen(role), role, strlen(role), NULL, err, errlen);
+}
+
+int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out, char *err,
+                     size_t errlen) {
+  static const char *const whitebox[] = {"physics", "controller", "sensors", "estimator", NULL};
+  static const char *const ode[] = {"odemodel", NULL};
+  memset(out, 0, sizeof *out);
+  const char *const *object = run->object == CFS_OBJECT_WHITEBOX ? whitebox
+                              : run->object == CFS_OBJECT_ODE    ? ode
+                                                                 : NULL;
+  for (int i = 0; object && object[i]; i++)
+    if (add_role(out, object[i], err, errlen) != 0) return -1;
+  /* client spec: "role", or "name:program" for a test or user participant */
+  for (size_t i = 0; i < sc->n_clients; i++) {
+    const char *spec = sc->clients[i];
+    const char *colon = strchr(spec, ':');
+    int rc = colon ? add(out, spec, (size_t)(colon - spec), spec, (size_t)(colon - spec),
+                         colon + 1, err, errlen)
+                   : add_role(out, spec, err, errlen);
+    if (rc != 0) return -1;
+    if (colon && !colon[1]) {
+      snprintf(err, errlen, "client '%s': empty program after ':'", spec);
+      return -1;
+    }
+  }
+  if (run->record && add_role(out, "recorder", err, errlen) != 0) return -1;
+  return 0;
+}
+
+int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, size_t errlen) {
+  if (cfs_scenario_apply(sc, &cfs_run_param_table, run, err, errlen) != 0) return -1;
+  const char *rows = cfs_scenario_get(sc, "trajectory.rows");
+  if (rows) {
+    char msg[256];
+    if (cfs_params_set(&cfs_run_param_table, run, "run.rows", rows, msg, sizeof msg) != 0) {
+      snprintf(err, errlen, "trajectory.rows: %s", msg);
+      return -1;
+    }
+  }
+  if (run->vehicles < 1 || run->vehicles > 256) {
+    snprintf(err, errlen, "run.vehicles = %ld: must be 1..256", run->vehicles);
+    return -1;
+  }
+  if (run->rows < 1 || run->window < 1 || run->row_rate_hz < 1) {
+    snprintf(err, errlen, "run.rows, run.window and run.row_rate_hz must be >= 1");
+    return -1;
+  }
+  return 0;
+}
+

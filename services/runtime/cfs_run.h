@@ -1,0 +1,53 @@
+/* cfs_run: parameters of a run itself (not of any model), section "run", plus `object`. */
+#ifndef CFS_RUN_H
+#define CFS_RUN_H
+
+#include "cfs_param.h"
+
+/* Exit status of every cfsim program: 0 completed, 1 error, 2 usage or bad input,
+ * 3 the run was aborted. */
+enum { CFS_EXIT_OK = 0, CFS_EXIT_ERROR = 1, CFS_EXIT_USAGE = 2, CFS_EXIT_ABORTED = 3 };
+
+typedef enum { CFS_OBJECT_WHITEBOX, CFS_OBJECT_ODE, CFS_OBJECT_NONE } cfs_object;
+
+typedef struct {
+  int object;                 /* cfs_object: which engine-specific participants run */
+  long seed;                  /* random seed handed to every participant */
+  long rows;                  /* run length in rows of row_rate_hz (trajectory.rows wins) */
+  long row_rate_hz;           /* rate of the exported rows */
+  long vehicles;              /* vehicles 0..n-1 */
+  long record;                /* 1: the recorder takes part and writes run.cbor */
+  long window;                /* lockstep window in periods of the fastest participant */
+  double realtime;            /* 0: as fast as possible; F: paced to wall clock x F */
+  double start_timeout_s;     /* registration and matching deadline */
+  double stall_timeout_s;     /* no progress within this wall time aborts the run */
+  double lease_s;             /* writer liveliness lease */
+  double start_x, start_y, start_z; /* initial position of vehicle 0, m */
+} cfs_run_params;
+
+extern const cfs_param_table cfs_run_param_table;
+
+/* The participants of a run: the object's services, the scenario's clients, the recorder. */
+#define CFS_MAX_LINEUP 40
+typedef struct {
+  char name[64];
+  char role[32];
+  char program[96]; /* executable name, cfsim-<role> unless the client spec says otherwise */
+} cfs_lineup_entry;
+
+typedef struct {
+  int n;
+  cfs_lineup_entry e[CFS_MAX_LINEUP];
+} cfs_lineup;
+
+struct cfs_scenario;
+/* Fill a run-parameter struct from the scenario, with trajectory.rows as the run length when
+ * present. */
+int cfs_run_params_load(const struct cfs_scenario *sc, cfs_run_params *run, char *err,
+                        size_t errlen);
+
+/* Fails (err) on a malformed client spec or a duplicate name. */
+int cfs_lineup_build(const struct cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out,
+                     char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,28 @@
+#include "cfs_sched.h"
+
+uint64_t cfs_gcd(uint64_t a, uint64_t b) {
+  while (b) {
+    uint64_t r = a % b;
+    a = b;
+    b = r;
+  }
+  return a;
+}
+
+uint64_t cfs_lcm(uint64_t a, uint64_t b, uint64_t max) {
+  if (a == 0) return b;
+  if (b == 0) return a;
+  uint64_t q = a / cfs_gcd(a, b);
+  if (q > max / b) return 0;
+  return q * b;
+}
+
+uint32_t cfs_base_rate(const uint32_t *rates_hz, int n) {
+  uint64_t l = 0;
+  for (int i = 0; i < n; i++) {
+    if (rates_hz[i] == 0) continue;
+    l = cfs_lcm(l, rates_hz[i], 1000000000ull);
+    if (l == 0) return 0;
+  }
+  return (uint32_t)l;
+}

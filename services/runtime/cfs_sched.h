@@ -1,0 +1,34 @@
+/* cfs_sched: integer time arithmetic of the lockstep rule (DESIGN.md section 3).
+ *
+ * Time is a count of base-clock ticks; the base rate is the LCM of every declared rate, so
+ * every period is a whole number of ticks. A consumer stepping at tick t uses, from each input,
+ * the latest sample stamped <= t: with a producer of period P that is stamp floor(t/P)*P. */
+#ifndef CFS_SCHED_H
+#define CFS_SCHED_H
+
+#include <stdint.h>
+
+uint64_t cfs_gcd(uint64_t a, uint64_t b);
+/* Least common multiple; 0 if it would exceed max (guards against absurd rate sets). */
+uint64_t cfs_lcm(uint64_t a, uint64_t b, uint64_t max);
+/* Base rate for a set of rates (zeros ignored); 0 if none or too large. */
+uint32_t cfs_base_rate(const uint32_t *rates_hz, int n);
+
+/* Stamp of the sample a consumer at tick t reads from a producer of the given period. */
+static inline int64_t cfs_expected_stamp(int64_t t, int64_t producer_period) {
+  return t - t % producer_period;
+}
+
+/* Index (producer step number) read by consumer step i, both as step counts of their own
+ * rates: floor(i * f_prod / f_cons). A 100 Hz consumer of 240 Hz data reads floor(12i/5). */
+static inline int64_t cfs_index_read(int64_t i, int64_t f_cons, int64_t f_prod) {
+  return (i * f_prod) / f_cons;
+}
+
+/* First consumer step that sees producer output j: ceil(j * f_cons / f_prod). A 240 Hz consumer
+ * of a 100 Hz producer sees output j from ceil(12j/5). */
+static inline int64_t cfs_index_visible_from(int64_t j, int64_t f_prod, int64_t f_cons) {
+  return (j * f_cons + f_prod - 1) / f_prod;
+}
+
+#endif

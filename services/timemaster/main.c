@@ -1,0 +1,520 @@
+/* cfsim-timemaster: registration, Start, grants, pacing, stop and abort of one run.
+ *
+ * The master is the only process that knows every participant. It checks each registration
+ * against the scenario, computes the base rate (LCM of all rates) and every topic's period,
+ * publishes Start, waits until everyone matched, then slides the granted horizon to the
+ * slowest participant's progress plus the window. A participant that dies (liveliness) or
+ * stops progressing (wall-clock deadline) aborts the run, named. */
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cfs_build.h"
+#include "cfs_node.h"
+#include "cfs_qos.h"
+#include "cfs_registry.h"
+#include "cfs_scenario.h"
+#include "cfs_sched.h"
+#include "cfs_time.h"
+
+#define ME "cfsim-timemaster"
+
+typedef struct {
+  int registered, ready;
+  int64_t progress;
+  double progress_wall; /* wall time progress last advanced */
+  dds_instance_handle_t reg_handle, prog_handle;
+  int32_t pid;
+  uint32_t rates[16];
+  int n_rates;
+  char reads[CFS_MAX_TOPICS][64];
+  int n_reads, read_all;
+  cfs_topic_info writes[CFS_MAX_TOPICS];
+  uint32_t write_rates[CFS_MAX_TOPICS];
+  int n_writes;
+} member;
+
+typedef struct {
+  cfs_lineup lineup;
+  member m[CFS_MAX_LINEUP];
+  cfs_run_params run;
+  uint64_t digest;
+  char scenario_name[64];
+  char run_id[64];
+  const char *summary_path;
+  int show_progress;
+  dds_entity_t dp, ws, r_reg, r_prog, w_start, w_grant, w_stop, w_abort;
+  uint32_t base_rate;
+  int64_t end_tick, window, horizon;
+  double t_start;
+  cfs_start_info start;
+} master;
+
+static volatile sig_atomic_t interrupted;
+static void on_signal(int sig) {
+  (void)sig;
+  interrupted = 1;
+}
+
+static int find_member(const master *M, const char *name) {
+  for (int i = 0; i < M->lineup.n; i++)
+    if (strcmp(M->lineup.e[i].name, name) == 0) return i;
+  return -1;
+}
+
+static void write_summary(const master *M, const char *outcome, const char *reason,
+                          int64_t tick) {
+  if (!M->summary_path) return;
+  FILE *f = fopen(M->summary_path, "w");
+  if (!f) {
+    fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
+    return;
+  }
+  double wall = M->t_start > 0 ? cfs_now_s() - M->t_start : 0;
+  double sim = M->base_rate ? (double)(tick < 0 ? 0 : tick) / M->base_rate : 0;
+  fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"run_id\": \"%s\",\n  \"seed\": %ld,\n",
+          M->scenario_name, M->run_id, M->run.seed);
+  fprintf(f, "  \"base_rate_hz\": %u,\n  \"end_tick\": %" PRId64 ",\n  \"ticks\": %" PRId64 ",\n",
+          M->base_rate, M->end_tick, tick < 0 ? 0 : tick);
+  fprintf(f, "  \"sim_time_s\": %.6f,\n  \"wall_time_s\": %.6f,\n", sim, wall);
+  fprintf(f, "  \"real_time_factor\": %.3f,\n", wall > 0 ? sim / wall : 0.0);
+  fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %" PRId64 ",\n", M->lineup.n,
+          M->window);
+  fprintf(f, "  \"exit\": \"%s\",\n  \"reason\": \"", outcome);
+  for (const char *c = reason; *c; c++) {
+    if (*c == '"' || *c == '\\') fputc('\\', f);
+    fputc(*c >= 32 ? *c : ' ', f);
+  }
+  fprintf(f, "\"\n}\n");
+  fclose(f);
+}
+
+static int fail(master *M, const char *participant, int64_t tick, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int fail(master *M, const char *participant, int64_t tick, const char *fmt, ...) {
+  char reason[700];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(reason, sizeof reason, fmt, ap);
+  va_end(ap);
+  cfsim_Abort a = {(char *)(participant ? participant : ""), tick, reason};
+  if (M->w_abort > 0) dds_write(M->w_abort, &a);
+  if (tick >= 0) fprintf(stderr, ME ": run aborted at tick %" PRId64 ": %s\n", tick, reason);
+  else fprintf(stderr, ME ": run aborted: %s\n", reason);
+  write_summary(M, "aborted", reason, M->horizon);
+  /* give the Abort a moment to reach everyone before our writers disappear */
+  if (M->w_abort > 0) dds_sleepfor(DDS_MSECS(200));
+  return CFS_EXIT_ABORTED;
+}
+
+static dds_entity_t endpoint(master *M, const char *name, const dds_topic_descriptor_t *desc,
+                             int writer) {
+  char full[80];
+  snprintf(full, sizeof full, "cfsim_%s", name);
+  dds_entity_t t = dds_create_topic(M->dp, desc, full, NULL, NULL);
+  if (t < 0) return t;
+  dds_qos_t *q = cfs_qos_control(M->run.lease_s);
+  dds_entity_t e = writer ? dds_create_writer(M->dp, t, q, NULL) : dds_create_reader(M->dp, t, q, NULL);
+  dds_delete_qos(q);
+  return e;
+}
+
+/* Check one registration against the scenario. Returns 0, or an abort exit code. */
+static int take_registration(master *M, const cfsim_Registration *r, dds_instance_handle_t h) {
+  int i = find_member(M, r->name);
+  if (i < 0)
+    return fail(M, r->name, -1, "participant '%s' (role %s, pid %d) is not in the scenario",
+                r->name, r->role, r->pid);
+  member *m = &M->m[i];
+  if (m->registered && m->reg_handle != h)
+    return fail(M, r->name, -1, "duplicate participant name '%s' (pids %d and %d)", r->name,
+                m->pid, r->pid);
+  if (strcmp(r->role, M->lineup.e[i].role) != 0)
+    return fail(M, r->name, -1, "participant '%s' has role '%s', the scenario expects '%s'",
+                r->name, r->role, M->lineup.e[i].role);
+  if (r->type_hash != CFS_TYPE_HASH)
+    return fail(M, r->name, -1,
+                "participant '%s': IDL type hash %016" PRIx64 " differs from the time-master's "
+                "%016llx (rebuild it from the same cfsim.idl)",
+                r->name, r->type_hash, (unsigned long long)CFS_TYPE_HASH);
+  if (m->registered) return 0;
+  m->registered = 1;
+  m->reg_handle = h;
+  m->pid = r->pid;
+  m->n_rates = 0;
+  for (uint32_t k = 0; k < r->rates_hz._length && k < 16; k++)
+    m->rates[m->n_rates++] = r->rates_hz._buffer[k];
+  for (uint32_t k = 0; k < r->reads._length && k < CFS_MAX_TOPICS; k++) {
+    if (strcmp(r->reads._buffer[k], "*") == 0) m->read_all = 1;
+    else snprintf(m->reads[m->n_reads++], 64, "%s", r->reads._buffer[k]);
+  }
+  for (uint32_t k = 0; k < r->writes._length && k < CFS_MAX_TOPICS; k++) {
+    cfs_topic_info *w = &m->writes[m->n_writes];
+    snprintf(w->topic, sizeof w->topic, "%s", r->writes._buffer[k].topic);
+    snprintf(w->type_name, sizeof w->type_name, "%s", r->writes._buffer[k].type_name);
+    snprintf(w->writer, sizeof w->writer, "%s", r->name);
+    m->write_rates[m->n_writes++] = r->writes._buffer[k].rate_hz;
+  }
+  return 0;
+}
+
+static int drain_registrations(master *M) {
+  void *s[1] = {NULL};
+  dds_sample_info_t info;
+  while (dds_take(M->r_reg, s, &info, 1, 1) > 0) {
+    int rc = 0;
+    if (info.valid_data) rc = take_registration(M, s[0], info.publication_handle);
+    dds_return_loan(M->r_reg, s, 1);
+    s[0] = NULL;
+    if (rc) return rc;
+  }
+  return 0;
+}
+
+static int drain_progress(master *M) {
+  void *s[1] = {NULL};
+  dds_sample_info_t info;
+  double now = cfs_now_s();
+  while (dds_take(M->r_prog, s, &info, 1, 1) > 0) {
+    if (info.valid_data) {
+      const cfsim_Progress *p = s[0];
+      int i = find_member(M, p->name);
+      if (i >= 0) {
+        member *m = &M->m[i];
+        m->prog_handle = info.publication_handle;
+        if (p->tick == -1) m->ready = 1;
+        if (p->tick > m->progress) {
+          m->progress = p->tick;
+          m->progress_wall = now;
+        }
+      }
+    }
+    dds_return_loan(M->r_prog, s, 1);
+    s[0] = NULL;
+  }
+  return 0;
+}
+
+/* A lost writer on the registration or progress topic is a dead participant. */
+static int check_liveliness(master *M, int64_t tick) {
+  dds_entity_t readers[2] = {M->r_reg, M->r_prog};
+  for (int k = 0; k < 2; k++) {
+    dds_liveliness_changed_status_t st;
+    if (dds_get_liveliness_changed_status(readers[k], &st) != 0 || st.not_alive_count_change == 0)
+      continue;
+    /* not_alive_count changed: find whose writer it was */
+    for (int i = 0; i < M->lineup.n; i++) {
+      member *m = &M->m[i];
+      if (st.last_publication_handle == m->reg_handle ||
+          st.last_publication_handle == m->prog_handle)
+        return fail(M, M->lineup.e[i].name, tick,
+                    "participant '%s' (pid %d) is gone (liveliness lost)", M->lineup.e[i].name,
+                    m->pid);
+    }
+    return fail(M, "", tick, "a participant is gone (liveliness lost)");
+  }
+  return 0;
+}
+
+static int wait_any(master *M, double timeout_s) {
+  dds_attach_t trig[4];
+  return dds_waitset_wait(M->ws, trig, 4, (dds_duration_t)(timeout_s * 1e9));
+}
+
+static void missing_list(const master *M, int ready, char *out, size_t outlen) {
+  size_t used = 0;
+  out[0] = '\0';
+  for (int i = 0; i < M->lineup.n && used < outlen; i++) {
+    int ok = ready ? M->m[i].ready : M->m[i].registered;
+    if (!ok)
+      used += (size_t)snprintf(out + used, outlen - used, "%s%s", used ? ", " : "",
+                               M->lineup.e[i].name);
+  }
+}
+
+static int phase_register(master *M) {
+  double deadline = cfs_now_s() + M->run.start_timeout_s;
+  for (;;) {
+    int rc = drain_registrations(M);
+    if (rc) return rc;
+    int all = 1;
+    for (int i = 0; i < M->lineup.n; i++) all &= M->m[i].registered;
+    if (all) return 0;
+    if (interrupted) return fail(M, "", -1, "interrupted");
+    if (cfs_now_s() > deadline) {
+      char list[512];
+      missing_list(M, 0, list, sizeof list);
+      return fail(M, "", -1, "participant(s) never registered within %.1f s: %s",
+                  M->run.start_timeout_s, list);
+    }
+    if ((rc = check_liveliness(M, -1))) return rc;
+    wait_any(M, 0.05);
+  }
+}
+
+static int plan(master *M) {
+  uint32_t rates[CFS_MAX_LINEUP * 16];
+  int n_rates = 0;
+  uint32_t fastest = 0;
+  for (int i = 0; i < M->lineup.n; i++)
+    for (int k = 0; k < M->m[i].n_rates; k++) {
+      rates[n_rates++] = M->m[i].rates[k];
+      if (M->m[i].rates[k] > fastest) fastest = M->m[i].rates[k];
+    }
+  rates[n_rates++] = (uint32_t)M->run.row_rate_hz;
+  M->base_rate = cfs_base_rate(rates, n_rates);
+  if (M->base_rate == 0 || fastest == 0)
+    return fail(M, "", -1, "no usable rates declared (base rate is the LCM of all rates)");
+  M->end_tick = M->run.rows * (int64_t)(M->base_rate / (uint32_t)M->run.row_rate_hz);
+  M->window = M->run.window * (int64_t)(M->base_rate / fastest);
+  cfs_start_info *s = &M->start;
+  memset(s, 0, sizeof *s);
+  for (int i = 0; i < M->lineup.n; i++) {
+    const member *m = &M->m[i];
+    for (int k = 0; k < m->n_writes; k++) {
+      for (int j = 0; j < s->n_topics; j++)
+        if (strcmp(s->topics[j].topic, m->writes[k].topic) == 0)
+          return fail(M, M->lineup.e[i].name, -1, "topic '%s' is written by both '%s' and '%s'",
+                      m->writes[k].topic, s->topics[j].writer, M->lineup.e[i].name);
+      if (s->n_topics == CFS_MAX_TOPICS) return fail(M, "", -1, "too many topics");
+      if (m->write_rates[k] == 0 || M->base_rate % m->write_rates[k])
+        return fail(M, M->lineup.e[i].name, -1, "topic '%s': bad rate %u Hz", m->writes[k].topic,
+                    m->write_rates[k]);
+      cfs_topic_info *t = &s->topics[s->n_topics++];
+      *t = m->writes[k];
+      t->period_ticks = M->base_rate / m->write_rates[k];
+      t->writers = 1;
+    }
+  }
+  for (int j = 0; j < s->n_topics; j++)
+    for (int i = 0; i < M->lineup.n; i++) {
+      const member *m = &M->m[i];
+      int reads = m->read_all;
+      for (int k = 0; k < m->n_reads && !reads; k++) reads = strcmp(m->reads[k], s->topics[j].topic) == 0;
+      s->topics[j].readers += (uint32_t)reads;
+    }
+  for (int i = 0; i < M->lineup.n; i++)
+    for (int k = 0; k < M->m[i].n_reads; k++) {
+      int j;
+      for (j = 0; j < s->n_topics; j++)
+        if (strcmp(s->topics[j].topic, M->m[i].reads[k]) == 0) break;
+      if (j == s->n_topics)
+        return fail(M, M->lineup.e[i].name, -1,
+                    "participant '%s' reads topic '%s', which no participant writes",
+                    M->lineup.e[i].name, M->m[i].reads[k]);
+    }
+  return 0;
+}
+
+static int publish_start(master *M) {
+  cfsim_TopicInfo topics[CFS_MAX_TOPICS];
+  const cfs_start_info *s = &M->start;
+  for (int j = 0; j < s->n_topics; j++) {
+    topics[j].topic = (char *)s->topics[j].topic;
+    topics[j].type_name = (char *)s->topics[j].type_name;
+    topics[j].writer = (char *)s->topics[j].writer;
+    topics[j].period_ticks = s->topics[j].period_ticks;
+    topics[j].writers = s->topics[j].writers;
+    topics[j].readers = s->topics[j].readers;
+  }
+  cfsim_Start st = {M->run_id, (uint64_t)M->run.seed, M->end_tick, M->base_rate, M->window,
+                    M->digest,
+                    {(uint32_t)s->n_topics, (uint32_t)s->n_topics, topics, false}};
+  dds_return_t rc = dds_write(M->w_start, &st);
+  if (rc < 0) return fail(M, "", -1, "publish Start: %s", dds_strretcode(rc));
+  return 0;
+}
+
+static int phase_ready(master *M) {
+  double deadline = cfs_now_s() + M->run.start_timeout_s + 2.0;
+  for (;;) {
+    int rc = drain_registrations(M);
+    if (rc) return rc;
+    drain_progress(M);
+    int all = 1;
+    for (int i = 0; i < M->lineup.n; i++) all &= M->m[i].ready;
+    if (all) return 0;
+    if (interrupted) return fail(M, "", -1, "interrupted");
+    if ((rc = check_liveliness(M, -1))) return rc;
+    if (cfs_now_s() > deadline) {
+      char list[512];
+      missing_list(M, 1, list, sizeof list);
+      return fail(M, "", -1, "participant(s) not ready (endpoints not matched) within %.1f s: %s",
+                  M->run.start_timeout_s + 2.0, list);
+    }
+    wait_any(M, 0.05);
+  }
+}
+
+static void show_progress(const master *M, int64_t tick, int final) {
+  double sim = (double)tick / M->base_rate, total = (double)M->end_tick / M->base_rate;
+  double wall = cfs_now_s() - M->t_start;
+  int width = 30, filled = total > 0 ? (int)(width * sim / total) : width;
+  char bar[64];
+  for (int i = 0; i < width; i++) bar[i] = i < filled ? '#' : '.';
+  bar[width] = '\0';
+  fprintf(stderr, "\r[%s] %7.2f / %.2f s sim  RTF %7.1f%s", bar, sim, total,
+          wall > 0 ? sim / wall : 0.0, final ? "\n" : "");
+}
+
+static int publish_grant(master *M, int64_t h) {
+  cfsim_Grant g = {h};
+  dds_return_t rc = dds_write(M->w_grant, &g);
+  if (rc < 0) return fail(M, "", M->horizon, "publish grant: %s", dds_strretcode(rc));
+  M->horizon = h;
+  return 0;
+}
+
+static int phase_run(master *M) {
+  M->t_start = cfs_now_s();
+  double last_bar = 0;
+  for (int i = 0; i < M->lineup.n; i++) {
+    M->m[i].progress = -1;
+    M->m[i].progress_wall = M->t_start;
+  }
+  int64_t first = M->window - 1 < M->end_tick ? M->window - 1 : M->end_tick;
+  int rc = publish_grant(M, first);
+  if (rc) return rc;
+  for (;;) {
+    if ((rc = drain_registrations(M))) return rc;
+    drain_progress(M);
+    int64_t minp = INT64_MAX;
+    for (int i = 0; i < M->lineup.n; i++)
+      if (M->m[i].progress < minp) minp = M->m[i].progress;
+    double now = cfs_now_s();
+    if (minp >= M->end_tick) {
+      cfsim_Stop st = {M->end_tick, "completed"};
+      dds_return_t w = dds_write(M->w_stop, &st);
+      if (w < 0) return fail(M, "", M->end_tick, "publish Stop: %s", dds_strretcode(w));
+      if (M->show_progress) show_progress(M, M->end_tick, 1);
+      write_summary(M, "completed", "completed", M->end_tick);
+      return CFS_EXIT_OK;
+    }
+    int64_t want = minp + M->window;
+    if (want > M->end_tick) want = M->end_tick;
+    if (M->run.realtime > 0) {
+      /* pacing: never grant ticks whose wall-clock time has not come yet */
+      int64_t allowed = (int64_t)floor((now - M->t_start) * M->base_rate * M->run.realtime);
+      if (allowed < want) want = allowed > M->horizon ? allowed : M->horizon;
+    }
+    if (want > M->horizon && (rc = publish_grant(M, want))) return rc;
+    if (interrupted) return fail(M, "", M->horizon, "interrupted");
+    if ((rc = check_liveliness(M, M->horizon))) return rc;
+    for (int i = 0; i < M->lineup.n; i++) {
+      const member *m = &M->m[i];
+      if (m->progress < M->horizon && now - m->progress_wall > M->run.stall_timeout_s)
+        return fail(M, M->lineup.e[i].name, m->progress + 1,
+                    "participant '%s' made no progress for %.1f s (stalled at tick %" PRId64 ")",
+                    M->lineup.e[i].name, M->run.stall_timeout_s, m->progress + 1);
+    }
+    if (M->show_progress && now - last_bar > 0.2) {
+      show_progress(M, minp < 0 ? 0 : minp, 0);
+      last_bar = now;
+    }
+    wait_any(M, M->run.realtime > 0 ? 0.002 : 0.1);
+  }
+}
+
+static void usage(void) {
+  fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set key=value]... [--run-id ID]\n"
+                  "       [--summary FILE] [--progress]\n");
+}
+
+int main(int argc, char **argv) {
+  static master M;
+  const char *scenario = NULL;
+  const char *sets[64];
+  int n_sets = 0;
+  static const struct option opts[] = {
+      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
+      {"run-id", required_argument, 0, 'r'},   {"summary", required_argument, 0, 'o'},
+      {"progress", no_argument, 0, 'p'},       {"help", no_argument, 0, 'h'},
+      {0, 0, 0, 0}};
+  int c;
+  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    switch (c) {
+    case 's': scenario = optarg; break;
+    case 'S':
+      if (n_sets < 64) sets[n_sets++] = optarg;
+      break;
+    case 'r': snprintf(M.run_id, sizeof M.run_id, "%s", optarg); break;
+    case 'o': M.summary_path = optarg; break;
+    case 'p': M.show_progress = 1; break;
+    case 'h': usage(); return 0;
+    default: usage(); return CFS_EXIT_USAGE;
+    }
+  }
+  if (!scenario || optind != argc) {
+    usage();
+    return CFS_EXIT_USAGE;
+  }
+  if (!M.run_id[0]) snprintf(M.run_id, sizeof M.run_id, "%ld-%d", (long)time(NULL), getpid());
+  char err[1024];
+  cfs_scenario sc;
+  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
+    fprintf(stderr, ME ": %s\n", err);
+    return CFS_EXIT_USAGE;
+  }
+  int rc = CFS_EXIT_USAGE;
+  for (int i = 0; i < n_sets; i++)
+    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto bad;
+  if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
+      cfs_run_params_load(&sc, &M.run, err, sizeof err) != 0 ||
+      cfs_lineup_build(&sc, &M.run, &M.lineup, err, sizeof err) != 0)
+    goto bad;
+  M.digest = cfs_scenario_digest(&sc);
+  snprintf(M.scenario_name, sizeof M.scenario_name, "%s", sc.name);
+  cfs_scenario_free(&sc);
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+
+  M.dp = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
+  if (M.dp < 0) {
+    fprintf(stderr, ME ": create DDS participant: %s (check CYCLONEDDS_URI)\n",
+            dds_strretcode(M.dp));
+    return CFS_EXIT_ERROR;
+  }
+  M.ws = dds_create_waitset(M.dp);
+  M.r_reg = endpoint(&M, "registration", &cfsim_Registration_desc, 0);
+  M.r_prog = endpoint(&M, "progress", &cfsim_Progress_desc, 0);
+  M.w_start = endpoint(&M, "start", &cfsim_Start_desc, 1);
+  M.w_grant = endpoint(&M, "grant", &cfsim_Grant_desc, 1);
+  M.w_stop = endpoint(&M, "stop", &cfsim_Stop_desc, 1);
+  M.w_abort = endpoint(&M, "abort", &cfsim_Abort_desc, 1);
+  if (M.ws < 0 || M.r_reg < 0 || M.r_prog < 0 || M.w_start < 0 || M.w_grant < 0 ||
+      M.w_stop < 0 || M.w_abort < 0) {
+    fprintf(stderr, ME ": cannot create control endpoints\n");
+    dds_delete(M.dp);
+    return CFS_EXIT_ERROR;
+  }
+  dds_entity_t rc_reg = dds_create_readcondition(M.r_reg, DDS_ANY_STATE);
+  dds_entity_t rc_prog = dds_create_readcondition(M.r_prog, DDS_ANY_STATE);
+  dds_waitset_attach(M.ws, rc_reg, 0);
+  dds_waitset_attach(M.ws, rc_prog, 1);
+  dds_set_status_mask(M.r_reg, DDS_LIVELINESS_CHANGED_STATUS);
+  dds_set_status_mask(M.r_prog, DDS_LIVELINESS_CHANGED_STATUS);
+  dds_waitset_attach(M.ws, M.r_reg, 2);
+  dds_waitset_attach(M.ws, M.r_prog, 3);
+  M.horizon = -1;
+
+  rc = phase_register(&M);
+  if (!rc) rc = plan(&M);
+  if (!rc) rc = publish_start(&M);
+  if (!rc) rc = phase_ready(&M);
+  if (!rc) rc = phase_run(&M);
+  /* let the final Stop or Abort reach every reader before the writers go away */
+  dds_sleepfor(DDS_MSECS(100));
+  dds_delete(M.dp);
+  return rc;
+bad:
+  fprintf(stderr, ME ": %s\n", err);
+  cfs_scenario_free(&sc);
+  return rc;
+}
