@@ -302,17 +302,38 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; i < lineup.n; i++) {
     const cfs_lineup_entry *e = &lineup.e[i];
-    char bin[700];
-    if (strchr(e->program, '/')) snprintf(bin, sizeof bin, "%s", e->program);
-    else snprintf(bin, sizeof bin, "%s/%s", bindir, e->program);
-    char *pargv[] = {bin, "--scenario", scn, "--name", (char *)e->name,
-                     strcmp(e->role, "recorder") == 0 ? "--log" : NULL, logp, NULL};
+    /* a client spec may carry arguments: "name:program --flag value" */
+    char prog[sizeof e->program], bin[700];
+    snprintf(prog, sizeof prog, "%s", e->program);
+    char *extra[16];
+    int n_extra = 0;
+    char *save = NULL, *word = strtok_r(prog, " ", &save);
+    if (strchr(word, '/')) snprintf(bin, sizeof bin, "%s", word);
+    else snprintf(bin, sizeof bin, "%s/%s", bindir, word);
+    while ((word = strtok_r(NULL, " ", &save)) != NULL && n_extra < 16) extra[n_extra++] = word;
+    char *pargv[32] = {bin, "--scenario", scn, "--name", (char *)e->name};
+    int k = 5;
+    if (strcmp(e->role, "recorder") == 0) {
+      pargv[k++] = "--log";
+      pargv[k++] = logp;
+    }
+    for (int j = 0; j < n_extra; j++) pargv[k++] = extra[j];
+    pargv[k] = NULL;
     if (spawn(e->name, pargv) < 0) {
       snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
       signal_all(SIGKILL);
       wait_all(1.0);
       goto bad;
     }
+  }
+
+  /* who is who, for users and tests that need a PID (never kill by name) */
+  char pids_path[700];
+  snprintf(pids_path, sizeof pids_path, "%s/pids", dir);
+  FILE *pf = fopen(pids_path, "w");
+  if (pf) {
+    for (int i = 0; i < n_children; i++) fprintf(pf, "%s %d\n", children[i].name, children[i].pid);
+    fclose(pf);
   }
 
   /* supervise: the master decides the outcome; the others follow its Stop or Abort */

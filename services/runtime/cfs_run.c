@@ -114,3 +114,13 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
   return 0;
 }
 
+
+int cfs_run_param_affects_results(const char *key) {
+  static const char *const execution_only[] = {"run.window",          "run.realtime",
+                                               "run.start_timeout_s", "run.stall_timeout_s",
+                                               "run.lease_s",         "run.record",
+                                               NULL};
+  for (int i = 0; execution_only[i]; i++)
+    if (strcmp(key, execution_only[i]) == 0) return 0;
+  return 1;
+}

@@ -41,6 +41,10 @@ typedef struct {
 } cfs_lineup;
 
 struct cfs_scenario;
+/* 0 for parameters that change how a run executes but never its results (window, pacing,
+ * timeouts): they are left out of the log so such runs give identical logs. */
+int cfs_run_param_affects_results(const char *key);
+
 /* Fill a run-parameter struct from the scenario, with trajectory.rows as the run length when
  * present. */
 int cfs_run_params_load(const struct cfs_scenario *sc, cfs_run_params *run, char *err,

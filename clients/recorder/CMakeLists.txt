@@ -1,0 +1,2 @@
+add_executable(cfsim-recorder main.c)
+target_link_libraries(cfsim-recorder PRIVATE cfsim_runtime cfsim_registry)

@@ -1,0 +1,227 @@
+/* cfsim-recorder: every data sample of a run into a CBOR log (DESIGN.md section 7).
+ *
+ * The recorder is a lockstep participant like any other: at every tick that some topic is
+ * stamped with, it waits for that topic's sample of every vehicle and writes them in a fixed
+ * order (topics by name, then vehicle), so two runs of the same scenario give byte-identical
+ * logs whatever the scheduling. It flushes every tenth of a simulated second; on Abort it
+ * closes the log with a trailer naming the reason and the last complete tick. */
+#include <getopt.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfs_build.h"
+#include "cfs_log.h"
+#include "cfs_node.h"
+#include "cfs_registry.h"
+#include "cfs_scenario.h"
+
+#define ME "cfsim-recorder"
+
+typedef struct {
+  char key[CFS_SCN_KEYLEN];
+  char value[CFS_SCN_VALLEN];
+} kv;
+
+typedef struct {
+  kv *items;
+  size_t n, cap;
+} kv_list;
+
+static void collect(void *ctx, const char *key, const char *value) {
+  kv_list *l = ctx;
+  if (!cfs_run_param_affects_results(key)) return;
+  if (l->n == l->cap) {
+    size_t cap = l->cap ? 2 * l->cap : 128;
+    kv *k = realloc(l->items, cap * sizeof *k);
+    if (!k) return;
+    l->items = k;
+    l->cap = cap;
+  }
+  snprintf(l->items[l->n].key, CFS_SCN_KEYLEN, "%s", key);
+  snprintf(l->items[l->n].value, CFS_SCN_VALLEN, "%s", value);
+  l->n++;
+}
+
+static int by_topic(const void *a, const void *b) {
+  return strcmp(((const cfs_topic_info *)a)->topic, ((const cfs_topic_info *)b)->topic);
+}
+
+static void to_log_sample(const cfs_type_info *t, const void *s, const char *topic,
+                          const char *writer, cfs_log_sample *out) {
+  memset(out, 0, sizeof *out);
+  snprintf(out->topic, sizeof out->topic, "%s", topic);
+  snprintf(out->writer, sizeof out->writer, "%s", writer);
+  out->vehicle = cfs_sample_vehicle(t, s);
+  out->tick = cfs_sample_tick(t, s);
+  for (int f = 0; f < t->n_fields; f++)
+    cfs_log_sample_add(out, t->fields[f].name,
+                       (const double *)((const char *)s + t->fields[f].offset),
+                       t->fields[f].count);
+}
+
+static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
+                  const int *readers, int n_topics, int n_vehicles, cfs_log_writer *log,
+                  int64_t *last_complete, char *err, size_t errlen) {
+  const cfs_type_info *types[CFS_MAX_TOPICS];
+  size_t max_size = 0;
+  for (int k = 0; k < n_topics; k++) {
+    types[k] = cfs_type_find(topics[k].type_name);
+    if (types[k]->size > max_size) max_size = types[k]->size;
+  }
+  void *buf = malloc(max_size);
+  if (!buf) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  int64_t flush_every = st->base_rate_hz / 10, last_flush = 0;
+  int rc = -1;
+  int64_t tick = 0;
+  while (tick <= st->end_tick) {
+    int g = cfs_node_await_grant(node, tick, err, errlen);
+    if (g != 0) {
+      if (g == 1) snprintf(err, errlen, "run stopped before the end tick");
+      goto done;
+    }
+    for (int k = 0; k < n_topics; k++) {
+      if (tick % topics[k].period_ticks) continue;
+      for (int v = 0; v < n_vehicles; v++) {
+        if (cfs_node_read(node, readers[k], (uint32_t)v, tick, buf, err, errlen) != 0) goto done;
+        cfs_log_sample s;
+        to_log_sample(types[k], buf, topics[k].topic, topics[k].writer, &s);
+        if (cfs_log_write_sample(log, &s) != 0) {
+          snprintf(err, errlen, "%s", cfs_log_writer_error(log));
+          goto done;
+        }
+      }
+    }
+    *last_complete = tick;
+    if (tick - last_flush >= flush_every) {
+      cfs_log_flush(log);
+      last_flush = tick;
+    }
+    /* next tick at which any topic has a sample */
+    int64_t next = INT64_MAX;
+    for (int k = 0; k < n_topics; k++) {
+      int64_t p = topics[k].period_ticks, t = (tick / p + 1) * p;
+      if (t < next) next = t;
+    }
+    if (cfs_node_progress(node, next - 1, err, errlen) != 0) goto done;
+    tick = next;
+  }
+  /* all recorded: wait for the Stop */
+  rc = cfs_node_await_grant(node, st->end_tick + 1, err, errlen) == 1 ? 0 : -1;
+done:
+  free(buf);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  const char *scenario = NULL, *name = "recorder", *log_path = "run.cbor";
+  const char *sets[64];
+  int n_sets = 0;
+  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
+                                       {"set", required_argument, 0, 'S'},
+                                       {"name", required_argument, 0, 'n'},
+                                       {"log", required_argument, 0, 'l'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
+  int c;
+  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    switch (c) {
+    case 's': scenario = optarg; break;
+    case 'S':
+      if (n_sets < 64) sets[n_sets++] = optarg;
+      break;
+    case 'n': name = optarg; break;
+    case 'l': log_path = optarg; break;
+    default:
+      fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set k=v]... [--log FILE]\n");
+      return c == 'h' ? 0 : CFS_EXIT_USAGE;
+    }
+  }
+  if (!scenario) {
+    fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set k=v]... [--log FILE]\n");
+    return CFS_EXIT_USAGE;
+  }
+  char err[1024];
+  cfs_scenario sc;
+  cfs_run_params run;
+  cfs_lineup lineup;
+  kv_list params = {0};
+  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
+    fprintf(stderr, ME ": %s\n", err);
+    return CFS_EXIT_USAGE;
+  }
+  for (int i = 0; i < n_sets; i++)
+    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto usage_err;
+  if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
+      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
+      cfs_registry_resolve(&sc, collect, &params, err, sizeof err) != 0)
+    goto usage_err;
+
+  int rc = CFS_EXIT_ERROR;
+  cfs_log_writer *log = NULL;
+  int64_t last_complete = -1;
+  cfs_node_config cfg = {name, "recorder", &run, cfs_scenario_digest(&sc), CFS_TYPE_HASH};
+  cfs_node *node = cfs_node_create(&cfg, err, sizeof err);
+  cfs_start_info st;
+  cfs_topic_info topics[CFS_MAX_TOPICS];
+  int readers[CFS_MAX_TOPICS], n_topics = 0;
+  if (!node) goto out;
+  cfs_node_add_rate(node, 0);
+  cfs_node_read_all(node);
+  if (cfs_node_join(node, &st, err, sizeof err) != 0) goto out;
+  n_topics = st.n_topics;
+  memcpy(topics, st.topics, sizeof topics[0] * (size_t)n_topics);
+  qsort(topics, (size_t)n_topics, sizeof topics[0], by_topic);
+  for (int k = 0; k < n_topics; k++)
+    if ((readers[k] = cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err,
+                                          sizeof err)) < 0)
+      goto out;
+  if (cfs_node_ready(node, err, sizeof err) != 0) goto out;
+
+  cfs_log_param lp[1024];
+  size_t n_lp = params.n < 1024 ? params.n : 1024;
+  for (size_t i = 0; i < n_lp; i++) lp[i] = (cfs_log_param){params.items[i].key, params.items[i].value};
+  cfs_log_participant parts[CFS_MAX_LINEUP];
+  for (int i = 0; i < lineup.n; i++) parts[i] = (cfs_log_participant){lineup.e[i].name, lineup.e[i].role};
+  cfs_log_topic lt[CFS_MAX_TOPICS];
+  for (int k = 0; k < n_topics; k++)
+    lt[k] = (cfs_log_topic){topics[k].topic, topics[k].type_name, topics[k].period_ticks};
+  /* no run id or wall time in the log: the same scenario must give the same bytes */
+  cfs_log_header h = {"", sc.name, st.seed, st.base_rate_hz, st.end_tick, lp, n_lp,
+                      parts, (size_t)lineup.n, lt, (size_t)n_topics};
+  log = cfs_log_writer_open(log_path, &h, err, sizeof err);
+  if (!log) goto out;
+  if (record(node, &st, topics, readers, n_topics, (int)run.vehicles, log, &last_complete, err,
+             sizeof err) == 0)
+    rc = CFS_EXIT_OK;
+out:
+  if (log) {
+    cfs_log_trailer t;
+    memset(&t, 0, sizeof t);
+    if (rc == CFS_EXIT_OK) snprintf(t.exit, sizeof t.exit, "completed");
+    else snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
+    t.last_complete_tick = last_complete;
+    char cerr[512];
+    if (cfs_log_writer_close(log, &t, cerr, sizeof cerr) != 0) {
+      fprintf(stderr, ME ": %s\n", cerr);
+      rc = CFS_EXIT_ERROR;
+    }
+  }
+  if (rc != CFS_EXIT_OK) {
+    if (node && cfs_node_aborted(node, NULL, 0)) rc = CFS_EXIT_ABORTED;
+    fprintf(stderr, ME ": %s\n", err);
+  }
+  cfs_node_destroy(node);
+  free(params.items);
+  cfs_scenario_free(&sc);
+  return rc;
+usage_err:
+  fprintf(stderr, ME ": %s\n", err);
+  free(params.items);
+  cfs_scenario_free(&sc);
+  return CFS_EXIT_USAGE;
+}

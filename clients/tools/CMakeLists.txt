@@ -1,0 +1,18 @@
+# Analysis tools: the paper's error statistics and Fig. 3 style plots (no DDS).
+# fontconfig comes with cairo; it is linked only to free its caches at exit.
+pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+add_library(cfsim_tools STATIC paper_stats.c paper_plot.c)
+target_include_directories(cfsim_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cfsim_tools PUBLIC PkgConfig::CAIRO PkgConfig::FONTCONFIG m)
+
+# cfsim-plotref: developer tool, renders the plots of a reference CSV.
+add_executable(cfsim-plotref cfsim_plotref.c)
+target_link_libraries(cfsim-plotref PRIVATE cfsim_tools)
+target_compile_definitions(cfsim-plotref PRIVATE
+  CFSIM_PLOTREF_DEFAULT_CSV="${CMAKE_SOURCE_DIR}/../shared/reference/reference-line-paper2022.csv")
+
+# Log readers: the text dump (tests, debugging) and the paper-layout CSV export.
+add_executable(cfsim-logdump cfsim_logdump.c)
+target_link_libraries(cfsim-logdump PRIVATE cfsim_core)
+add_executable(cfsim-export cfsim_export.c)
+target_link_libraries(cfsim-export PRIVATE cfsim_core)

@@ -1,0 +1,5 @@
+# Pure model code of the agnostic trajectory node (no DDS).
+add_library(cfsim_trajectory_model STATIC trajectory.c)
+target_include_directories(cfsim_trajectory_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                         ${CMAKE_SOURCE_DIR}/services/runtime)
+target_link_libraries(cfsim_trajectory_model PUBLIC cfsim_paper_pid m)

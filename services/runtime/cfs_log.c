@@ -1,0 +1,1167 @@
+/* cfs_log: CBOR run log writer and reader (see cfs_log.h for the format).
+ *
+ * Writing encodes each item with libcbor's cbor_encode_* functions into one reusable buffer and
+ * hands it to stdio with a single fwrite: no allocation per sample.
+ *
+ * Reading loads the file and walks it with libcbor's streaming decoder (cbor_stream_decode), one
+ * token at a time, so nothing is allocated per item and every error knows its byte offset. Each
+ * item is first skipped as generic CBOR, which tells a truncated item (the file ends inside it)
+ * from bytes that are not CBOR; only a well-formed item is then checked for its expected shape. */
+#include "cfs_log.h"
+
+#include <cbor.h>
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define LOG_INITIAL_BUFFER 4096
+#define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
+#define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
+#define LOG_MSG_LEN 512
+
+static void copy_message(char *err, size_t errlen, const char *msg) {
+  if (err != NULL && errlen > 0) snprintf(err, errlen, "%s", msg);
+}
+
+static void format_message(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void format_message(char *err, size_t errlen, const char *fmt, ...) {
+  if (err == NULL || errlen == 0) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, errlen, fmt, ap);
+  va_end(ap);
+}
+
+/* Length of s if it is NUL-terminated within cap bytes, else -1. */
+static long bounded_length(const char *s, size_t cap) {
+  const char *nul = memchr(s, '\0', cap);
+  return nul == NULL ? -1 : (long)(nul - s);
+}
+
+/* ---- samples ---- */
+
+int cfs_log_sample_add(cfs_log_sample *s, const char *name, const double *v, int count) {
+  if (s->n_fields < 0 || s->n_fields >= CFS_LOG_MAX_FIELDS) return -1;
+  if (count < 0 || count > CFS_LOG_MAX_VALUES || (count > 0 && v == NULL)) return -1;
+  if (strlen(name) >= CFS_LOG_NAME_LEN) return -1;
+  cfs_log_field *f = &s->fields[s->n_fields++];
+  memset(f, 0, sizeof *f);
+  strcpy(f->name, name);
+  f->count = count;
+  if (count > 0) memcpy(f->v, v, (size_t)count * sizeof v[0]);
+  return 0;
+}
+
+const cfs_log_field *cfs_log_sample_field(const cfs_log_sample *s, const char *name) {
+  for (int i = 0; i < s->n_fields && i < CFS_LOG_MAX_FIELDS; i++)
+    if (strncmp(s->fields[i].name, name, CFS_LOG_NAME_LEN) == 0) return &s->fields[i];
+  return NULL;
+}
+
+/* ---- encoder: cbor_encode_* into a buffer; `full` marks that the item did not fit ---- */
+
+typedef struct {
+  unsigned char *buf;
+  size_t cap;
+  size_t len;
+  bool full;
+} log_encoder;
+
+static void enc_advance(log_encoder *e, size_t written) {
+  if (written == 0)
+    e->full = true;
+  else
+    e->len += written;
+}
+
+static void enc_uint(log_encoder *e, uint64_t v) {
+  if (!e->full) enc_advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
+}
+
+static void enc_int(log_encoder *e, int64_t v) {
+  if (v >= 0) {
+    enc_uint(e, (uint64_t)v);
+  } else if (!e->full) {
+    /* CBOR negative integers store -1 - v; written this way it cannot overflow */
+    enc_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len, e->cap - e->len));
+  }
+}
+
+static void enc_double(log_encoder *e, double v) {
+  if (!e->full) enc_advance(e, cbor_encode_double(v, e->buf + e->len, e->cap - e->len));
+}
+
+static void enc_bool(log_encoder *e, bool v) {
+  if (!e->full) enc_advance(e, cbor_encode_bool(v, e->buf + e->len, e->cap - e->len));
+}
+
+static void enc_map(log_encoder *e, size_t n) {
+  if (!e->full) enc_advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
+}
+
+static void enc_array(log_encoder *e, size_t n) {
+  if (!e->full) enc_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
+}
+
+static void enc_text(log_encoder *e, const char *s) {
+  size_t n = strlen(s);
+  if (!e->full) enc_advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
+  if (e->full) return;
+  if (e->cap - e->len < n) {
+    e->full = true;
+    return;
+  }
+  memcpy(e->buf + e->len, s, n);
+  e->len += n;
+}
+
+static void encode_header(log_encoder *e, const void *item) {
+  const cfs_log_header *h = item;
+  enc_map(e, 10);
+  enc_text(e, "format");
+  enc_text(e, CFS_LOG_FORMAT);
+  enc_text(e, "version");
+  enc_uint(e, CFS_LOG_VERSION);
+  enc_text(e, "run_id");
+  enc_text(e, h->run_id);
+  enc_text(e, "scenario");
+  enc_text(e, h->scenario);
+  enc_text(e, "seed");
+  enc_uint(e, h->seed);
+  enc_text(e, "base_rate_hz");
+  enc_uint(e, h->base_rate_hz);
+  enc_text(e, "end_tick");
+  enc_int(e, h->end_tick);
+  enc_text(e, "params");
+  enc_map(e, h->n_params);
+  for (size_t i = 0; i < h->n_params; i++) {
+    enc_text(e, h->params[i].key);
+    enc_text(e, h->params[i].value);
+  }
+  enc_text(e, "participants");
+  enc_array(e, h->n_participants);
+  for (size_t i = 0; i < h->n_participants; i++) {
+    enc_map(e, 2);
+    enc_text(e, "name");
+    enc_text(e, h->participants[i].name);
+    enc_text(e, "role");
+    enc_text(e, h->participants[i].role);
+  }
+  enc_text(e, "topics");
+  enc_array(e, h->n_topics);
+  for (size_t i = 0; i < h->n_topics; i++) {
+    enc_map(e, 3);
+    enc_text(e, "topic");
+    enc_text(e, h->topics[i].topic);
+    enc_text(e, "type");
+    enc_text(e, h->topics[i].type);
+    enc_text(e, "period_ticks");
+    enc_int(e, h->topics[i].period_ticks);
+  }
+}
+
+static void encode_sample(log_encoder *e, const void *item) {
+  const cfs_log_sample *s = item;
+  enc_map(e, 5);
+  enc_text(e, "topic");
+  enc_text(e, s->topic);
+  enc_text(e, "vehicle");
+  enc_uint(e, s->vehicle);
+  enc_text(e, "tick");
+  enc_int(e, s->tick);
+  enc_text(e, "writer");
+  enc_text(e, s->writer);
+  enc_text(e, "fields");
+  enc_map(e, (size_t)s->n_fields);
+  for (int i = 0; i < s->n_fields; i++) {
+    const cfs_log_field *f = &s->fields[i];
+    enc_text(e, f->name);
+    if (f->count == 1) {
+      enc_double(e, f->v[0]);
+    } else {
+      enc_array(e, (size_t)f->count);
+      for (int k = 0; k < f->count; k++)
+        enc_double(e, f->v[k]);
+    }
+  }
+}
+
+static void encode_trailer(log_encoder *e, const void *item) {
+  const cfs_log_trailer *t = item;
+  enc_map(e, 5);
+  enc_text(e, "trailer");
+  enc_bool(e, true);
+  enc_text(e, "exit");
+  enc_text(e, t->exit);
+  enc_text(e, "last_complete_tick");
+  enc_int(e, t->last_complete_tick);
+  enc_text(e, "samples");
+  enc_uint(e, t->samples);
+  enc_text(e, "counts");
+  enc_map(e, (size_t)t->n_counts);
+  for (int i = 0; i < t->n_counts; i++) {
+    enc_text(e, t->counts[i].topic);
+    enc_uint(e, t->counts[i].count);
+  }
+}
+
+/* ---- writer ---- */
+
+struct cfs_log_writer {
+  FILE *file;
+  char *path;
+  log_encoder enc;
+  uint64_t bytes;
+  uint64_t samples;
+  int n_counts;
+  cfs_log_count counts[CFS_LOG_MAX_TOPICS];
+  bool failed;
+  char err[LOG_MSG_LEN];
+};
+
+static int writer_fail(cfs_log_writer *w, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+static int writer_fail(cfs_log_writer *w, const char *fmt, ...) {
+  char detail[LOG_MSG_LEN];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  snprintf(w->err, sizeof w->err, "%s: %s", w->path, detail);
+  w->failed = true;
+  return -1;
+}
+
+/* Encodes one item (growing the buffer until it fits) and writes it with one fwrite. */
+static int writer_emit(cfs_log_writer *w, void (*encode)(log_encoder *, const void *),
+                       const void *item) {
+  for (;;) {
+    w->enc.len = 0;
+    w->enc.full = false;
+    encode(&w->enc, item);
+    if (!w->enc.full) break;
+    size_t cap = w->enc.cap * 2;
+    unsigned char *buf = realloc(w->enc.buf, cap);
+    if (buf == NULL)
+      return writer_fail(w, "out of memory encoding an item of over %zu bytes", cap / 2);
+    w->enc.buf = buf;
+    w->enc.cap = cap;
+  }
+  if (fwrite(w->enc.buf, 1, w->enc.len, w->file) != w->enc.len)
+    return writer_fail(w, "write failed at byte %llu: %s", (unsigned long long)w->bytes,
+                       strerror(errno));
+  w->bytes += w->enc.len;
+  return 0;
+}
+
+static int count_index(cfs_log_writer *w, const char *topic) {
+  for (int i = 0; i < w->n_counts; i++)
+    if (strcmp(w->counts[i].topic, topic) == 0) return i;
+  if (w->n_counts == CFS_LOG_MAX_TOPICS) return -1;
+  cfs_log_count *c = &w->counts[w->n_counts];
+  snprintf(c->topic, sizeof c->topic, "%s", topic);
+  c->count = 0;
+  return w->n_counts++;
+}
+
+static int check_header(const cfs_log_header *h, char *err, size_t errlen) {
+  if (h->run_id == NULL || h->scenario == NULL) {
+    format_message(err, errlen, "header needs run_id and scenario");
+    return -1;
+  }
+  if (h->base_rate_hz == 0) {
+    format_message(err, errlen, "header base_rate_hz must be positive");
+    return -1;
+  }
+  if ((h->n_params > 0 && h->params == NULL) ||
+      (h->n_participants > 0 && h->participants == NULL) ||
+      (h->n_topics > 0 && h->topics == NULL)) {
+    format_message(err, errlen, "header has a count without its array");
+    return -1;
+  }
+  for (size_t i = 0; i < h->n_params; i++)
+    if (h->params[i].key == NULL || h->params[i].value == NULL) {
+      format_message(err, errlen, "header parameter %zu has no key or value", i);
+      return -1;
+    }
+  for (size_t i = 0; i < h->n_participants; i++)
+    if (h->participants[i].name == NULL || h->participants[i].role == NULL) {
+      format_message(err, errlen, "header participant %zu has no name or role", i);
+      return -1;
+    }
+  if (h->n_topics > CFS_LOG_MAX_TOPICS) {
+    format_message(err, errlen, "header declares %zu topics, at most %d fit the trailer",
+                   h->n_topics, CFS_LOG_MAX_TOPICS);
+    return -1;
+  }
+  for (size_t i = 0; i < h->n_topics; i++)
+    if (h->topics[i].topic == NULL || h->topics[i].type == NULL ||
+        strlen(h->topics[i].topic) >= CFS_LOG_NAME_LEN) {
+      format_message(err, errlen, "header topic %zu needs a name shorter than %d and a type", i,
+                     CFS_LOG_NAME_LEN);
+      return -1;
+    }
+  return 0;
+}
+
+cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, char *err,
+                                    size_t errlen) {
+  char detail[LOG_MSG_LEN];
+  if (check_header(h, detail, sizeof detail) != 0) {
+    format_message(err, errlen, "%s: %s", path, detail);
+    return NULL;
+  }
+  cfs_log_writer *w = calloc(1, sizeof *w);
+  if (w == NULL) {
+    format_message(err, errlen, "%s: out of memory", path);
+    return NULL;
+  }
+  w->path = strdup(path);
+  w->enc.cap = LOG_INITIAL_BUFFER;
+  w->enc.buf = malloc(w->enc.cap);
+  if (w->path == NULL || w->enc.buf == NULL) {
+    format_message(err, errlen, "%s: out of memory", path);
+    free(w->enc.buf);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
+  w->file = fopen(path, "wb");
+  if (w->file == NULL) {
+    format_message(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+    free(w->enc.buf);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
+  /* header topics come first in the trailer counts, zero counts included */
+  for (size_t i = 0; i < h->n_topics; i++)
+    if (count_index(w, h->topics[i].topic) < 0) break;
+  if (writer_emit(w, encode_header, h) != 0) {
+    copy_message(err, errlen, w->err);
+    fclose(w->file);
+    free(w->enc.buf);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
+  return w;
+}
+
+int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
+  if (w->failed) return -1;
+  if (bounded_length(s->topic, sizeof s->topic) <= 0)
+    return writer_fail(w, "sample topic is empty or not NUL-terminated");
+  if (bounded_length(s->writer, sizeof s->writer) < 0)
+    return writer_fail(w, "sample writer name is not NUL-terminated");
+  if (s->n_fields < 0 || s->n_fields > CFS_LOG_MAX_FIELDS)
+    return writer_fail(w, "sample %s has %d fields (0..%d allowed)", s->topic, s->n_fields,
+                       CFS_LOG_MAX_FIELDS);
+  for (int i = 0; i < s->n_fields; i++) {
+    const cfs_log_field *f = &s->fields[i];
+    if (bounded_length(f->name, sizeof f->name) <= 0)
+      return writer_fail(w, "sample %s field %d has an empty or unterminated name", s->topic, i);
+    if (f->count < 0 || f->count > CFS_LOG_MAX_VALUES)
+      return writer_fail(w, "sample %s field %s has %d values (0..%d allowed)", s->topic, f->name,
+                         f->count, CFS_LOG_MAX_VALUES);
+  }
+  int c = count_index(w, s->topic);
+  if (c < 0)
+    return writer_fail(w, "topic %s would be topic number %d; at most %d are supported", s->topic,
+                       CFS_LOG_MAX_TOPICS + 1, CFS_LOG_MAX_TOPICS);
+  if (writer_emit(w, encode_sample, s) != 0) return -1;
+  w->counts[c].count++;
+  w->samples++;
+  return 0;
+}
+
+int cfs_log_flush(cfs_log_writer *w) {
+  if (w->failed) return -1;
+  if (fflush(w->file) != 0) return writer_fail(w, "flush failed: %s", strerror(errno));
+  return 0;
+}
+
+uint64_t cfs_log_writer_bytes(const cfs_log_writer *w) {
+  return w->bytes;
+}
+
+const char *cfs_log_writer_error(const cfs_log_writer *w) {
+  return w->err;
+}
+
+int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err, size_t errlen) {
+  int rc = w->failed ? -1 : 0;
+  if (rc == 0 && (t == NULL || bounded_length(t->exit, sizeof t->exit) <= 0))
+    rc = writer_fail(w, "the trailer needs an exit text");
+  if (rc == 0) {
+    cfs_log_trailer out;
+    memset(&out, 0, sizeof out);
+    memcpy(out.exit, t->exit, sizeof out.exit);
+    out.last_complete_tick = t->last_complete_tick;
+    out.samples = w->samples;
+    out.n_counts = w->n_counts;
+    memcpy(out.counts, w->counts, sizeof out.counts);
+    rc = writer_emit(w, encode_trailer, &out);
+  }
+  if (rc == 0 && fflush(w->file) != 0) rc = writer_fail(w, "flush failed: %s", strerror(errno));
+  /* fsync is refused (EINVAL) by pipes and character devices, which have nothing to sync */
+  if (rc == 0 && fsync(fileno(w->file)) != 0 && errno != EINVAL)
+    rc = writer_fail(w, "fsync failed: %s", strerror(errno));
+  if (fclose(w->file) != 0 && rc == 0) rc = writer_fail(w, "close failed: %s", strerror(errno));
+  if (rc != 0) copy_message(err, errlen, w->err);
+  free(w->enc.buf);
+  free(w->path);
+  free(w);
+  return rc;
+}
+
+/* ---- decoder: one token per cbor_stream_decode call ---- */
+
+typedef enum {
+  TOK_UINT,
+  TOK_NEGINT, /* value is -1 - u */
+  TOK_BYTES,
+  TOK_TEXT,
+  TOK_ARRAY,
+  TOK_MAP,
+  TOK_TAG,
+  TOK_FLOAT,
+  TOK_BOOL,
+  TOK_NULL,
+  TOK_UNDEFINED,
+  TOK_INDEFINITE, /* start of an indefinite-length item: cfsim never writes these */
+  TOK_BREAK
+} log_token_kind;
+
+typedef struct {
+  log_token_kind kind;
+  uint64_t u; /* integer value, collection size or tag */
+  double d;
+  bool b;
+  const unsigned char *str; /* TOK_TEXT and TOK_BYTES: points into the file data */
+  size_t len;
+} log_token;
+
+static void tok_uint(void *c, uint64_t v) {
+  log_token *t = c;
+  t->kind = TOK_UINT;
+  t->u = v;
+}
+static void tok_negint(void *c, uint64_t v) {
+  log_token *t = c;
+  t->kind = TOK_NEGINT;
+  t->u = v;
+}
+static void tok_uint8(void *c, uint8_t v) {
+  tok_uint(c, v);
+}
+static void tok_uint16(void *c, uint16_t v) {
+  tok_uint(c, v);
+}
+static void tok_uint32(void *c, uint32_t v) {
+  tok_uint(c, v);
+}
+static void tok_uint64(void *c, uint64_t v) {
+  tok_uint(c, v);
+}
+static void tok_negint8(void *c, uint8_t v) {
+  tok_negint(c, v);
+}
+static void tok_negint16(void *c, uint16_t v) {
+  tok_negint(c, v);
+}
+static void tok_negint32(void *c, uint32_t v) {
+  tok_negint(c, v);
+}
+static void tok_negint64(void *c, uint64_t v) {
+  tok_negint(c, v);
+}
+static void tok_string(void *c, cbor_data data, size_t len, log_token_kind kind) {
+  log_token *t = c;
+  t->kind = kind;
+  t->str = data;
+  t->len = len;
+}
+static void tok_text(void *c, cbor_data data, size_t len) {
+  tok_string(c, data, len, TOK_TEXT);
+}
+static void tok_bytes(void *c, cbor_data data, size_t len) {
+  tok_string(c, data, len, TOK_BYTES);
+}
+static void tok_collection(void *c, size_t n, log_token_kind kind) {
+  log_token *t = c;
+  t->kind = kind;
+  t->u = n;
+}
+static void tok_array(void *c, size_t n) {
+  tok_collection(c, n, TOK_ARRAY);
+}
+static void tok_map(void *c, size_t n) {
+  tok_collection(c, n, TOK_MAP);
+}
+static void tok_tag(void *c, uint64_t v) {
+  log_token *t = c;
+  t->kind = TOK_TAG;
+  t->u = v;
+}
+static void tok_double(void *c, double v) {
+  log_token *t = c;
+  t->kind = TOK_FLOAT;
+  t->d = v;
+}
+static void tok_float(void *c, float v) {
+  tok_double(c, v);
+}
+static void tok_bool(void *c, bool v) {
+  log_token *t = c;
+  t->kind = TOK_BOOL;
+  t->b = v;
+}
+static void tok_simple(void *c, log_token_kind kind) {
+  log_token *t = c;
+  t->kind = kind;
+}
+static void tok_null(void *c) {
+  tok_simple(c, TOK_NULL);
+}
+static void tok_undefined(void *c) {
+  tok_simple(c, TOK_UNDEFINED);
+}
+static void tok_indefinite(void *c) {
+  tok_simple(c, TOK_INDEFINITE);
+}
+static void tok_break(void *c) {
+  tok_simple(c, TOK_BREAK);
+}
+
+static const struct cbor_callbacks log_token_callbacks = {
+    .uint8 = tok_uint8,
+    .uint16 = tok_uint16,
+    .uint32 = tok_uint32,
+    .uint64 = tok_uint64,
+    .negint8 = tok_negint8,
+    .negint16 = tok_negint16,
+    .negint32 = tok_negint32,
+    .negint64 = tok_negint64,
+    .byte_string_start = tok_indefinite,
+    .byte_string = tok_bytes,
+    .string = tok_text,
+    .string_start = tok_indefinite,
+    .indef_array_start = tok_indefinite,
+    .array_start = tok_array,
+    .indef_map_start = tok_indefinite,
+    .map_start = tok_map,
+    .tag = tok_tag,
+    .float2 = tok_float,
+    .float4 = tok_float,
+    .float8 = tok_double,
+    .undefined = tok_undefined,
+    .null = tok_null,
+    .boolean = tok_bool,
+    .indef_break = tok_break,
+};
+
+typedef enum { DEC_OK, DEC_TRUNCATED, DEC_MALFORMED, DEC_UNSUPPORTED } log_decode;
+
+/* Decodes the token at *pos (data ends at end) and advances *pos past it. */
+static log_decode next_token(const unsigned char *data, size_t end, size_t *pos, log_token *t) {
+  if (*pos >= end) return DEC_TRUNCATED;
+  struct cbor_decoder_result r =
+      cbor_stream_decode(data + *pos, end - *pos, &log_token_callbacks, t);
+  switch (r.status) {
+  case CBOR_DECODER_FINISHED:
+    *pos += r.read;
+    return DEC_OK;
+  case CBOR_DECODER_NEDATA:
+    return DEC_TRUNCATED;
+  default:
+    return DEC_MALFORMED;
+  }
+}
+
+/* Skips one complete data item at *pos. On failure *bad is the offset of the offending token.
+ * Every element takes at least one byte, so a garbage count runs out of data instead of
+ * looping or allocating. */
+static log_decode skip_item(const unsigned char *data, size_t end, size_t *pos, int depth,
+                            size_t *bad) {
+  size_t at = *pos;
+  log_token t;
+  log_decode d = next_token(data, end, pos, &t);
+  if (d != DEC_OK) {
+    *bad = at;
+    return d;
+  }
+  if (t.kind == TOK_INDEFINITE || t.kind == TOK_BREAK || depth >= LOG_MAX_DEPTH) {
+    *bad = at;
+    return DEC_UNSUPPORTED;
+  }
+  uint64_t children = 0;
+  if (t.kind == TOK_ARRAY) children = t.u;
+  if (t.kind == TOK_MAP) children = t.u; /* twice: key and value */
+  if (t.kind == TOK_TAG) children = 1;
+  for (uint64_t i = 0; i < children; i++) {
+    d = skip_item(data, end, pos, depth + 1, bad);
+    if (d == DEC_OK && t.kind == TOK_MAP) d = skip_item(data, end, pos, depth + 1, bad);
+    if (d != DEC_OK) return d;
+  }
+  return DEC_OK;
+}
+
+/* ---- reader ---- */
+
+struct cfs_log_reader {
+  char *path;
+  unsigned char *data;
+  size_t size;
+  size_t pos;        /* start of the next item */
+  size_t item_start; /* start of the item the last sample came from */
+  uint64_t samples;
+  cfs_log_status status;
+  char msg[LOG_MSG_LEN];
+  cfs_log_trailer trailer;
+  /* header storage */
+  char *arena;
+  size_t arena_used, arena_cap;
+  cfs_log_param *params;
+  cfs_log_participant *participants;
+  cfs_log_topic *topics;
+};
+
+/* Shape checks of one well-formed item: `what` names it in messages. */
+typedef struct {
+  cfs_log_reader *r;
+  const char *what;
+  size_t start, end;
+} log_item;
+
+typedef struct {
+  const unsigned char *key;
+  size_t key_len;
+  size_t value_pos;
+} log_entry;
+
+typedef struct {
+  size_t n;
+  log_entry e[LOG_MAX_KEYS];
+} log_map;
+
+static int reader_fail(cfs_log_reader *r, cfs_log_status status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int reader_fail(cfs_log_reader *r, cfs_log_status status, const char *fmt, ...) {
+  char detail[LOG_MSG_LEN];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  snprintf(r->msg, sizeof r->msg, "%s: %s", r->path, detail);
+  r->status = status;
+  return -1;
+}
+
+static int shape_fail(const log_item *it, size_t at, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int shape_fail(const log_item *it, size_t at, const char *fmt, ...) {
+  char detail[LOG_MSG_LEN];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  return reader_fail(it->r, CFS_LOG_CORRUPT, "byte %zu: %s item at byte %zu: %s", at, it->what,
+                     it->start, detail);
+}
+
+/* Decodes one token inside an item already known to be well formed. */
+static int item_token(const log_item *it, size_t *pos, log_token *t) {
+  size_t at = *pos;
+  if (next_token(it->r->data, it->end, pos, t) != DEC_OK)
+    return shape_fail(it, at, "undecodable token");
+  return 0;
+}
+
+static int item_skip(const log_item *it, size_t *pos) {
+  size_t bad = *pos;
+  if (skip_item(it->r->data, it->end, pos, 0, &bad) != DEC_OK)
+    return shape_fail(it, bad, "undecodable item");
+  return 0;
+}
+
+/* Indexes the map at *pos (keys must be text) and moves *pos past it. */
+static int item_map(const log_item *it, size_t *pos, const char *name, log_map *m) {
+  size_t at = *pos;
+  log_token t;
+  if (item_token(it, pos, &t) != 0) return -1;
+  if (t.kind != TOK_MAP) return shape_fail(it, at, "%s is not a map", name);
+  m->n = 0;
+  for (uint64_t i = 0; i < t.u; i++) {
+    size_t key_at = *pos;
+    log_token key;
+    if (item_token(it, pos, &key) != 0) return -1;
+    if (key.kind != TOK_TEXT) return shape_fail(it, key_at, "a key of %s is not text", name);
+    if (m->n < LOG_MAX_KEYS) m->e[m->n++] = (log_entry){key.str, key.len, *pos};
+    if (item_skip(it, pos) != 0) return -1;
+  }
+  return 0;
+}
+
+static const log_entry *map_find(const log_map *m, const char *key) {
+  size_t n = strlen(key);
+  for (size_t i = 0; i < m->n; i++)
+    if (m->e[i].key_len == n && memcmp(m->e[i].key, key, n) == 0) return &m->e[i];
+  return NULL;
+}
+
+/* Finds key in m and decodes the token of its value. */
+static int map_token(const log_item *it, const log_map *m, const char *key, size_t *at,
+                     log_token *t) {
+  const log_entry *e = map_find(m, key);
+  *at = it->start;
+  if (e == NULL) return shape_fail(it, it->start, "missing key \"%s\"", key);
+  *at = e->value_pos;
+  size_t pos = e->value_pos;
+  return item_token(it, &pos, t);
+}
+
+static int token_text(const log_item *it, size_t at, const log_token *t, const char *name,
+                      char *buf, size_t cap) {
+  if (t->kind != TOK_TEXT) return shape_fail(it, at, "\"%s\" is not text", name);
+  if (t->len >= cap)
+    return shape_fail(it, at, "\"%s\" is %zu bytes long, at most %zu fit", name, t->len, cap - 1);
+  if (memchr(t->str, '\0', t->len) != NULL)
+    return shape_fail(it, at, "\"%s\" contains a NUL byte", name);
+  memcpy(buf, t->str, t->len);
+  buf[t->len] = '\0';
+  return 0;
+}
+
+static int map_text(const log_item *it, const log_map *m, const char *key, char *buf, size_t cap) {
+  size_t at;
+  log_token t;
+  if (map_token(it, m, key, &at, &t) != 0) return -1;
+  return token_text(it, at, &t, key, buf, cap);
+}
+
+static int map_uint(const log_item *it, const log_map *m, const char *key, uint64_t max,
+                    uint64_t *out) {
+  size_t at;
+  log_token t;
+  if (map_token(it, m, key, &at, &t) != 0) return -1;
+  if (t.kind != TOK_UINT) return shape_fail(it, at, "\"%s\" is not an unsigned integer", key);
+  if (t.u > max)
+    return shape_fail(it, at, "\"%s\" = %llu exceeds %llu", key, (unsigned long long)t.u,
+                      (unsigned long long)max);
+  *out = t.u;
+  return 0;
+}
+
+static int map_int(const log_item *it, const log_map *m, const char *key, int64_t *out) {
+  size_t at;
+  log_token t;
+  if (map_token(it, m, key, &at, &t) != 0) return -1;
+  if ((t.kind != TOK_UINT && t.kind != TOK_NEGINT) || t.u > (uint64_t)INT64_MAX)
+    return shape_fail(it, at, "\"%s\" is not a 64-bit signed integer", key);
+  *out = t.kind == TOK_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
+  return 0;
+}
+
+static bool token_number(const log_token *t, double *out) {
+  switch (t->kind) {
+  case TOK_FLOAT:
+    *out = t->d;
+    return true;
+  case TOK_UINT:
+    *out = (double)t->u;
+    return true;
+  case TOK_NEGINT:
+    *out = -1.0 - (double)t->u;
+    return true;
+  default:
+    return false;
+  }
+}
+
+/* Copies a string of the header item into the reader's arena (sized to the item, which holds
+ * every string plus at least one header byte each, so it cannot run out). */
+static int arena_text(const log_item *it, size_t at, const log_token *t, const char *name,
+                      const char **out) {
+  cfs_log_reader *r = it->r;
+  if (t->kind != TOK_TEXT) return shape_fail(it, at, "%s is not text", name);
+  if (r->arena_cap - r->arena_used < t->len + 1)
+    return shape_fail(it, at, "%s does not fit the header storage", name);
+  if (memchr(t->str, '\0', t->len) != NULL)
+    return shape_fail(it, at, "%s contains a NUL byte", name);
+  char *s = r->arena + r->arena_used;
+  memcpy(s, t->str, t->len);
+  s[t->len] = '\0';
+  r->arena_used += t->len + 1;
+  *out = s;
+  return 0;
+}
+
+static int map_arena_text(const log_item *it, const log_map *m, const char *key, const char **out) {
+  size_t at;
+  log_token t;
+  if (map_token(it, m, key, &at, &t) != 0) return -1;
+  char name[64];
+  snprintf(name, sizeof name, "\"%s\"", key);
+  return arena_text(it, at, &t, name, out);
+}
+
+/* Decodes the array header at the value of key; *pos is left at its first element. */
+static int map_array(const log_item *it, const log_map *m, const char *key, size_t *pos,
+                     uint64_t *n) {
+  log_token t;
+  size_t at;
+  if (map_token(it, m, key, &at, &t) != 0) return -1;
+  if (t.kind != TOK_ARRAY) return shape_fail(it, at, "\"%s\" is not an array", key);
+  *pos = at;
+  if (item_token(it, pos, &t) != 0) return -1;
+  *n = t.u;
+  return 0;
+}
+
+static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h) {
+  size_t pos = it->start;
+  log_map m;
+  log_token t;
+  size_t at;
+  if (item_map(it, &pos, "the header", &m) != 0) return -1;
+  if (map_find(&m, "format") == NULL)
+    return shape_fail(it, it->start, "not a cfsim log (no \"format\" key)");
+  if (map_token(it, &m, "format", &at, &t) != 0) return -1;
+  if (t.kind != TOK_TEXT || t.len != strlen(CFS_LOG_FORMAT) ||
+      memcmp(t.str, CFS_LOG_FORMAT, t.len) != 0)
+    return shape_fail(it, at, "not a cfsim log (\"format\" is not \"%s\")", CFS_LOG_FORMAT);
+  uint64_t version, seed, rate;
+  if (map_uint(it, &m, "version", UINT64_MAX, &version) != 0) return -1;
+  if (version != CFS_LOG_VERSION)
+    return shape_fail(it, it->start, "log version %llu is not supported (this build reads %d)",
+                      (unsigned long long)version, CFS_LOG_VERSION);
+
+  memset(h, 0, sizeof *h);
+  r->arena_cap = it->end - it->start;
+  r->arena = malloc(r->arena_cap);
+  if (r->arena == NULL) return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
+  if (map_arena_text(it, &m, "run_id", &h->run_id) != 0 ||
+      map_arena_text(it, &m, "scenario", &h->scenario) != 0 ||
+      map_uint(it, &m, "seed", UINT64_MAX, &seed) != 0 ||
+      map_uint(it, &m, "base_rate_hz", UINT32_MAX, &rate) != 0 ||
+      map_int(it, &m, "end_tick", &h->end_tick) != 0)
+    return -1;
+  h->seed = seed;
+  h->base_rate_hz = (uint32_t)rate;
+  if (rate == 0) return shape_fail(it, it->start, "\"base_rate_hz\" is 0");
+
+  /* params: a map text -> text; its size is bounded by the item length, so calloc is safe */
+  if (map_token(it, &m, "params", &at, &t) != 0) return -1;
+  if (t.kind != TOK_MAP) return shape_fail(it, at, "\"params\" is not a map");
+  pos = at;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  r->params = calloc(t.u > 0 ? t.u : 1, sizeof *r->params);
+  if (r->params == NULL) return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
+  for (uint64_t i = 0; i < t.u; i++) {
+    log_token key, value;
+    size_t key_at = pos;
+    if (item_token(it, &pos, &key) != 0 ||
+        arena_text(it, key_at, &key, "a parameter key", &r->params[i].key) != 0)
+      return -1;
+    size_t value_at = pos;
+    if (item_token(it, &pos, &value) != 0 ||
+        arena_text(it, value_at, &value, "a parameter value", &r->params[i].value) != 0)
+      return -1;
+  }
+  h->params = r->params;
+  h->n_params = (size_t)t.u;
+
+  uint64_t n;
+  if (map_array(it, &m, "participants", &pos, &n) != 0) return -1;
+  r->participants = calloc(n > 0 ? n : 1, sizeof *r->participants);
+  if (r->participants == NULL)
+    return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
+  for (uint64_t i = 0; i < n; i++) {
+    log_map pm;
+    if (item_map(it, &pos, "a participant", &pm) != 0 ||
+        map_arena_text(it, &pm, "name", &r->participants[i].name) != 0 ||
+        map_arena_text(it, &pm, "role", &r->participants[i].role) != 0)
+      return -1;
+  }
+  h->participants = r->participants;
+  h->n_participants = (size_t)n;
+
+  if (map_array(it, &m, "topics", &pos, &n) != 0) return -1;
+  r->topics = calloc(n > 0 ? n : 1, sizeof *r->topics);
+  if (r->topics == NULL) return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
+  for (uint64_t i = 0; i < n; i++) {
+    log_map tm;
+    if (item_map(it, &pos, "a topic", &tm) != 0 ||
+        map_arena_text(it, &tm, "topic", &r->topics[i].topic) != 0 ||
+        map_arena_text(it, &tm, "type", &r->topics[i].type) != 0 ||
+        map_int(it, &tm, "period_ticks", &r->topics[i].period_ticks) != 0)
+      return -1;
+  }
+  h->topics = r->topics;
+  h->n_topics = (size_t)n;
+  return 0;
+}
+
+static int parse_fields(const log_item *it, const log_map *m, cfs_log_sample *s) {
+  size_t pos;
+  log_token t;
+  if (map_token(it, m, "fields", &pos, &t) != 0) return -1;
+  if (t.kind != TOK_MAP) return shape_fail(it, pos, "\"fields\" is not a map");
+  if (t.u > CFS_LOG_MAX_FIELDS)
+    return shape_fail(it, pos, "%llu fields, at most %d fit", (unsigned long long)t.u,
+                      CFS_LOG_MAX_FIELDS);
+  if (item_token(it, &pos, &t) != 0) return -1;
+  s->n_fields = (int)t.u;
+  for (int i = 0; i < s->n_fields; i++) {
+    cfs_log_field *f = &s->fields[i];
+    size_t at = pos;
+    log_token key, value;
+    if (item_token(it, &pos, &key) != 0 ||
+        token_text(it, at, &key, "field name", f->name, sizeof f->name) != 0)
+      return -1;
+    at = pos;
+    if (item_token(it, &pos, &value) != 0) return -1;
+    if (token_number(&value, &f->v[0])) {
+      f->count = 1;
+      continue;
+    }
+    if (value.kind != TOK_ARRAY)
+      return shape_fail(it, at, "field \"%s\" is not a number or an array of numbers", f->name);
+    if (value.u > CFS_LOG_MAX_VALUES)
+      return shape_fail(it, at, "field \"%s\" has %llu values, at most %d fit", f->name,
+                        (unsigned long long)value.u, CFS_LOG_MAX_VALUES);
+    f->count = (int)value.u;
+    for (int k = 0; k < f->count; k++) {
+      at = pos;
+      if (item_token(it, &pos, &value) != 0) return -1;
+      if (!token_number(&value, &f->v[k]))
+        return shape_fail(it, at, "value %d of field \"%s\" is not a number", k, f->name);
+    }
+  }
+  return 0;
+}
+
+static int parse_sample(const log_item *it, const log_map *m, cfs_log_sample *s) {
+  uint64_t vehicle;
+  memset(s, 0, sizeof *s);
+  if (map_text(it, m, "topic", s->topic, sizeof s->topic) != 0 ||
+      map_uint(it, m, "vehicle", UINT32_MAX, &vehicle) != 0 ||
+      map_int(it, m, "tick", &s->tick) != 0 ||
+      map_text(it, m, "writer", s->writer, sizeof s->writer) != 0)
+    return -1;
+  s->vehicle = (uint32_t)vehicle;
+  return parse_fields(it, m, s);
+}
+
+static int parse_trailer(const log_item *it, const log_map *m, cfs_log_trailer *t) {
+  size_t at;
+  log_token tok;
+  memset(t, 0, sizeof *t);
+  if (map_token(it, m, "trailer", &at, &tok) != 0) return -1;
+  if (tok.kind != TOK_BOOL || !tok.b) return shape_fail(it, at, "\"trailer\" is not true");
+  if (map_text(it, m, "exit", t->exit, sizeof t->exit) != 0 ||
+      map_int(it, m, "last_complete_tick", &t->last_complete_tick) != 0 ||
+      map_uint(it, m, "samples", UINT64_MAX, &t->samples) != 0)
+    return -1;
+  size_t pos;
+  if (map_token(it, m, "counts", &pos, &tok) != 0) return -1;
+  if (tok.kind != TOK_MAP) return shape_fail(it, pos, "\"counts\" is not a map");
+  if (tok.u > CFS_LOG_MAX_TOPICS)
+    return shape_fail(it, pos, "counts for %llu topics, at most %d fit", (unsigned long long)tok.u,
+                      CFS_LOG_MAX_TOPICS);
+  if (item_token(it, &pos, &tok) != 0) return -1;
+  t->n_counts = (int)tok.u;
+  for (int i = 0; i < t->n_counts; i++) {
+    cfs_log_count *c = &t->counts[i];
+    log_token key, value;
+    at = pos;
+    if (item_token(it, &pos, &key) != 0 ||
+        token_text(it, at, &key, "count topic", c->topic, sizeof c->topic) != 0)
+      return -1;
+    at = pos;
+    if (item_token(it, &pos, &value) != 0) return -1;
+    if (value.kind != TOK_UINT)
+      return shape_fail(it, at, "count of \"%s\" is not an unsigned integer", c->topic);
+    c->count = value.u;
+  }
+  return 0;
+}
+
+/* Finds the extent of the item at r->pos; a failure says whether the file was cut short inside
+ * it or holds bytes that are not CBOR. */
+static int next_item(cfs_log_reader *r, const char *what, log_item *it) {
+  size_t pos = r->pos, bad = r->pos;
+  switch (skip_item(r->data, r->size, &pos, 0, &bad)) {
+  case DEC_OK:
+    *it = (log_item){r, "header", r->pos, pos};
+    return 0;
+  case DEC_TRUNCATED:
+    return reader_fail(r, CFS_LOG_CUT_SHORT,
+                       "truncated %s at byte %zu: the file ends at byte %zu inside it, "
+                       "after %llu samples (run was cut short)",
+                       what, r->pos, r->size, (unsigned long long)r->samples);
+  case DEC_MALFORMED:
+    return reader_fail(r, CFS_LOG_CORRUPT,
+                       "byte %zu: not valid CBOR (in the %s starting at byte %zu, after "
+                       "%llu samples)",
+                       bad, what, r->pos, (unsigned long long)r->samples);
+  default:
+    return reader_fail(r, CFS_LOG_CORRUPT,
+                       "byte %zu: indefinite-length or too deeply nested CBOR, which cfsim "
+                       "never writes (in the %s starting at byte %zu, after %llu samples)",
+                       bad, what, r->pos, (unsigned long long)r->samples);
+  }
+}
+
+static int read_file(const char *path, unsigned char **data, size_t *size, char *err,
+                     size_t errlen) {
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) {
+    format_message(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    return -1;
+  }
+  struct stat st;
+  if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    format_message(err, errlen, "%s: not a regular file", path);
+    fclose(f);
+    return -1;
+  }
+  *size = (size_t)st.st_size;
+  *data = malloc(*size > 0 ? *size : 1);
+  if (*data == NULL) {
+    format_message(err, errlen, "%s: out of memory for %zu bytes", path, *size);
+    fclose(f);
+    return -1;
+  }
+  size_t got = fread(*data, 1, *size, f);
+  int read_errno = errno;
+  fclose(f);
+  if (got != *size) {
+    format_message(err, errlen, "%s: read %zu of %zu bytes: %s", path, got, *size,
+                   strerror(read_errno));
+    free(*data);
+    return -1;
+  }
+  return 0;
+}
+
+cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, char *err,
+                                    size_t errlen) {
+  cfs_log_reader *r = calloc(1, sizeof *r);
+  if (r == NULL || (r->path = strdup(path)) == NULL) {
+    format_message(err, errlen, "%s: out of memory", path);
+    free(r);
+    return NULL;
+  }
+  if (read_file(path, &r->data, &r->size, err, errlen) != 0) {
+    free(r->path);
+    free(r);
+    return NULL;
+  }
+  log_item it = {0};
+  int rc;
+  if (r->size == 0)
+    rc = reader_fail(r, CFS_LOG_CUT_SHORT, "empty file, no header (run was cut short)");
+  else
+    rc = next_item(r, "header item", &it);
+  if (rc == 0) rc = parse_header(r, &it, h_out);
+  if (rc != 0) {
+    copy_message(err, errlen, r->msg);
+    cfs_log_reader_close(r);
+    return NULL;
+  }
+  r->pos = it.end;
+  r->status = CFS_LOG_READING;
+  return r;
+}
+
+int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, size_t errlen) {
+  if (r->status == CFS_LOG_COMPLETE) return 0;
+  if (r->status != CFS_LOG_READING) {
+    copy_message(err, errlen, r->msg);
+    return -1;
+  }
+  if (r->pos == r->size) {
+    reader_fail(r, CFS_LOG_CUT_SHORT,
+                "log ends without trailer after %llu samples (run was cut short) at byte %zu",
+                (unsigned long long)r->samples, r->pos);
+    copy_message(err, errlen, r->msg);
+    return -1;
+  }
+  log_item it = {0};
+  log_map m;
+  int rc = next_item(r, "item", &it);
+  size_t pos = it.start;
+  it.what = "sample";
+  if (rc == 0) rc = item_map(&it, &pos, "the item", &m);
+  if (rc == 0 && map_find(&m, "trailer") != NULL) {
+    it.what = "trailer";
+    if (parse_trailer(&it, &m, &r->trailer) != 0) {
+      rc = -1;
+    } else if (r->trailer.samples != r->samples) {
+      rc = reader_fail(r, CFS_LOG_CORRUPT,
+                       "byte %zu: the trailer counts %llu samples but the log holds %llu", it.start,
+                       (unsigned long long)r->trailer.samples, (unsigned long long)r->samples);
+    } else if (it.end != r->size) {
+      rc = reader_fail(r, CFS_LOG_CORRUPT, "byte %zu: %zu bytes of data after the trailer", it.end,
+                       r->size - it.end);
+    } else {
+      r->pos = it.end;
+      r->status = CFS_LOG_COMPLETE;
+      return 0;
+    }
+  } else if (rc == 0) {
+    rc = parse_sample(&it, &m, s_out);
+  }
+  if (rc != 0) {
+    copy_message(err, errlen, r->msg);
+    return -1;
+  }
+  r->item_start = it.start;
+  r->pos = it.end;
+  r->samples++;
+  return 1;
+}
+
+cfs_log_status cfs_log_reader_status(const cfs_log_reader *r) {
+  return r->status;
+}
+
+const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r) {
+  return r->status == CFS_LOG_COMPLETE ? &r->trailer : NULL;
+}
+
+uint64_t cfs_log_reader_samples(const cfs_log_reader *r) {
+  return r->samples;
+}
+
+size_t cfs_log_reader_valid_bytes(const cfs_log_reader *r) {
+  return r->pos;
+}
+
+size_t cfs_log_reader_item_offset(const cfs_log_reader *r) {
+  return r->item_start;
+}
+
+const char *cfs_log_reader_path(const cfs_log_reader *r) {
+  return r->path;
+}
+
+void cfs_log_reader_close(cfs_log_reader *r) {
+  if (r == NULL) return;
+  free(r->arena);
+  free(r->params);
+  free(r->participants);
+  free(r->topics);
+  free(r->data);
+  free(r->path);
+  free(r);
+}

@@ -1,0 +1,169 @@
+/* cfs_log: the run log, a CBOR sequence (RFC 8742) written and read with libcbor.
+ *
+ * A log is a header item, one item per sample, then a trailer item; items are concatenated with
+ * no outer array, so any CBOR tool can read it and a run that is killed leaves a valid prefix
+ * followed by at most one truncated item.
+ *
+ *   header  {"format": "cfsim-log", "version": 1, "run_id": text, "scenario": text, "seed": uint,
+ *            "base_rate_hz": uint, "end_tick": int, "params": {key: value-as-text},
+ *            "participants": [{"name", "role"}], "topics": [{"topic", "type", "period_ticks"}]}
+ *   sample  {"topic": text, "vehicle": uint, "tick": int, "writer": text,
+ *            "fields": {name: float64 | [float64...]}}
+ *   trailer {"trailer": true, "exit": "completed" | "aborted: <reason>",
+ *            "last_complete_tick": int, "samples": uint, "counts": {topic: uint}}
+ *
+ * This header has no libcbor or DDS types. Every function reports failure with a return code and
+ * a one-line message that names the file, the byte offset and what is wrong. */
+#ifndef CFS_LOG_H
+#define CFS_LOG_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define CFS_LOG_FORMAT "cfsim-log"
+#define CFS_LOG_VERSION 1
+
+#define CFS_LOG_NAME_LEN 32   /* field and topic names, including the terminating NUL */
+#define CFS_LOG_WRITER_LEN 64 /* sample writer (participant) name, including the NUL */
+#define CFS_LOG_MAX_VALUES 8  /* values per field */
+#define CFS_LOG_MAX_FIELDS 16 /* fields per sample */
+#define CFS_LOG_MAX_TOPICS 32 /* distinct topics per log (trailer counts) */
+#define CFS_LOG_EXIT_LEN 128  /* trailer exit text, including the NUL */
+
+/* ---- items ---- */
+
+typedef struct {
+  char name[CFS_LOG_NAME_LEN];
+  int count; /* number of values used in v; 1 is written as a bare number, else as an array */
+  double v[CFS_LOG_MAX_VALUES];
+} cfs_log_field;
+
+typedef struct {
+  char topic[CFS_LOG_NAME_LEN];
+  uint32_t vehicle;
+  int64_t tick; /* base-rate tick the sample belongs to */
+  char writer[CFS_LOG_WRITER_LEN];
+  int n_fields;
+  cfs_log_field fields[CFS_LOG_MAX_FIELDS];
+} cfs_log_sample;
+
+typedef struct {
+  const char *key;   /* resolved parameter key, "physics.mass" */
+  const char *value; /* its value as text, "0.027" */
+} cfs_log_param;
+
+typedef struct {
+  const char *name; /* participant name, "physics" */
+  const char *role; /* what it does, "object" */
+} cfs_log_participant;
+
+typedef struct {
+  const char *topic; /* shorter than CFS_LOG_NAME_LEN */
+  const char *type;  /* IDL type name */
+  int64_t period_ticks;
+} cfs_log_topic;
+
+/* The header never owns memory. For the writer, every pointer is the caller's and is read only
+ * during cfs_log_writer_open. The reader fills it with pointers into storage it owns, valid
+ * until cfs_log_reader_close. */
+typedef struct {
+  const char *run_id;
+  const char *scenario;
+  uint64_t seed;
+  uint32_t base_rate_hz;
+  int64_t end_tick; /* last tick the run is planned to complete */
+  const cfs_log_param *params;
+  size_t n_params;
+  const cfs_log_participant *participants;
+  size_t n_participants;
+  const cfs_log_topic *topics;
+  size_t n_topics;
+} cfs_log_header;
+
+typedef struct {
+  char topic[CFS_LOG_NAME_LEN];
+  uint64_t count;
+} cfs_log_count;
+
+typedef struct {
+  char exit[CFS_LOG_EXIT_LEN]; /* "completed" or "aborted: <reason>" */
+  int64_t last_complete_tick;  /* last tick every participant finished */
+  uint64_t samples;            /* filled by the writer; the caller's value is ignored */
+  int n_counts;                /* filled by the writer: header topics first, in order */
+  cfs_log_count counts[CFS_LOG_MAX_TOPICS];
+} cfs_log_trailer;
+
+/* Adds a field to s (count values from v). Returns 0, or -1 if the sample is full, the name does
+ * not fit or count is outside 0..CFS_LOG_MAX_VALUES. */
+int cfs_log_sample_add(cfs_log_sample *s, const char *name, const double *v, int count);
+
+/* The field called name, or NULL. */
+const cfs_log_field *cfs_log_sample_field(const cfs_log_sample *s, const char *name);
+
+/* ---- writer ---- */
+
+typedef struct cfs_log_writer cfs_log_writer;
+
+/* Creates (truncates) path and writes the header. NULL on failure with err set. */
+cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, char *err,
+                                    size_t errlen);
+
+/* Appends one sample. Each item is encoded into a reusable buffer and handed to stdio with one
+ * fwrite. Returns 0, or -1 (message in cfs_log_writer_error); after a failure every later call
+ * fails too. */
+int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s);
+
+/* fflush: the items written so far survive the process being killed. Returns 0 or -1. */
+int cfs_log_flush(cfs_log_writer *w);
+
+/* Bytes handed to the file so far (the offset the next item will start at). */
+uint64_t cfs_log_writer_bytes(const cfs_log_writer *w);
+
+/* The last failure, "" if none. */
+const char *cfs_log_writer_error(const cfs_log_writer *w);
+
+/* Writes the trailer (exit and last_complete_tick from t; samples and counts from what was
+ * written), flushes, fsyncs and closes. Always frees w. Returns 0, or -1 if anything failed,
+ * including an earlier write (message in err). */
+int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err, size_t errlen);
+
+/* ---- reader ---- */
+
+typedef enum {
+  CFS_LOG_READING,   /* more items may follow */
+  CFS_LOG_COMPLETE,  /* trailer seen, nothing after it */
+  CFS_LOG_CUT_SHORT, /* the file ends without a trailer, possibly inside an item */
+  CFS_LOG_CORRUPT    /* not CBOR, wrong item shape, or data contradicting the trailer */
+} cfs_log_status;
+
+typedef struct cfs_log_reader cfs_log_reader;
+
+/* Reads path into memory and decodes the header into h_out (see cfs_log_header for ownership).
+ * NULL on failure with err set. */
+cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, char *err,
+                                    size_t errlen);
+
+/* Returns 1 with the next sample in s_out, 0 at the clean end (trailer seen), or -1 with err
+ * set. Samples returned before an error remain valid (the valid prefix); after the end or an
+ * error, every later call returns the same result and message. */
+int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, size_t errlen);
+
+cfs_log_status cfs_log_reader_status(const cfs_log_reader *r);
+
+/* The trailer once cfs_log_reader_next returned 0, else NULL. */
+const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r);
+
+/* Samples returned so far. */
+uint64_t cfs_log_reader_samples(const cfs_log_reader *r);
+
+/* End of the last good item: the length of the valid prefix in bytes. */
+size_t cfs_log_reader_valid_bytes(const cfs_log_reader *r);
+
+/* Start of the item the last returned sample came from (for messages). */
+size_t cfs_log_reader_item_offset(const cfs_log_reader *r);
+
+const char *cfs_log_reader_path(const cfs_log_reader *r);
+
+void cfs_log_reader_close(cfs_log_reader *r);
+
+#endif

@@ -1,0 +1,517 @@
+/* cfs_log: round trip, truncation at every byte, corruption, missing trailer, writer checks. */
+#include "log_fixture.h"
+
+#include "cfs_log.h"
+
+#include <math.h>
+
+#define N_SAMPLES 6
+
+static const cfs_log_param test_params[] = {
+    {"physics.mass", "0.027"}, {"controller.rate_hz", "100"}, {"scenario.name", "paper/line"}};
+static const cfs_log_participant test_participants[] = {{"physics", "object"},
+                                                        {"controller", "node"}};
+static const cfs_log_topic test_topics[] = {
+    {"state", "cfsim::State", 5}, {"setpoint", "cfsim::Setpoint", 25}, {"unused", "cfsim::X", 1}};
+/* sample i's topic: counts are state 3, setpoint 2, unused 0, imu 1 */
+static const char *const sample_topics[N_SAMPLES] = {"state", "setpoint", "state",
+                                                     "state", "imu",      "setpoint"};
+
+static cfs_log_header test_header(void) {
+  cfs_log_header h = {
+      .run_id = "run-0001",
+      .scenario = "paper/line",
+      .seed = UINT64_MAX, /* largest CBOR unsigned */
+      .base_rate_hz = 1200,
+      .end_tick = 8755,
+      .params = test_params,
+      .n_params = 3,
+      .participants = test_participants,
+      .n_participants = 2,
+      .topics = test_topics,
+      .n_topics = 3,
+  };
+  return h;
+}
+
+/* Sample i: a 3-vector, a bare number, 4 and 8 values; sample 3 has 16 fields, sample 4
+ * non-finite and extreme doubles, sample 5 a negative tick and the largest vehicle id. */
+static cfs_log_sample make_sample(int i) {
+  cfs_log_sample s;
+  memset(&s, 0, sizeof s);
+  snprintf(s.topic, sizeof s.topic, "%s", sample_topics[i]);
+  s.vehicle = i == 5 ? UINT32_MAX : (uint32_t)i;
+  s.tick = i == 5 ? -7 : 5 * (int64_t)i;
+  snprintf(s.writer, sizeof s.writer, "writer-%d", i);
+  double pos[3] = {0.1 * i, -1.0 * i, 2.0 + i / 8.0};
+  double thrust = 0.5 * i + 0.25;
+  double pwm[4] = {1000.0 * i, 1001.5, 1002.25, -3.0};
+  double eight[8] = {1, 2, 3, 4, 5, 6, 7, 1.0 / 3.0};
+  assert_int_equal(cfs_log_sample_add(&s, "pos_m", pos, 3), 0);
+  assert_int_equal(cfs_log_sample_add(&s, "thrust_n", &thrust, 1), 0);
+  assert_int_equal(cfs_log_sample_add(&s, "pwm", pwm, 4), 0);
+  assert_int_equal(cfs_log_sample_add(&s, "eight", eight, 8), 0);
+  if (i == 3)
+    for (int k = 4; k < CFS_LOG_MAX_FIELDS; k++) {
+      char name[16];
+      double v = k * 1.25;
+      snprintf(name, sizeof name, "f%02d", k);
+      assert_int_equal(cfs_log_sample_add(&s, name, &v, 1), 0);
+    }
+  if (i == 4) {
+    double special[5] = {NAN, -0.0, 1e300, 4.9e-324, -INFINITY};
+    assert_int_equal(cfs_log_sample_add(&s, "special", special, 5), 0);
+  }
+  return s;
+}
+
+/* Offset of the first occurrence of needle in data[from, to), which must exist. */
+static size_t find_bytes(const unsigned char *data, size_t from, size_t to, const char *needle,
+                         size_t n) {
+  for (size_t i = from; i + n <= to; i++)
+    if (memcmp(data + i, needle, n) == 0) return i;
+  fail_msg("bytes not found");
+  return 0;
+}
+
+/* Equal field by field; doubles compared bit for bit (NaN, -0.0). */
+static void assert_sample_equal(const cfs_log_sample *a, const cfs_log_sample *b) {
+  assert_string_equal(a->topic, b->topic);
+  assert_int_equal(a->vehicle, b->vehicle);
+  assert_int_equal(a->tick, b->tick);
+  assert_string_equal(a->writer, b->writer);
+  assert_int_equal(a->n_fields, b->n_fields);
+  for (int i = 0; i < a->n_fields; i++) {
+    assert_string_equal(a->fields[i].name, b->fields[i].name);
+    assert_int_equal(a->fields[i].count, b->fields[i].count);
+    assert_memory_equal(a->fields[i].v, b->fields[i].v,
+                        (size_t)a->fields[i].count * sizeof(double));
+  }
+}
+
+/* Writes the test log; bounds[0] = end of the header, bounds[i] = end of sample i,
+ * bounds[N_SAMPLES + 1] = end of the trailer = file size. */
+static void write_test_log(const char *path, size_t bounds[N_SAMPLES + 2]) {
+  char err[256];
+  cfs_log_header h = test_header();
+  cfs_log_writer *w = cfs_log_writer_open(path, &h, err, sizeof err);
+  assert_non_null(w);
+  bounds[0] = cfs_log_writer_bytes(w);
+  for (int i = 0; i < N_SAMPLES; i++) {
+    cfs_log_sample s = make_sample(i);
+    assert_int_equal(cfs_log_write_sample(w, &s), 0);
+    bounds[i + 1] = cfs_log_writer_bytes(w);
+  }
+  assert_int_equal(cfs_log_flush(w), 0);
+  cfs_log_trailer t = {.exit = "completed", .last_complete_tick = 8755, .samples = 999};
+  assert_int_equal(cfs_log_writer_close(w, &t, err, sizeof err), 0);
+  size_t size;
+  free(read_all(path, &size));
+  bounds[N_SAMPLES + 1] = size;
+}
+
+static void test_round_trip(void **state) {
+  log_fixture *f = *state;
+  char path[128], err[256];
+  size_t bounds[N_SAMPLES + 2];
+  snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
+  write_test_log(path, bounds);
+
+  /* on disk: a one-value field is a bare float64 (0xfb), three values an array(3) of float64 */
+  size_t size;
+  unsigned char *data = read_all(path, &size);
+  find_bytes(data, 0, size,
+             "\x68"
+             "thrust_n"
+             "\xfb",
+             10);
+  find_bytes(data, 0, size,
+             "\x65"
+             "pos_m"
+             "\x83\xfb",
+             8);
+  free(data);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(path, &h, err, sizeof err);
+  assert_non_null(r);
+  assert_string_equal(h.run_id, "run-0001");
+  assert_string_equal(h.scenario, "paper/line");
+  assert_true(h.seed == UINT64_MAX);
+  assert_int_equal(h.base_rate_hz, 1200);
+  assert_int_equal(h.end_tick, 8755);
+  assert_int_equal(h.n_params, 3);
+  for (size_t i = 0; i < 3; i++) {
+    assert_string_equal(h.params[i].key, test_params[i].key);
+    assert_string_equal(h.params[i].value, test_params[i].value);
+  }
+  assert_int_equal(h.n_participants, 2);
+  assert_string_equal(h.participants[1].name, "controller");
+  assert_string_equal(h.participants[1].role, "node");
+  assert_int_equal(h.n_topics, 3);
+  for (size_t i = 0; i < 3; i++) {
+    assert_string_equal(h.topics[i].topic, test_topics[i].topic);
+    assert_string_equal(h.topics[i].type, test_topics[i].type);
+    assert_int_equal(h.topics[i].period_ticks, test_topics[i].period_ticks);
+  }
+  assert_null(cfs_log_reader_trailer(r));
+
+  for (int i = 0; i < N_SAMPLES; i++) {
+    cfs_log_sample got, want = make_sample(i);
+    assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 1);
+    assert_sample_equal(&got, &want);
+    assert_int_equal(cfs_log_reader_item_offset(r), bounds[i]);
+  }
+  /* spot checks of the decoded values themselves, not only equality with the input */
+  {
+    cfs_log_reader *r2 = cfs_log_reader_open(path, &h, err, sizeof err);
+    assert_non_null(r2);
+    cfs_log_sample s;
+    for (int i = 0; i < 5; i++)
+      assert_int_equal(cfs_log_reader_next(r2, &s, err, sizeof err), 1);
+    const cfs_log_field *sp = cfs_log_sample_field(&s, "special");
+    assert_non_null(sp);
+    assert_int_equal(sp->count, 5);
+    assert_true(isnan(sp->v[0]));
+    assert_true(sp->v[1] == 0.0 && signbit(sp->v[1]));
+    assert_true(sp->v[2] == 1e300);
+    assert_true(sp->v[3] == 4.9e-324);
+    assert_true(isinf(sp->v[4]) && sp->v[4] < 0);
+    const cfs_log_field *thrust = cfs_log_sample_field(&s, "thrust_n");
+    assert_int_equal(thrust->count, 1);
+    assert_true(thrust->v[0] == 2.25);
+    assert_int_equal(cfs_log_reader_next(r2, &s, err, sizeof err), 1);
+    assert_int_equal(s.tick, -7);
+    assert_true(s.vehicle == UINT32_MAX);
+    cfs_log_reader_close(r2);
+  }
+
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 0);
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 0); /* stays at the end */
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_COMPLETE);
+  assert_int_equal(cfs_log_reader_valid_bytes(r), bounds[N_SAMPLES + 1]);
+  const cfs_log_trailer *t = cfs_log_reader_trailer(r);
+  assert_non_null(t);
+  assert_string_equal(t->exit, "completed");
+  assert_int_equal(t->last_complete_tick, 8755);
+  assert_int_equal(t->samples, N_SAMPLES); /* the writer's count, not the caller's 999 */
+  assert_int_equal(t->n_counts, 4);
+  const char *topics[4] = {"state", "setpoint", "unused", "imu"};
+  const uint64_t counts[4] = {3, 2, 0, 1};
+  for (int i = 0; i < 4; i++) {
+    assert_string_equal(t->counts[i].topic, topics[i]);
+    assert_int_equal(t->counts[i].count, counts[i]);
+  }
+  assert_int_equal(cfs_log_reader_samples(r), N_SAMPLES);
+  cfs_log_reader_close(r);
+}
+
+/* Reads the samples a cut log should still give and checks them. */
+static void expect_prefix(cfs_log_reader *r, int n) {
+  char err[256];
+  for (int i = 0; i < n; i++) {
+    cfs_log_sample got, want = make_sample(i);
+    assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 1);
+    assert_sample_equal(&got, &want);
+  }
+}
+
+static void test_truncated_at_every_byte(void **state) {
+  log_fixture *f = *state;
+  char full[128], cut_path[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(full, sizeof full, "%s", fixture_path(f, "run.cbor"));
+  snprintf(cut_path, sizeof cut_path, "%s", fixture_path(f, "cut.cbor"));
+  write_test_log(full, bounds);
+  unsigned char *data = read_all(full, &size);
+  assert_int_equal(size, bounds[N_SAMPLES + 1]);
+
+  /* inside the header: no reader at all */
+  for (size_t cut = 0; cut < bounds[0]; cut++) {
+    write_all(cut_path, data, cut);
+    cfs_log_header h;
+    assert_null(cfs_log_reader_open(cut_path, &h, err, sizeof err));
+    if (cut == 0)
+      snprintf(want, sizeof want, "%s: empty file, no header (run was cut short)", cut_path);
+    else
+      snprintf(want, sizeof want,
+               "%s: truncated header item at byte 0: the file ends at byte %zu inside it, after "
+               "0 samples (run was cut short)",
+               cut_path, cut);
+    assert_string_equal(err, want);
+  }
+
+  /* the last three samples and the trailer: every byte offset */
+  for (size_t cut = bounds[3]; cut < size; cut++) {
+    int complete = 0; /* samples whose item ends at or before the cut */
+    while (complete < N_SAMPLES && bounds[complete + 1] <= cut)
+      complete++;
+    write_all(cut_path, data, cut);
+    cfs_log_header h;
+    cfs_log_reader *r = cfs_log_reader_open(cut_path, &h, err, sizeof err);
+    assert_non_null(r);
+    expect_prefix(r, complete);
+    cfs_log_sample s;
+    assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
+    if (cut == bounds[complete])
+      snprintf(want, sizeof want,
+               "%s: log ends without trailer after %d samples (run was cut short) at byte %zu",
+               cut_path, complete, cut);
+    else
+      snprintf(want, sizeof want,
+               "%s: truncated item at byte %zu: the file ends at byte %zu inside it, after %d "
+               "samples (run was cut short)",
+               cut_path, bounds[complete], cut, complete);
+    assert_string_equal(err, want);
+    assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CUT_SHORT);
+    assert_int_equal(cfs_log_reader_samples(r), complete);
+    assert_int_equal(cfs_log_reader_valid_bytes(r), bounds[complete]);
+    assert_null(cfs_log_reader_trailer(r));
+    err[0] = '\0';
+    assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1); /* sticky */
+    assert_string_equal(err, want);
+    cfs_log_reader_close(r);
+  }
+  free(data);
+}
+
+static void test_missing_trailer(void **state) {
+  log_fixture *f = *state;
+  char full[128], cut_path[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(full, sizeof full, "%s", fixture_path(f, "run.cbor"));
+  snprintf(cut_path, sizeof cut_path, "%s", fixture_path(f, "cut.cbor"));
+  write_test_log(full, bounds);
+  unsigned char *data = read_all(full, &size);
+  write_all(cut_path, data, bounds[N_SAMPLES]); /* every sample, no trailer */
+  free(data);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(cut_path, &h, err, sizeof err);
+  assert_non_null(r);
+  expect_prefix(r, N_SAMPLES);
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
+  snprintf(want, sizeof want,
+           "%s: log ends without trailer after 6 samples (run was cut short) at byte %zu", cut_path,
+           bounds[N_SAMPLES]);
+  assert_string_equal(err, want);
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CUT_SHORT);
+  assert_null(cfs_log_reader_trailer(r));
+  cfs_log_reader_close(r);
+}
+
+/* Writes the log with one byte of sample 2 replaced; expects 2 good samples then want. */
+static void expect_corrupt(log_fixture *f, size_t offset_in_item, int from_key, const char *key,
+                           unsigned char byte, const char *want_fmt, int want_kind) {
+  char full[128], bad_path[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(full, sizeof full, "%s", fixture_path(f, "run.cbor"));
+  snprintf(bad_path, sizeof bad_path, "%s", fixture_path(f, "bad.cbor"));
+  write_test_log(full, bounds);
+  unsigned char *data = read_all(full, &size);
+  size_t at = bounds[2] + offset_in_item;
+  if (from_key) at = find_bytes(data, bounds[2], bounds[3], key, strlen(key)) + offset_in_item;
+  data[at] = byte;
+  write_all(bad_path, data, size);
+  free(data);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(bad_path, &h, err, sizeof err);
+  assert_non_null(r);
+  expect_prefix(r, 2);
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
+  if (want_kind == 0)
+    snprintf(want, sizeof want, want_fmt, bad_path, at, bounds[2]);
+  else
+    snprintf(want, sizeof want, want_fmt, bad_path, bounds[2], bounds[2]);
+  assert_string_equal(err, want);
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
+  assert_int_equal(cfs_log_reader_samples(r), 2);
+  assert_int_equal(cfs_log_reader_valid_bytes(r), bounds[2]);
+  cfs_log_reader_close(r);
+}
+
+static void test_corrupt_byte_not_cbor(void **state) {
+  /* 0x1c is a reserved initial byte: the text header of the "fields" key becomes invalid */
+  expect_corrupt(*state, 0, 1,
+                 "\x66"
+                 "fields",
+                 0x1c,
+                 "%s: byte %zu: not valid CBOR (in the item starting at byte %zu, after 2 "
+                 "samples)",
+                 0);
+}
+
+static void test_corrupt_byte_indefinite(void **state) {
+  /* 0xff is a break code outside any indefinite item, here replacing the sample's map head */
+  expect_corrupt(*state, 0, 0, NULL, 0xff,
+                 "%s: byte %zu: indefinite-length or too deeply nested CBOR, which cfsim never "
+                 "writes (in the item starting at byte %zu, after 2 samples)",
+                 0);
+}
+
+static void test_corrupt_byte_wrong_shape(void **state) {
+  /* still CBOR, but the key "tick" reads "tock" */
+  expect_corrupt(*state, 2, 1,
+                 "\x64"
+                 "tick",
+                 'o', "%s: byte %zu: sample item at byte %zu: missing key \"tick\"", 1);
+}
+
+static void test_trailer_count_mismatch(void **state) {
+  log_fixture *f = *state;
+  char full[128], bad_path[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(full, sizeof full, "%s", fixture_path(f, "run.cbor"));
+  snprintf(bad_path, sizeof bad_path, "%s", fixture_path(f, "bad.cbor"));
+  write_test_log(full, bounds);
+  unsigned char *data = read_all(full, &size);
+  /* drop sample 1: well-formed items, but one fewer than the trailer counts */
+  size_t gap = bounds[2] - bounds[1];
+  memmove(data + bounds[1], data + bounds[2], size - bounds[2]);
+  write_all(bad_path, data, size - gap);
+  free(data);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(bad_path, &h, err, sizeof err);
+  assert_non_null(r);
+  cfs_log_sample s;
+  for (int i = 0; i < N_SAMPLES - 1; i++)
+    assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 1);
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s: byte %zu: the trailer counts 6 samples but the log holds 5",
+           bad_path, bounds[N_SAMPLES] - gap);
+  assert_string_equal(err, want);
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
+  assert_null(cfs_log_reader_trailer(r));
+  cfs_log_reader_close(r);
+}
+
+static void test_data_after_trailer(void **state) {
+  log_fixture *f = *state;
+  char full[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(full, sizeof full, "%s", fixture_path(f, "run.cbor"));
+  write_test_log(full, bounds);
+  unsigned char *data = read_all(full, &size);
+  data = realloc(data, size + 1);
+  assert_non_null(data);
+  data[size] = 0x00;
+  write_all(full, data, size + 1);
+  free(data);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(full, &h, err, sizeof err);
+  assert_non_null(r);
+  expect_prefix(r, N_SAMPLES);
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
+  snprintf(want, sizeof want, "%s: byte %zu: 1 bytes of data after the trailer", full, size);
+  assert_string_equal(err, want);
+  cfs_log_reader_close(r);
+}
+
+static void test_header_checks(void **state) {
+  log_fixture *f = *state;
+  char path[128], err[256], want[512];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
+  write_test_log(path, bounds);
+  unsigned char *data = read_all(path, &size);
+  cfs_log_header h;
+
+  /* "version": 1 patched to 2 */
+  size_t v = find_bytes(data, 0, bounds[0],
+                        "\x67"
+                        "version\x01",
+                        9);
+  data[v + 8] = 0x02;
+  write_all(path, data, size);
+  assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
+  snprintf(want, sizeof want,
+           "%s: byte 0: header item at byte 0: log version 2 is not supported (this build "
+           "reads 1)",
+           path);
+  assert_string_equal(err, want);
+
+  /* a valid CBOR map from something else */
+  const unsigned char other[] = {0xa1, 0x66, 'f', 'o', 'r', 'm', 'a', 't', 0x63, 'x', 'y', 'z'};
+  write_all(path, other, sizeof other);
+  assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
+  snprintf(want, sizeof want,
+           "%s: byte 8: header item at byte 0: not a cfsim log (\"format\" is not \"cfsim-log\")",
+           path);
+  assert_string_equal(err, want);
+
+  /* a CBOR array is not a header */
+  const unsigned char array[] = {0x82, 0x01, 0x02};
+  write_all(path, array, sizeof array);
+  assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
+  snprintf(want, sizeof want, "%s: byte 0: header item at byte 0: the header is not a map", path);
+  assert_string_equal(err, want);
+
+  assert_null(cfs_log_reader_open(fixture_path(f, "absent.cbor"), &h, err, sizeof err));
+  assert_non_null(strstr(err, "absent.cbor: cannot open: No such file or directory"));
+  free(data);
+}
+
+static void test_writer_rejects_bad_samples(void **state) {
+  log_fixture *f = *state;
+  char path[128], err[256];
+  snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
+
+  cfs_log_sample s;
+  memset(&s, 0, sizeof s);
+  double nine[9] = {0};
+  assert_int_equal(cfs_log_sample_add(&s, "too_many", nine, 9), -1);
+  assert_int_equal(cfs_log_sample_add(&s, "a_name_of_exactly_32_characters_", nine, 1), -1);
+  for (int i = 0; i < CFS_LOG_MAX_FIELDS; i++)
+    assert_int_equal(cfs_log_sample_add(&s, "x", nine, 1), 0);
+  assert_int_equal(cfs_log_sample_add(&s, "x", nine, 1), -1); /* 17th field */
+
+  cfs_log_header h = test_header();
+  cfs_log_writer *w = cfs_log_writer_open(path, &h, err, sizeof err);
+  assert_non_null(w);
+  cfs_log_sample good = make_sample(0);
+  assert_int_equal(cfs_log_write_sample(w, &good), 0);
+  cfs_log_sample bad = make_sample(1);
+  bad.fields[2].count = 9; /* bypassing cfs_log_sample_add */
+  assert_int_equal(cfs_log_write_sample(w, &bad), -1);
+  char want[512];
+  snprintf(want, sizeof want, "%s: sample setpoint field pwm has 9 values (0..8 allowed)", path);
+  assert_string_equal(cfs_log_writer_error(w), want);
+  assert_int_equal(cfs_log_write_sample(w, &good), -1); /* sticky */
+  cfs_log_trailer t = {.exit = "completed"};
+  assert_int_equal(cfs_log_writer_close(w, &t, err, sizeof err), -1);
+  assert_string_equal(err, want);
+
+  /* a topic name over 31 bytes cannot be counted in the trailer */
+  cfs_log_topic long_topic = {"a_topic_name_of_32_characters___", "T", 1};
+  h.topics = &long_topic;
+  h.n_topics = 1;
+  assert_null(cfs_log_writer_open(path, &h, err, sizeof err));
+  assert_non_null(strstr(err, "header topic 0 needs a name shorter than 32"));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_round_trip, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_truncated_at_every_byte, fixture_setup,
+                                      fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_missing_trailer, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_corrupt_byte_not_cbor, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_corrupt_byte_indefinite, fixture_setup,
+                                      fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_corrupt_byte_wrong_shape, fixture_setup,
+                                      fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_trailer_count_mismatch, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_data_after_trailer, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_header_checks, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_writer_rejects_bad_samples, fixture_setup,
+                                      fixture_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
