@@ -96,17 +96,17 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
         }
       }
     }
-    *last_complete = tick;
     if (tick - last_flush >= flush_every) {
       cfs_log_flush(log);
       last_flush = tick;
     }
-    /* next tick at which any topic has a sample */
+    /* next tick at which any topic has a sample; nothing is stamped in between */
     int64_t next = INT64_MAX;
     for (int k = 0; k < n_topics; k++) {
       int64_t p = topics[k].period_ticks, t = (tick / p + 1) * p;
       if (t < next) next = t;
     }
+    *last_complete = next - 1 < st->end_tick ? next - 1 : st->end_tick;
     if (cfs_node_progress(node, next - 1, err, errlen) != 0) goto done;
     tick = next;
   }

@@ -8,3 +8,9 @@ add_library(cfsim_controller_model STATIC controller_params.c attitude_controlle
 target_include_directories(cfsim_controller_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                          ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_controller_model PUBLIC cfsim_paper_pid)
+
+# The DDS participant: a thin adapter over the model, and its one-line executable.
+add_library(cfsim_controller_service STATIC controller_service.c)
+target_link_libraries(cfsim_controller_service PUBLIC cfsim_controller_model cfsim_runtime)
+add_executable(cfsim-controller main.c)
+target_link_libraries(cfsim-controller PRIVATE cfsim_controller_service)

@@ -3,3 +3,9 @@ add_library(cfsim_estimator_model STATIC mahony.c)
 target_include_directories(cfsim_estimator_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                         ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_estimator_model PUBLIC m)
+
+# The DDS participant: a thin adapter over the model, and its one-line executable.
+add_library(cfsim_estimator_service STATIC estimator_service.c)
+target_link_libraries(cfsim_estimator_service PUBLIC cfsim_estimator_model cfsim_runtime)
+add_executable(cfsim-estimator main.c)
+target_link_libraries(cfsim-estimator PRIVATE cfsim_estimator_service)

@@ -7,3 +7,7 @@ target_include_directories(cfsim_odemodel_model PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(cfsim_odemodel_model PUBLIC m)
 
 # --- DDS service executable (cfsim-odemodel): the lead appends it below this line ---
+add_library(cfsim_odemodel_service STATIC odemodel_service.c)
+target_link_libraries(cfsim_odemodel_service PUBLIC cfsim_odemodel_model cfsim_runtime)
+add_executable(cfsim-odemodel main.c)
+target_link_libraries(cfsim-odemodel PRIVATE cfsim_odemodel_service)

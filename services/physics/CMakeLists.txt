@@ -7,3 +7,9 @@ add_library(cfsim_physics_model STATIC rotor.c physics_model.c bullet_world.cpp)
 target_include_directories(cfsim_physics_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                       ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math PkgConfig::BULLET m)
+
+# The DDS participant: a thin adapter over the model, and its one-line executable.
+add_library(cfsim_physics_service STATIC physics_service.c)
+target_link_libraries(cfsim_physics_service PUBLIC cfsim_physics_model cfsim_runtime)
+add_executable(cfsim-physics main.c)
+target_link_libraries(cfsim-physics PRIVATE cfsim_physics_service)

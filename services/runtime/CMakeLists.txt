@@ -15,5 +15,7 @@ add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c ${CMAKE_SOURC
 target_include_directories(cfsim_runtime PUBLIC ${CMAKE_SOURCE_DIR}/qos)
 target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_idl CycloneDDS::ddsc)
 
+# The tables live with their models; linking them here pulls in only the table objects' files.
 add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
-target_link_libraries(cfsim_registry PUBLIC cfsim_core)
+target_link_libraries(cfsim_registry PUBLIC cfsim_core cfsim_physics_model cfsim_controller_model
+  cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model)

@@ -379,8 +379,8 @@ static int phase_run(master *M) {
     M->m[i].progress = -1;
     M->m[i].progress_wall = M->t_start;
   }
-  int64_t first = M->window - 1 < M->end_tick ? M->window - 1 : M->end_tick;
-  int rc = publish_grant(M, first);
+  int rc = publish_grant(M, cfs_grant_horizon(-1, -1, M->window, M->end_tick,
+                                               M->run.realtime > 0 ? 0 : -1));
   if (rc) return rc;
   for (;;) {
     if ((rc = drain_registrations(M))) return rc;
@@ -397,13 +397,11 @@ static int phase_run(master *M) {
       write_summary(M, "completed", "completed", M->end_tick);
       return CFS_EXIT_OK;
     }
-    int64_t want = minp + M->window;
-    if (want > M->end_tick) want = M->end_tick;
-    if (M->run.realtime > 0) {
-      /* pacing: never grant ticks whose wall-clock time has not come yet */
-      int64_t allowed = (int64_t)floor((now - M->t_start) * M->base_rate * M->run.realtime);
-      if (allowed < want) want = allowed > M->horizon ? allowed : M->horizon;
-    }
+    /* pacing: never grant ticks whose wall-clock time has not come yet */
+    int64_t paced = M->run.realtime > 0
+                        ? (int64_t)floor((now - M->t_start) * M->base_rate * M->run.realtime)
+                        : -1;
+    int64_t want = cfs_grant_horizon(M->horizon, minp, M->window, M->end_tick, paced);
     if (want > M->horizon && (rc = publish_grant(M, want))) return rc;
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;

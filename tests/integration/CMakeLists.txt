@@ -11,3 +11,23 @@ function(cfsim_integration_test name script timeout)
 endfunction()
 
 cfsim_integration_test(runtime_chain_reference test_chain.sh 120)
+
+# Issue 3 acceptance: the distributed white-box object against the references, row by row.
+function(cfsim_paper_object_test name)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_object.sh ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 180 LABELS integration
+    ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")
+endfunction()
+set(REF ${CFSIM_SHARED_DIR}/reference)
+cfsim_paper_object_test(whitebox_line_reference paper/line
+  ${REF}/reference-line-paper2022.csv wb)
+cfsim_paper_object_test(whitebox_lemniscate_authors_log paper/lemniscate
+  ${REF}/seed-log-lemniscate-f82ce74.csv run1)
+cfsim_paper_object_test(whitebox_line_head_authors_log paper/line
+  ${REF}/seed-log-line-head-51f614d.csv run1
+  --set physics.thrust_map=offset --set controller.attitude_source=truth
+  --set trajectory.rows=1751)
+cfsim_paper_object_test(ode_line_reference paper/line
+  ${REF}/reference-line-paper2022.csv ode --set object=ode)
+cfsim_paper_object_test(ode_lemniscate_authors_log paper/lemniscate
+  ${REF}/seed-log-lemniscate-f82ce74.csv run2 --set object=ode)

@@ -9,7 +9,7 @@ SRC="${CFSIM_SRC:?CFSIM_SRC must point at the source tree}"
 if [ -z "${CFSIM_TEST_ISOLATED:-}" ]; then
   if unshare -n true 2>/dev/null; then
     export CFSIM_TEST_ISOLATED=1
-    exec unshare -n bash -c 'ip link set lo up && exec "$0" "$@"' "$0" "$@"
+    exec unshare -n bash -c 'ip link set lo up && exec bash "$0" "$@"' "$0" "$@"
   fi
   echo "note: network namespaces refused here; loopback configuration only"
   export CFSIM_TEST_ISOLATED=0

@@ -1,0 +1,2 @@
+#include "cfs_services.h"
+int main(int argc, char **argv) { return cfs_service_main(argc, argv, &trajectory_service); }
