@@ -1,5 +1,8 @@
 /* physics_model over Bullet: parameters, inertia scaling, one-step dynamics with damping and
  * rotor drag, torque response, several vehicles (paper-2022.md 5.5-5.6). */
+#include <string.h>
+
+#include "cfs_scenario.h"
 #include "model_test.h"
 
 #include <string.h>
@@ -52,6 +55,26 @@ static void test_inertia_scales_with_mass(void **state) {
   physics_inertia(&p, i33);
   for (int i = 0; i < 3; i++)
     assert_near(i33[i] / i27[i], 33.03 / 27.0, 1e-14);
+}
+
+/* The same through the scenario machinery a user drives with --set physics.mass=0.03303. */
+static void test_inertia_follows_set_mass(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  memset(&sc, 0, sizeof sc);
+  char err[256];
+  const char *yaml = "name: t\nphysics:\n  mass: 0.027\n";
+  assert_int_equal(cfs_scenario_parse(&sc, yaml, strlen(yaml), "t.yaml", err, sizeof err), 0);
+  physics_params p27, p33;
+  assert_int_equal(cfs_scenario_apply(&sc, &physics_param_table, &p27, err, sizeof err), 0);
+  assert_int_equal(cfs_scenario_set(&sc, "physics.mass=0.03303", err, sizeof err), 0);
+  assert_int_equal(cfs_scenario_apply(&sc, &physics_param_table, &p33, err, sizeof err), 0);
+  double i27[3], i33[3];
+  physics_inertia(&p27, i27);
+  physics_inertia(&p33, i33);
+  assert_near(p33.mass_kg, 0.03303, 0.0);
+  for (int i = 0; i < 3; i++) assert_near(i33[i] / i27[i], 33.03 / 27.0, 1e-14);
+  cfs_scenario_free(&sc);
 }
 
 /* One vehicle at (0, 0, 2), all motors at PWM 0 (thrust 4 F(0), rotor speed sum 4 x 380.8). */
@@ -179,6 +202,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_param_table),
       cmocka_unit_test(test_inertia_scales_with_mass),
+      cmocka_unit_test(test_inertia_follows_set_mass),
       cmocka_unit_test(test_vertical_steps_with_damping_and_drag),
       cmocka_unit_test(test_no_damping_when_set_to_zero),
       cmocka_unit_test(test_torque_response_and_inertia),

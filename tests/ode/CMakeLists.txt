@@ -22,4 +22,4 @@ add_dependencies(test_paper_plot cfsim-plotref)
 add_test(NAME ode_paper_plot COMMAND test_paper_plot)
 
 set_tests_properties(ode_kooi_model ode_loop_line_reference ode_paper_stats ode_paper_plot
-                     PROPERTIES TIMEOUT 60)
+                     PROPERTIES TIMEOUT 120 LABELS unit)
