@@ -20,6 +20,8 @@
 #include <unistd.h>
 
 #include "cfs_build.h"
+#include "cfs_fused.h"
+#include "cfs_services.h"
 #include "cfs_registry.h"
 #include "cfs_run.h"
 #include "cfs_scenario.h"
@@ -180,27 +182,68 @@ static void bin_dir(char *out, size_t outlen) {
   if (slash) *slash = '\0';
 }
 
+/* --fused: every participant in this process, no DDS; same tick order, same log. */
+static int run_fused(const cfs_scenario *sc, const cfs_run_params *run, const cfs_lineup *lineup,
+                     const char *logp, const char *summary, const char *run_id) {
+  cfs_participant parts[CFS_MAX_LINEUP];
+  int n = 0, rc = CFS_EXIT_USAGE;
+  char err[1024];
+  memset(parts, 0, sizeof parts);
+  for (int i = 0; i < lineup->n; i++) {
+    const cfs_lineup_entry *e = &lineup->e[i];
+    if (strcmp(e->role, "recorder") == 0) continue;
+    const cfs_service *svc = cfs_service_find(e->role);
+    if (!svc || strcmp(e->program + 6, e->role) != 0) {
+      fprintf(stderr, ME ": --fused: participant '%s' (%s) has no in-process implementation; "
+              "run it distributed\n", e->name, e->program);
+      goto out;
+    }
+    cfs_participant *p = &parts[n++];
+    snprintf(p->name, sizeof p->name, "%s", e->name);
+    snprintf(p->role, sizeof p->role, "%s", e->role);
+    if (svc->create(p, sc, run, err, sizeof err) != 0) {
+      fprintf(stderr, ME ": %s: %s\n", e->name, err);
+      goto out;
+    }
+  }
+  cfs_fused_result res = {0};
+  rc = cfs_exec_fused(parts, n, sc, run, lineup, run->record ? logp : NULL, &res, err,
+                      sizeof err) == 0
+           ? CFS_EXIT_OK
+           : CFS_EXIT_ERROR;
+  if (rc != CFS_EXIT_OK) fprintf(stderr, ME ": --fused: %s\n", err);
+  cfs_summary s = {sc->name, run_id, "fused", run->seed, res.base_rate_hz, res.end_tick,
+                   rc == CFS_EXIT_OK ? res.end_tick : 0, res.wall_s, n, 0,
+                   rc == CFS_EXIT_OK ? "completed" : "aborted", rc == CFS_EXIT_OK ? "completed" : err};
+  if (cfs_summary_write(summary, &s) != 0) fprintf(stderr, ME ": cannot write %s\n", summary);
+out:
+  for (int i = 0; i < n; i++) cfs_participant_destroy(&parts[i]);
+  return rc;
+}
+
 static void usage(void) {
   fprintf(stderr,
           "usage: ./cfsim run NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
-          "                   [--realtime F] [--isolate]\n"
+          "                   [--realtime F] [--isolate] [--fused]\n"
           "  NAME is a built-in scenario (e.g. paper/line), FILE a scenario YAML file.\n"
           "  --out DIR      run directory (default out/<scenario>): run.cbor, summary.json\n"
           "  --set k=v      override a parameter (e.g. physics.mass=0.03303)\n"
           "  --window N     lockstep window in periods of the fastest participant (1 = strict)\n"
           "  --realtime F   pace to wall clock x F (0: as fast as possible)\n"
-          "  --isolate      run inside a private network namespace (loopback only)\n");
+          "  --isolate      run inside a private network namespace (loopback only)\n"
+          "  --fused        every participant in this process, no DDS (same results)\n");
 }
 
 int main(int argc, char **argv) {
   const char *out_dir = NULL;
   char *sets[80];
-  int n_sets = 0, isolate = 0;
+  int n_sets = 0, isolate = 0, fused = 0;
   char window_set[64], realtime_set[64];
   static const struct option opts[] = {
       {"out", required_argument, 0, 'o'},      {"set", required_argument, 0, 's'},
       {"window", required_argument, 0, 'w'},   {"realtime", required_argument, 0, 'r'},
-      {"isolate", no_argument, 0, 'i'},        {"help", no_argument, 0, 'h'},
+      {"isolate", no_argument, 0, 'i'},        {"fused", no_argument, 0, 'f'},
+      {"help", no_argument, 0, 'h'},
       {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -220,6 +263,7 @@ int main(int argc, char **argv) {
       sets[n_sets++] = realtime_set;
       break;
     case 'i': isolate = 1; break;
+    case 'f': fused = 1; break;
     case 'h': usage(); return 0;
     default: usage(); return CFS_EXIT_USAGE;
     }
@@ -275,6 +319,11 @@ int main(int argc, char **argv) {
   snprintf(run_id, sizeof run_id, "%lx-%x-%08x", (long)ts.tv_sec, (unsigned)getpid(), rnd);
   char tag[80];
   snprintf(tag, sizeof tag, "cfsim-%s", run_id);
+  if (fused) {
+    int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
+    cfs_scenario_free(&sc);
+    return frc;
+  }
   if (write_cyclone_config(cfg, tag, err, sizeof err) != 0) goto bad;
   snprintf(path, sizeof path, "file://%s", cfg);
   if (cfg[0] != '/') {

@@ -14,52 +14,10 @@
 #include "cfs_build.h"
 #include "cfs_log.h"
 #include "cfs_node.h"
-#include "cfs_registry.h"
+#include "cfs_runlog.h"
 #include "cfs_scenario.h"
 
 #define ME "cfsim-recorder"
-
-typedef struct {
-  char key[CFS_SCN_KEYLEN];
-  char value[CFS_SCN_VALLEN];
-} kv;
-
-typedef struct {
-  kv *items;
-  size_t n, cap;
-} kv_list;
-
-static void collect(void *ctx, const char *key, const char *value) {
-  kv_list *l = ctx;
-  if (!cfs_run_param_affects_results(key)) return;
-  if (l->n == l->cap) {
-    size_t cap = l->cap ? 2 * l->cap : 128;
-    kv *k = realloc(l->items, cap * sizeof *k);
-    if (!k) return;
-    l->items = k;
-    l->cap = cap;
-  }
-  snprintf(l->items[l->n].key, CFS_SCN_KEYLEN, "%s", key);
-  snprintf(l->items[l->n].value, CFS_SCN_VALLEN, "%s", value);
-  l->n++;
-}
-
-static int by_topic(const void *a, const void *b) {
-  return strcmp(((const cfs_topic_info *)a)->topic, ((const cfs_topic_info *)b)->topic);
-}
-
-static void to_log_sample(const cfs_type_info *t, const void *s, const char *topic,
-                          const char *writer, cfs_log_sample *out) {
-  memset(out, 0, sizeof *out);
-  snprintf(out->topic, sizeof out->topic, "%s", topic);
-  snprintf(out->writer, sizeof out->writer, "%s", writer);
-  out->vehicle = cfs_sample_vehicle(t, s);
-  out->tick = cfs_sample_tick(t, s);
-  for (int f = 0; f < t->n_fields; f++)
-    cfs_log_sample_add(out, t->fields[f].name,
-                       (const double *)((const char *)s + t->fields[f].offset),
-                       t->fields[f].count);
-}
 
 static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
                   const int *readers, int n_topics, int n_vehicles, cfs_log_writer *log,
@@ -89,7 +47,7 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
       for (int v = 0; v < n_vehicles; v++) {
         if (cfs_node_read(node, readers[k], (uint32_t)v, tick, buf, err, errlen) != 0) goto done;
         cfs_log_sample s;
-        to_log_sample(types[k], buf, topics[k].topic, topics[k].writer, &s);
+        cfs_runlog_sample(types[k], buf, topics[k].topic, topics[k].writer, &s);
         if (cfs_log_write_sample(log, &s) != 0) {
           snprintf(err, errlen, "%s", cfs_log_writer_error(log));
           goto done;
@@ -149,7 +107,6 @@ int main(int argc, char **argv) {
   cfs_scenario sc;
   cfs_run_params run;
   cfs_lineup lineup;
-  kv_list params = {0};
   if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
     fprintf(stderr, ME ": %s\n", err);
     return CFS_EXIT_USAGE;
@@ -157,8 +114,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < n_sets; i++)
     if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto usage_err;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
-      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
-      cfs_registry_resolve(&sc, collect, &params, err, sizeof err) != 0)
+      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
     goto usage_err;
 
   int rc = CFS_EXIT_ERROR;
@@ -169,31 +125,24 @@ int main(int argc, char **argv) {
   cfs_start_info st;
   cfs_topic_info topics[CFS_MAX_TOPICS];
   int readers[CFS_MAX_TOPICS], n_topics = 0;
+  cfs_runlog_header rh;
   if (!node) goto out;
   cfs_node_add_rate(node, 0);
   cfs_node_read_all(node);
   if (cfs_node_join(node, &st, err, sizeof err) != 0) goto out;
   n_topics = st.n_topics;
   memcpy(topics, st.topics, sizeof topics[0] * (size_t)n_topics);
-  qsort(topics, (size_t)n_topics, sizeof topics[0], by_topic);
+  cfs_runlog_sort_topics(topics, n_topics);
   for (int k = 0; k < n_topics; k++)
     if ((readers[k] = cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err,
                                           sizeof err)) < 0)
       goto out;
   if (cfs_node_ready(node, err, sizeof err) != 0) goto out;
-
-  cfs_log_param lp[1024];
-  size_t n_lp = params.n < 1024 ? params.n : 1024;
-  for (size_t i = 0; i < n_lp; i++) lp[i] = (cfs_log_param){params.items[i].key, params.items[i].value};
-  cfs_log_participant parts[CFS_MAX_LINEUP];
-  for (int i = 0; i < lineup.n; i++) parts[i] = (cfs_log_participant){lineup.e[i].name, lineup.e[i].role};
-  cfs_log_topic lt[CFS_MAX_TOPICS];
-  for (int k = 0; k < n_topics; k++)
-    lt[k] = (cfs_log_topic){topics[k].topic, topics[k].type_name, topics[k].period_ticks};
-  /* no run id or wall time in the log: the same scenario must give the same bytes */
-  cfs_log_header h = {"", sc.name, st.seed, st.base_rate_hz, st.end_tick, lp, n_lp,
-                      parts, (size_t)lineup.n, lt, (size_t)n_topics};
-  log = cfs_log_writer_open(log_path, &h, err, sizeof err);
+  if (cfs_runlog_header_init(&rh, &sc, &lineup, topics, n_topics, st.seed, st.base_rate_hz,
+                             st.end_tick, err, sizeof err) != 0)
+    goto out;
+  log = cfs_log_writer_open(log_path, &rh.h, err, sizeof err);
+  cfs_runlog_header_free(&rh);
   if (!log) goto out;
   if (record(node, &st, topics, readers, n_topics, (int)run.vehicles, log, &last_complete, err,
              sizeof err) == 0)
@@ -216,12 +165,10 @@ out:
     fprintf(stderr, ME ": %s\n", err);
   }
   cfs_node_destroy(node);
-  free(params.items);
   cfs_scenario_free(&sc);
   return rc;
 usage_err:
   fprintf(stderr, ME ": %s\n", err);
-  free(params.items);
   cfs_scenario_free(&sc);
   return CFS_EXIT_USAGE;
 }

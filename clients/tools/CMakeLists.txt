@@ -16,3 +16,15 @@ add_executable(cfsim-logdump cfsim_logdump.c)
 target_link_libraries(cfsim-logdump PRIVATE cfsim_core)
 add_executable(cfsim-export cfsim_export.c)
 target_link_libraries(cfsim-export PRIVATE cfsim_core)
+
+# The paper's tables between two runs (cfsim-compare) and the whole validation (cfsim-validate,
+# which runs cfsim-launch from its own directory).
+add_library(cfsim_run_compare STATIC run_compare.c)
+target_include_directories(cfsim_run_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cfsim_run_compare PUBLIC cfsim_core cfsim_tools)
+add_executable(cfsim-compare cfsim_compare.c)
+target_link_libraries(cfsim-compare PRIVATE cfsim_run_compare)
+add_executable(cfsim-validate cfsim_validate.c validate_runner.c)
+target_link_libraries(cfsim-validate PRIVATE cfsim_run_compare)
+target_compile_definitions(cfsim-validate PRIVATE
+  CFSIM_PAPER_TABLES_CSV="${CMAKE_SOURCE_DIR}/../shared/reference/paper-tables.csv")

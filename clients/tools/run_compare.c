@@ -9,8 +9,10 @@
 int run_compare_log_path(const char *run, char *path, size_t size) {
   struct stat st;
   int n;
-  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode)) n = snprintf(path, size, "%s/run.cbor", run);
-  else n = snprintf(path, size, "%s", run);
+  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode))
+    n = snprintf(path, size, "%s/run.cbor", run);
+  else
+    n = snprintf(path, size, "%s", run);
   return n >= 0 && (size_t)n < size ? 0 : -1;
 }
 
@@ -44,8 +46,9 @@ int run_compare_load(const char *run, cfs_export_rows *rows, char *err, size_t e
   }
   if (rc > 0) {
     cfs_export_rows_free(rows);
-    snprintf(err, err_size, "%s: the log is not whole, statistics over part of a run are meaningless (%s)",
-             path, why);
+    snprintf(err, err_size,
+             "%s: the log is not whole, statistics over part of a run are meaningless (%s)", path,
+             why);
     return -1;
   }
   char exit_text[CFS_LOG_EXIT_LEN];
@@ -64,10 +67,14 @@ int run_compare_load(const char *run, cfs_export_rows *rows, char *err, size_t e
 
 const double *run_compare_column(const cfs_export_rows *rows, paper_stats_quantity q) {
   switch (q) {
-  case PAPER_STATS_Q_X: return rows->x;
-  case PAPER_STATS_Q_Z: return rows->z;
-  case PAPER_STATS_Q_PITCH: return rows->pitch_deg;
-  default: return NULL;
+  case PAPER_STATS_Q_X:
+    return rows->x;
+  case PAPER_STATS_Q_Z:
+    return rows->z;
+  case PAPER_STATS_Q_PITCH:
+    return rows->pitch_deg;
+  default:
+    return NULL;
   }
 }
 

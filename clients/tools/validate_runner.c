@@ -13,7 +13,9 @@
  * reach nothing else). */
 static volatile sig_atomic_t stop_signal;
 
-static void on_stop_signal(int sig) { stop_signal = sig; }
+static void on_stop_signal(int sig) {
+  stop_signal = sig;
+}
 
 double validate_runner_now_s(void) {
   struct timespec ts;
@@ -129,8 +131,10 @@ int validate_runner_run(validate_job *jobs, size_t n_jobs, int max_parallel,
   while (next < n_jobs || running > 0) {
     while (!stop_signal && next < n_jobs && running < max_parallel) {
       validate_job *job = &jobs[next++];
-      if (start_job(job) == 0) running++;
-      else if (on_done) on_done(job, context);
+      if (start_job(job) == 0)
+        running++;
+      else if (on_done)
+        on_done(job, context);
     }
     if (stop_signal) break;
     if (running == 0) continue;

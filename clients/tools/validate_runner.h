@@ -21,14 +21,14 @@ typedef enum {
 
 typedef struct {
   /* set by the caller */
-  const char *name;                             /* for messages */
+  const char *name;                               /* for messages */
   const char *argv[VALIDATE_RUNNER_MAX_ARGS + 1]; /* program path first, NULL-terminated */
-  const char *log_path;                         /* the child's stdout and stderr (truncated) */
+  const char *log_path;                           /* the child's stdout and stderr (truncated) */
   /* set by the runner */
   validate_job_state state;
   pid_t pid;
-  int exit_code;                            /* exit status, or 128 + signal number */
-  double start_s, wall_s;                   /* monotonic start time and duration, s */
+  int exit_code;                           /* exit status, or 128 + signal number */
+  double start_s, wall_s;                  /* monotonic start time and duration, s */
   char reason[VALIDATE_RUNNER_REASON_LEN]; /* why it failed: exit code and the log's last line */
 } validate_job;
 

@@ -11,11 +11,17 @@ add_library(cfsim_core STATIC ${CORE_SOURCES})
 target_include_directories(cfsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cfsim_core PUBLIC PkgConfig::CBOR PkgConfig::YAML m)
 
-add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)
+add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c cfs_runlog.c cfs_fused.c
+  ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)
 target_include_directories(cfsim_runtime PUBLIC ${CMAKE_SOURCE_DIR}/qos)
-target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_idl CycloneDDS::ddsc)
+target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_registry cfsim_idl CycloneDDS::ddsc)
 
 # The tables live with their models; linking them here pulls in only the table objects' files.
 add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
 target_link_libraries(cfsim_registry PUBLIC cfsim_core cfsim_physics_model cfsim_controller_model
   cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model)
+
+# Every built-in service in one library, for the fused runner (one process, no DDS).
+add_library(cfsim_services STATIC cfs_services.c)
+target_link_libraries(cfsim_services PUBLIC cfsim_physics_service cfsim_controller_service
+  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service)

@@ -124,3 +124,40 @@ int cfs_run_param_affects_results(const char *key) {
     if (strcmp(key, execution_only[i]) == 0) return 0;
   return 1;
 }
+
+int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz) {
+  return run->rows * (int64_t)(base_rate_hz / (uint32_t)run->row_rate_hz);
+}
+
+static void json_string(FILE *f, const char *s) {
+  fputc('"', f);
+  for (; s && *s; s++) {
+    if (*s == '"' || *s == '\\') fputc('\\', f);
+    fputc((unsigned char)*s >= 32 ? *s : ' ', f);
+  }
+  fputc('"', f);
+}
+
+int cfs_summary_write(const char *path, const cfs_summary *s) {
+  FILE *f = fopen(path, "w");
+  if (!f) return -1;
+  double sim = s->base_rate_hz ? (double)s->ticks / s->base_rate_hz : 0;
+  fprintf(f, "{\n  \"scenario\": ");
+  json_string(f, s->scenario);
+  fprintf(f, ",\n  \"run_id\": ");
+  json_string(f, s->run_id);
+  fprintf(f, ",\n  \"mode\": ");
+  json_string(f, s->mode);
+  fprintf(f, ",\n  \"seed\": %ld,\n  \"base_rate_hz\": %u,\n", s->seed, s->base_rate_hz);
+  fprintf(f, "  \"end_tick\": %lld,\n  \"ticks\": %lld,\n", (long long)s->end_tick,
+          (long long)s->ticks);
+  fprintf(f, "  \"sim_time_s\": %.6f,\n  \"wall_time_s\": %.6f,\n", sim, s->wall_s);
+  fprintf(f, "  \"real_time_factor\": %.3f,\n", s->wall_s > 0 ? sim / s->wall_s : 0.0);
+  fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %lld,\n  \"exit\": ",
+          s->participants, (long long)s->window_ticks);
+  json_string(f, s->exit);
+  fprintf(f, ",\n  \"reason\": ");
+  json_string(f, s->reason);
+  fprintf(f, "\n}\n");
+  return fclose(f) == 0 ? 0 : -1;
+}

@@ -2,6 +2,8 @@
 #ifndef CFS_RUN_H
 #define CFS_RUN_H
 
+#include <stdint.h>
+
 #include "cfs_param.h"
 
 /* Exit status of every cfsim program: 0 completed, 1 error, 2 usage or bad input,
@@ -41,6 +43,23 @@ typedef struct {
 } cfs_lineup;
 
 struct cfs_scenario;
+/* Last tick of a run at the given base rate: rows of row_rate_hz. */
+int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz);
+
+/* summary.json of a run directory. */
+typedef struct {
+  const char *scenario, *run_id, *mode; /* mode: "distributed" or "fused" */
+  long seed;
+  uint32_t base_rate_hz;
+  int64_t end_tick, ticks;              /* ticks completed */
+  double wall_s;
+  int participants;
+  int64_t window_ticks;
+  const char *exit;                     /* "completed" or "aborted" */
+  const char *reason;
+} cfs_summary;
+int cfs_summary_write(const char *path, const cfs_summary *s);
+
 /* 0 for parameters that change how a run executes but never its results (window, pacing,
  * timeouts): they are left out of the log so such runs give identical logs. */
 int cfs_run_param_affects_results(const char *key);

@@ -72,28 +72,11 @@ static int find_member(const master *M, const char *name) {
 static void write_summary(const master *M, const char *outcome, const char *reason,
                           int64_t tick) {
   if (!M->summary_path) return;
-  FILE *f = fopen(M->summary_path, "w");
-  if (!f) {
+  cfs_summary s = {M->scenario_name, M->run_id, "distributed", M->run.seed, M->base_rate,
+                   M->end_tick, tick < 0 ? 0 : tick, M->t_start > 0 ? cfs_now_s() - M->t_start : 0,
+                   M->lineup.n, M->window, outcome, reason};
+  if (cfs_summary_write(M->summary_path, &s) != 0)
     fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
-    return;
-  }
-  double wall = M->t_start > 0 ? cfs_now_s() - M->t_start : 0;
-  double sim = M->base_rate ? (double)(tick < 0 ? 0 : tick) / M->base_rate : 0;
-  fprintf(f, "{\n  \"scenario\": \"%s\",\n  \"run_id\": \"%s\",\n  \"seed\": %ld,\n",
-          M->scenario_name, M->run_id, M->run.seed);
-  fprintf(f, "  \"base_rate_hz\": %u,\n  \"end_tick\": %" PRId64 ",\n  \"ticks\": %" PRId64 ",\n",
-          M->base_rate, M->end_tick, tick < 0 ? 0 : tick);
-  fprintf(f, "  \"sim_time_s\": %.6f,\n  \"wall_time_s\": %.6f,\n", sim, wall);
-  fprintf(f, "  \"real_time_factor\": %.3f,\n", wall > 0 ? sim / wall : 0.0);
-  fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %" PRId64 ",\n", M->lineup.n,
-          M->window);
-  fprintf(f, "  \"exit\": \"%s\",\n  \"reason\": \"", outcome);
-  for (const char *c = reason; *c; c++) {
-    if (*c == '"' || *c == '\\') fputc('\\', f);
-    fputc(*c >= 32 ? *c : ' ', f);
-  }
-  fprintf(f, "\"\n}\n");
-  fclose(f);
 }
 
 static int fail(master *M, const char *participant, int64_t tick, const char *fmt, ...)
@@ -272,7 +255,7 @@ static int plan(master *M) {
   M->base_rate = cfs_base_rate(rates, n_rates);
   if (M->base_rate == 0 || fastest == 0)
     return fail(M, "", -1, "no usable rates declared (base rate is the LCM of all rates)");
-  M->end_tick = M->run.rows * (int64_t)(M->base_rate / (uint32_t)M->run.row_rate_hz);
+  M->end_tick = cfs_run_end_tick(&M->run, M->base_rate);
   M->window = M->run.window * (int64_t)(M->base_rate / fastest);
   cfs_start_info *s = &M->start;
   memset(s, 0, sizeof *s);

@@ -31,3 +31,6 @@ cfsim_paper_object_test(ode_line_reference paper/line
   ${REF}/reference-line-paper2022.csv ode --set object=ode)
 cfsim_paper_object_test(ode_lemniscate_authors_log paper/lemniscate
   ${REF}/seed-log-lemniscate-f82ce74.csv run2 --set object=ode)
+
+# Issue 5: the fused runner is bit-identical to the distributed run.
+cfsim_integration_test(fused_equals_distributed test_fused.sh 400)

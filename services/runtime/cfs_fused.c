@@ -1,0 +1,293 @@
+/* cfs_fused: every participant of a run in one process, no DDS.
+ *
+ * The same tasks, the same stamps, the same selection rule as the distributed run. At each
+ * tick the due tasks run in data order (a task that writes a topic with offset 0 runs before the
+ * tasks that read it; tasks of one participant keep their declared order), and the samples
+ * stamped with that tick are logged in the recorder's order. The log is therefore byte-identical
+ * to the distributed run's: the compute floor, and an oracle for determinism. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfs_fused.h"
+#include "cfs_runlog.h"
+#include "cfs_sched.h"
+#include "cfs_time.h"
+
+#define HISTORY 4 /* stamps kept per topic: a reader lags a producer by at most one period */
+
+typedef struct {
+  cfs_topic_info info;
+  const cfs_type_info *type;
+  char *slots;              /* HISTORY x n_vehicles samples */
+  int64_t stamps[HISTORY];
+  int next_slot;
+} ftopic;
+
+typedef struct {
+  cfs_participant *p;
+  const cfs_task *t;
+  int64_t period;
+  int in_topic[CFS_MAX_TASK_PORTS], out_topic[CFS_MAX_TASK_PORTS];
+  void *in_buf[CFS_MAX_TASK_PORTS], *out_buf[CFS_MAX_TASK_PORTS];
+} ftask;
+
+typedef struct {
+  int n_vehicles;
+  ftopic topics[CFS_MAX_TOPICS];
+  int n_topics;
+  ftask tasks[CFS_MAX_LINEUP * CFS_MAX_TASKS];
+  int n_tasks;
+  int order[CFS_MAX_LINEUP * CFS_MAX_TASKS];
+} fused;
+
+static int find_topic(const fused *f, const char *name) {
+  for (int i = 0; i < f->n_topics; i++)
+    if (strcmp(f->topics[i].info.topic, name) == 0) return i;
+  return -1;
+}
+
+static const void *lookup(const fused *f, int topic, int64_t stamp) {
+  const ftopic *t = &f->topics[topic];
+  for (int k = 0; k < HISTORY; k++)
+    if (t->stamps[k] == stamp) return t->slots + (size_t)k * f->n_vehicles * t->type->size;
+  return NULL;
+}
+
+static void publish(fused *f, int topic, const void *samples, int64_t stamp) {
+  ftopic *t = &f->topics[topic];
+  char *slot = t->slots + (size_t)t->next_slot * f->n_vehicles * t->type->size;
+  memcpy(slot, samples, (size_t)f->n_vehicles * t->type->size);
+  for (int v = 0; v < f->n_vehicles; v++)
+    cfs_sample_stamp(t->type, slot + (size_t)v * t->type->size, (uint32_t)v, stamp);
+  t->stamps[t->next_slot] = stamp;
+  t->next_slot = (t->next_slot + 1) % HISTORY;
+}
+
+/* Data order within a tick (Kahn's algorithm, stable by declaration order). */
+static int order_tasks(fused *f, char *err, size_t errlen) {
+  int n = f->n_tasks, indeg[CFS_MAX_LINEUP * CFS_MAX_TASKS] = {0};
+  static unsigned char edge[CFS_MAX_LINEUP * CFS_MAX_TASKS][CFS_MAX_LINEUP * CFS_MAX_TASKS];
+  memset(edge, 0, sizeof edge);
+  for (int a = 0; a < n; a++)
+    for (int b = 0; b < n; b++) {
+      if (a == b) continue;
+      int dep = f->tasks[a].p == f->tasks[b].p && a < b; /* declared order inside a participant */
+      for (int o = 0; o < f->tasks[a].t->n_out && !dep; o++) {
+        if (f->tasks[a].t->out[o].offset_periods) continue;
+        for (int i = 0; i < f->tasks[b].t->n_in; i++)
+          dep |= f->tasks[b].in_topic[i] == f->tasks[a].out_topic[o];
+      }
+      if (dep && !edge[a][b]) {
+        edge[a][b] = 1;
+        indeg[b]++;
+      }
+    }
+  int done[CFS_MAX_LINEUP * CFS_MAX_TASKS] = {0};
+  for (int k = 0; k < n; k++) {
+    int pick = -1;
+    for (int i = 0; i < n && pick < 0; i++)
+      if (!done[i] && indeg[i] == 0) pick = i;
+    if (pick < 0) {
+      snprintf(err, errlen, "tasks read each other's outputs within one tick (a cycle); one of "
+               "them must write its output one period ahead");
+      return -1;
+    }
+    done[pick] = 1;
+    f->order[k] = pick;
+    for (int j = 0; j < n; j++)
+      if (edge[pick][j]) indeg[j]--;
+  }
+  return 0;
+}
+
+static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t base, char *err,
+                 size_t errlen) {
+  for (int i = 0; i < n_parts; i++)
+    for (int k = 0; k < parts[i].n_tasks; k++) {
+      const cfs_task *t = &parts[i].tasks[k];
+      for (int o = 0; o < t->n_out; o++) {
+        if (find_topic(f, t->out[o].topic) >= 0) {
+          snprintf(err, errlen, "topic '%s' is written twice", t->out[o].topic);
+          return -1;
+        }
+        if (f->n_topics == CFS_MAX_TOPICS) {
+          snprintf(err, errlen, "too many topics");
+          return -1;
+        }
+        ftopic *ft = &f->topics[f->n_topics++];
+        snprintf(ft->info.topic, sizeof ft->info.topic, "%s", t->out[o].topic);
+        snprintf(ft->info.type_name, sizeof ft->info.type_name, "%s", t->out[o].type);
+        snprintf(ft->info.writer, sizeof ft->info.writer, "%s", parts[i].name);
+        ft->info.period_ticks = base / t->rate_hz;
+        ft->info.writers = 1;
+        ft->type = cfs_type_find(t->out[o].type);
+        if (!ft->type) {
+          snprintf(err, errlen, "topic '%s': unknown type '%s'", t->out[o].topic, t->out[o].type);
+          return -1;
+        }
+        ft->slots = calloc((size_t)HISTORY * f->n_vehicles, ft->type->size);
+        if (!ft->slots) {
+          snprintf(err, errlen, "out of memory");
+          return -1;
+        }
+        for (int s = 0; s < HISTORY; s++) ft->stamps[s] = -1;
+      }
+    }
+  for (int i = 0; i < n_parts; i++)
+    for (int k = 0; k < parts[i].n_tasks; k++) {
+      ftask *ft = &f->tasks[f->n_tasks++];
+      ft->p = &parts[i];
+      ft->t = &parts[i].tasks[k];
+      ft->period = base / ft->t->rate_hz;
+      for (int j = 0; j < ft->t->n_in; j++) {
+        ft->in_topic[j] = find_topic(f, ft->t->in[j].topic);
+        if (ft->in_topic[j] < 0) {
+          snprintf(err, errlen, "participant '%s' reads topic '%s', which no participant writes",
+                   parts[i].name, ft->t->in[j].topic);
+          return -1;
+        }
+        ft->in_buf[j] = calloc((size_t)f->n_vehicles, f->topics[ft->in_topic[j]].type->size);
+      }
+      for (int o = 0; o < ft->t->n_out; o++) {
+        ft->out_topic[o] = find_topic(f, ft->t->out[o].topic);
+        ft->out_buf[o] = calloc((size_t)f->n_vehicles, f->topics[ft->out_topic[o]].type->size);
+      }
+    }
+  return order_tasks(f, err, errlen);
+}
+
+static int step_task(fused *f, ftask *ft, int64_t tick, char *err, size_t errlen) {
+  for (int i = 0; i < ft->t->n_in; i++) {
+    const ftopic *t = &f->topics[ft->in_topic[i]];
+    int64_t stamp = cfs_expected_stamp(tick, t->info.period_ticks);
+    const void *src = lookup(f, ft->in_topic[i], stamp);
+    if (!src) {
+      snprintf(err, errlen, "topic '%s': no sample stamped %lld for '%s' at tick %lld",
+               t->info.topic, (long long)stamp, ft->p->name, (long long)tick);
+      return -1;
+    }
+    memcpy(ft->in_buf[i], src, (size_t)f->n_vehicles * t->type->size);
+  }
+  cfs_step_ctx ctx = {tick, tick / ft->period, 1.0 / ft->t->rate_hz, f->n_vehicles};
+  if (ft->t->step(ft->p->self, &ctx, (const void *const *)ft->in_buf, ft->out_buf, err, errlen))
+    return -1;
+  for (int o = 0; o < ft->t->n_out; o++)
+    publish(f, ft->out_topic[o], ft->out_buf[o], tick + ft->t->out[o].offset_periods * ft->period);
+  return 0;
+}
+
+static int log_tick(fused *f, const int *sorted, cfs_log_writer *log, int64_t tick, char *err,
+                    size_t errlen) {
+  for (int k = 0; k < f->n_topics; k++) {
+    const ftopic *t = &f->topics[sorted[k]];
+    if (tick % t->info.period_ticks) continue;
+    const char *s = lookup(f, sorted[k], tick);
+    for (int v = 0; v < f->n_vehicles; v++) {
+      cfs_log_sample ls;
+      cfs_runlog_sample(t->type, s + (size_t)v * t->type->size, t->info.topic, t->info.writer,
+                        &ls);
+      if (cfs_log_write_sample(log, &ls) != 0) {
+        snprintf(err, errlen, "%s", cfs_log_writer_error(log));
+        return -1;
+      }
+    }
+  }
+  return 0;
+}
+
+static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
+  int sorted[CFS_MAX_TOPICS];
+  cfs_topic_info infos[CFS_MAX_TOPICS];
+  for (int k = 0; k < f->n_topics; k++) infos[k] = f->topics[k].info;
+  cfs_runlog_sort_topics(infos, f->n_topics);
+  for (int k = 0; k < f->n_topics; k++) sorted[k] = find_topic(f, infos[k].topic);
+  /* outputs one period ahead start with their tick-0 sample */
+  for (int k = 0; k < f->n_tasks; k++) {
+    ftask *ft = &f->tasks[k];
+    if (!ft->t->initial) continue;
+    void *outs[CFS_MAX_TASK_PORTS] = {0};
+    for (int o = 0; o < ft->t->n_out; o++)
+      if (ft->t->out[o].offset_periods > 0) outs[o] = ft->out_buf[o];
+    cfs_step_ctx ctx = {0, 0, 1.0 / ft->t->rate_hz, f->n_vehicles};
+    if (ft->t->initial(ft->p->self, &ctx, NULL, outs, err, errlen) != 0) return -1;
+    for (int o = 0; o < ft->t->n_out; o++)
+      if (outs[o]) publish(f, ft->out_topic[o], outs[o], 0);
+  }
+  int64_t gcd = 0;
+  for (int k = 0; k < f->n_tasks; k++) gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->tasks[k].period);
+  for (int k = 0; k < f->n_topics; k++)
+    gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->topics[k].info.period_ticks);
+  for (int64_t tick = 0; tick <= end; tick += gcd) {
+    for (int k = 0; k < f->n_tasks; k++) {
+      ftask *ft = &f->tasks[f->order[k]];
+      if (tick % ft->period == 0 && step_task(f, ft, tick, err, errlen) != 0) return -1;
+    }
+    if (log && log_tick(f, sorted, log, tick, err, errlen) != 0) return -1;
+  }
+  return 0;
+}
+
+int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
+                   const cfs_run_params *runp, const cfs_lineup *lineup, const char *log_path,
+                   cfs_fused_result *res, char *err, size_t errlen) {
+  fused *f = calloc(1, sizeof *f);
+  if (!f) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  f->n_vehicles = (int)runp->vehicles;
+  uint32_t rates[CFS_MAX_LINEUP * CFS_MAX_TASKS + 1];
+  int n_rates = 0;
+  for (int i = 0; i < n_parts; i++)
+    for (int k = 0; k < parts[i].n_tasks; k++) rates[n_rates++] = parts[i].tasks[k].rate_hz;
+  rates[n_rates++] = (uint32_t)runp->row_rate_hz;
+  uint32_t base = cfs_base_rate(rates, n_rates);
+  int rc = -1;
+  cfs_log_writer *log = NULL;
+  if (base == 0) {
+    snprintf(err, errlen, "no usable rates declared");
+    goto done;
+  }
+  int64_t end = cfs_run_end_tick(runp, base);
+  res->base_rate_hz = base;
+  res->end_tick = end;
+  if (setup(f, parts, n_parts, base, err, errlen) != 0) goto done;
+  if (log_path) {
+    cfs_topic_info infos[CFS_MAX_TOPICS];
+    for (int k = 0; k < f->n_topics; k++) infos[k] = f->topics[k].info;
+    cfs_runlog_sort_topics(infos, f->n_topics);
+    cfs_runlog_header rh;
+    if (cfs_runlog_header_init(&rh, sc, lineup, infos, f->n_topics, (uint64_t)runp->seed, base,
+                               end, err, errlen) != 0)
+      goto done;
+    log = cfs_log_writer_open(log_path, &rh.h, err, errlen);
+    cfs_runlog_header_free(&rh);
+    if (!log) goto done;
+  }
+  double t0 = cfs_now_s();
+  rc = run(f, log, end, err, errlen);
+  res->wall_s = cfs_now_s() - t0;
+done:
+  if (log) {
+    cfs_log_trailer t;
+    memset(&t, 0, sizeof t);
+    if (rc == 0) snprintf(t.exit, sizeof t.exit, "completed");
+    else snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
+    t.last_complete_tick = rc == 0 ? res->end_tick : -1;
+    char cerr[512];
+    if (cfs_log_writer_close(log, &t, cerr, sizeof cerr) != 0 && rc == 0) {
+      snprintf(err, errlen, "%s", cerr);
+      rc = -1;
+    }
+  }
+  for (int k = 0; k < f->n_tasks; k++)
+    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
+      free(f->tasks[k].in_buf[i]);
+      free(f->tasks[k].out_buf[i]);
+    }
+  for (int k = 0; k < f->n_topics; k++) free(f->topics[k].slots);
+  free(f);
+  return rc;
+}

@@ -1,0 +1,74 @@
+#include "cfs_runlog.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfs_registry.h"
+
+static int by_topic(const void *a, const void *b) {
+  return strcmp(((const cfs_topic_info *)a)->topic, ((const cfs_topic_info *)b)->topic);
+}
+
+void cfs_runlog_sort_topics(cfs_topic_info *topics, int n) {
+  if (n > 1) qsort(topics, (size_t)n, sizeof topics[0], by_topic);
+}
+
+static void collect(void *ctx, const char *key, const char *value) {
+  cfs_runlog_header *rh = ctx;
+  if (!cfs_run_param_affects_results(key) || rh->n_params == rh->cap_params) return;
+  snprintf(rh->keys[rh->n_params], CFS_SCN_KEYLEN, "%s", key);
+  snprintf(rh->values[rh->n_params], CFS_SCN_VALLEN, "%s", value);
+  rh->params[rh->n_params] = (cfs_log_param){rh->keys[rh->n_params], rh->values[rh->n_params]};
+  rh->n_params++;
+}
+
+int cfs_runlog_header_init(cfs_runlog_header *rh, const cfs_scenario *sc, const cfs_lineup *l,
+                           const cfs_topic_info *topics, int n_topics, uint64_t seed,
+                           uint32_t base_rate_hz, int64_t end_tick, char *err, size_t errlen) {
+  memset(rh, 0, sizeof *rh);
+  size_t n_tables;
+  const cfs_param_table *const *t = cfs_registry_tables(&n_tables);
+  for (size_t i = 0; i < n_tables; i++) rh->cap_params += t[i]->n_defs;
+  rh->params = calloc(rh->cap_params, sizeof *rh->params);
+  rh->keys = calloc(rh->cap_params, sizeof *rh->keys);
+  rh->values = calloc(rh->cap_params, sizeof *rh->values);
+  if (!rh->params || !rh->keys || !rh->values) {
+    cfs_runlog_header_free(rh);
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  if (cfs_registry_resolve(sc, collect, rh, err, errlen) != 0) {
+    cfs_runlog_header_free(rh);
+    return -1;
+  }
+  for (int i = 0; i < l->n; i++) rh->parts[i] = (cfs_log_participant){l->e[i].name, l->e[i].role};
+  for (int k = 0; k < n_topics; k++)
+    rh->topics[k] = (cfs_log_topic){topics[k].topic, topics[k].type_name, topics[k].period_ticks};
+  rh->h = (cfs_log_header){"",      sc->name,    seed,       base_rate_hz,
+                           end_tick, rh->params, rh->n_params, rh->parts,
+                           (size_t)l->n, rh->topics, (size_t)n_topics};
+  return 0;
+}
+
+void cfs_runlog_header_free(cfs_runlog_header *rh) {
+  free(rh->params);
+  free(rh->keys);
+  free(rh->values);
+  rh->params = NULL;
+  rh->keys = NULL;
+  rh->values = NULL;
+}
+
+void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic,
+                       const char *writer, cfs_log_sample *out) {
+  memset(out, 0, sizeof *out);
+  snprintf(out->topic, sizeof out->topic, "%s", topic);
+  snprintf(out->writer, sizeof out->writer, "%s", writer);
+  out->vehicle = cfs_sample_vehicle(t, s);
+  out->tick = cfs_sample_tick(t, s);
+  for (int f = 0; f < t->n_fields; f++)
+    cfs_log_sample_add(out, t->fields[f].name,
+                       (const double *)((const char *)s + t->fields[f].offset),
+                       t->fields[f].count);
+}

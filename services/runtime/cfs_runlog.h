@@ -1,0 +1,38 @@
+/* cfs_runlog: what a run's log says about the run, built one way for the distributed recorder
+ * and the fused runner, so both write the same header and the same samples byte for byte. */
+#ifndef CFS_RUNLOG_H
+#define CFS_RUNLOG_H
+
+#include "cfs_log.h"
+#include "cfs_node.h"
+#include "cfs_run.h"
+#include "cfs_scenario.h"
+
+typedef struct {
+  cfs_log_header h;
+  /* storage behind h */
+  cfs_log_param *params;
+  char (*keys)[CFS_SCN_KEYLEN];
+  char (*values)[CFS_SCN_VALLEN];
+  size_t n_params, cap_params;
+  cfs_log_participant parts[CFS_MAX_LINEUP];
+  cfs_log_topic topics[CFS_MAX_TOPICS];
+} cfs_runlog_header;
+
+/* Sort topics by name: the order samples of one tick are written in. */
+void cfs_runlog_sort_topics(cfs_topic_info *topics, int n);
+
+/* Header of a run: scenario name, seed, base rate, end tick, every parameter that affects
+ * results (resolved, all tables), the lineup, the topics (already sorted). No run id and no wall
+ * time, so equal runs give equal bytes. Pointers into sc, lineup and topics stay in use until
+ * the writer is opened. */
+int cfs_runlog_header_init(cfs_runlog_header *rh, const cfs_scenario *sc, const cfs_lineup *l,
+                           const cfs_topic_info *topics, int n_topics, uint64_t seed,
+                           uint32_t base_rate_hz, int64_t end_tick, char *err, size_t errlen);
+void cfs_runlog_header_free(cfs_runlog_header *rh);
+
+/* A typed sample as a log sample, fields by their IDL names. */
+void cfs_runlog_sample(const cfs_type_info *t, const void *sample, const char *topic,
+                       const char *writer, cfs_log_sample *out);
+
+#endif

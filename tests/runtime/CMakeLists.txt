@@ -1,0 +1,16 @@
+# cmocka unit tests of the DDS-free runtime: the lockstep rule, scenarios, parameter tables and
+# the participant lineup.
+set(RUNTIME_TESTS
+    test_sched:cfsim_core
+    test_param:cfsim_core
+    test_lineup:cfsim_core
+    test_scenario:cfsim_registry)
+foreach(entry ${RUNTIME_TESTS})
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 name)
+  list(GET parts 1 lib)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE ${lib} PkgConfig::CMOCKA)
+  add_test(NAME runtime.${name} COMMAND ${name})
+  set_tests_properties(runtime.${name} PROPERTIES TIMEOUT 60 LABELS unit)
+endforeach()
