@@ -12,6 +12,7 @@
 typedef struct {
   trajectory_params p;
   trajectory_state *state; /* per vehicle */
+  double *offset_y;        /* per vehicle: its path is the shape shifted in y (swarms) */
 } trajectory_service_data;
 
 static int trajectory_task(void *self, const cfs_step_ctx *ctx, const void *const *in,
@@ -26,6 +27,8 @@ static int trajectory_task(void *self, const cfs_step_ctx *ctx, const void *cons
     memcpy(sp[v].rpy_deg, cmd.attitude_deg, sizeof sp[v].rpy_deg);
     sp[v].thrust_pwm = cmd.thrust_pwm;
     memcpy(sp[v].target_pos_m, cmd.setpoint, sizeof sp[v].target_pos_m);
+    /* the PID acts in x-z only; the y offset just says which path this vehicle flies */
+    sp[v].target_pos_m[1] += s->offset_y[v];
   }
   return 0;
 }
@@ -33,6 +36,7 @@ static int trajectory_task(void *self, const cfs_step_ctx *ctx, const void *cons
 static void trajectory_service_destroy(void *self) {
   trajectory_service_data *s = self;
   free(s->state);
+  free(s->offset_y);
   free(s);
 }
 
@@ -46,8 +50,12 @@ static int trajectory_service_create(cfs_participant *p, const cfs_scenario *sc,
   if (!cfs_scenario_get(sc, "trajectory.pitch_sign"))
     s->p.pitch_sign = run->object == CFS_OBJECT_ODE ? -1 : 1;
   s->state = calloc((size_t)run->vehicles, sizeof *s->state);
-  if (!s->state) return cfs_service_oom(err, errlen);
-  for (long v = 0; v < run->vehicles; v++) trajectory_reset(&s->state[v]);
+  s->offset_y = calloc((size_t)run->vehicles, sizeof *s->offset_y);
+  if (!s->state || !s->offset_y) return cfs_service_oom(err, errlen);
+  for (int v = 0; v < (int)run->vehicles; v++) {
+    trajectory_reset(&s->state[v]);
+    s->offset_y[v] = cfs_service_offset_y(run, v);
+  }
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "trajectory.rate_hz", &rate, err, errlen) != 0) return -1;
   p->n_tasks = 1;

@@ -30,6 +30,8 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_D(cfs_run_params, start_x, "run.start_x", 0, "initial x of the vehicle, m"),
     CFS_PARAM_D(cfs_run_params, start_y, "run.start_y", 0, "initial y of the vehicle, m"),
     CFS_PARAM_D(cfs_run_params, start_z, "run.start_z", 2, "initial z of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, spacing_m, "run.spacing_m", 1.0,
+                "vehicle v starts and flies offset by v * spacing_m in y, m"),
 };
 
 const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],

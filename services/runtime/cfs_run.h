@@ -25,6 +25,7 @@ typedef struct {
   double stall_timeout_s;     /* no progress within this wall time aborts the run */
   double lease_s;             /* writer liveliness lease */
   double start_x, start_y, start_z; /* initial position of vehicle 0, m */
+  double spacing_m;           /* vehicle v starts and flies offset by v * spacing_m in y */
 } cfs_run_params;
 
 extern const cfs_param_table cfs_run_param_table;

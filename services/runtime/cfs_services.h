@@ -34,12 +34,16 @@ static inline int cfs_service_rate(double hz, const char *key, uint32_t *out, ch
   return 0;
 }
 
-/* Start position of a vehicle: run.start_* for vehicle 0; others (swarms) are offset 1 m in y
- * per vehicle so no two bodies share a place. */
+/* Offset of a vehicle's start and path from vehicle 0's: v * run.spacing_m in y (swarms). */
+static inline double cfs_service_offset_y(const cfs_run_params *run, int vehicle) {
+  return (double)vehicle * run->spacing_m;
+}
+
+/* Start position of a vehicle: run.start_* plus its offset. */
 static inline void cfs_service_start_position(const cfs_run_params *run, int vehicle,
                                               double pos[3]) {
   pos[0] = run->start_x;
-  pos[1] = run->start_y + (double)vehicle;
+  pos[1] = run->start_y + cfs_service_offset_y(run, vehicle);
   pos[2] = run->start_z;
 }
 

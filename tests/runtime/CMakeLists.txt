@@ -4,7 +4,8 @@ set(RUNTIME_TESTS
     test_sched:cfsim_core
     test_param:cfsim_core
     test_lineup:cfsim_core
-    test_scenario:cfsim_registry)
+    test_scenario:cfsim_registry
+    test_scenario_write:cfsim_core)
 foreach(entry ${RUNTIME_TESTS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)

@@ -1,1 +1,327 @@
-int main(void){return 1;}
+/* cfs_scenario: YAML scenarios flattened to dotted keys. Errors must point at file:line (or
+ * --set) and name the key; the whole-scenario check (cfs_registry_check) refuses unknown keys and
+ * bad values; built-in names; the order-independent digest. Scenario files are written to /tmp. */
+#include "runtime_test.h"
+
+#include <sys/stat.h>
+
+#include "cfs_registry.h"
+#include "cfs_scenario.h"
+
+/* Loads yaml from a fresh temporary file; the file name goes to path. Returns the load result;
+ * on success the caller frees sc. */
+static int load_text(const char *yaml, cfs_scenario *sc, char *path, size_t pathlen, char *err,
+                     size_t errlen) {
+  write_temp_yaml(yaml, path, pathlen);
+  int rc = cfs_scenario_load(sc, path, err, errlen);
+  assert_int_equal(unlink(path), 0);
+  return rc;
+}
+
+/* Loads yaml (which must parse) and runs the whole-scenario check; returns the check. */
+static int check_text(const char *yaml, char *path, size_t pathlen, char *err, size_t errlen) {
+  cfs_scenario sc;
+  assert_int_equal(load_text(yaml, &sc, path, pathlen, err, errlen), 0);
+  int rc = cfs_registry_check(&sc, err, errlen);
+  cfs_scenario_free(&sc);
+  return rc;
+}
+
+/* "path:line: what": the expected message for a file error. */
+static void expect_at(const char *err, const char *path, int line, const char *what) {
+  char want[1024];
+  snprintf(want, sizeof want, "%s:%d: %s", path, line, what);
+  assert_string_equal(err, want);
+}
+
+static void test_yaml_syntax_errors(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "";
+  assert_int_equal(load_text("name: t\nrun:\n  rows: 10: 20\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   -1);
+  expect_at(err, path, 3, "mapping values are not allowed in this context");
+  assert_int_equal(load_text("name: t\nrun:\n\trows: 1\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   -1);
+  expect_at(err, path, 3, "found character that cannot start any token");
+  assert_int_equal(load_text("a: 1\n---\nb: 2\n", &sc, path, sizeof path, err, sizeof err), -1);
+  expect_at(err, path, 2, "only one YAML document is allowed");
+  assert_int_equal(load_text("a: &x 1\nb: *x\n", &sc, path, sizeof path, err, sizeof err), -1);
+  expect_at(err, path, 2, "YAML aliases are not supported");
+}
+
+static void test_wrong_shapes(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "";
+  assert_int_equal(load_text("name: t\nrun:\n  rows: [1, 2]\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   -1);
+  expect_at(err, path, 3, "'run.rows': lists are only allowed for 'clients'");
+  assert_int_equal(load_text("- a\n- b\n", &sc, path, sizeof path, err, sizeof err), -1);
+  expect_at(err, path, 1, "'(document)': lists are only allowed for 'clients'");
+  assert_int_equal(load_text("name: t\nclients: trajectory\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   -1);
+  expect_at(err, path, 2, "clients must be a list, e.g. [trajectory]");
+  assert_int_equal(load_text("clients: [{a: 1}]\n", &sc, path, sizeof path, err, sizeof err), -1);
+  expect_at(err, path, 1, "clients must be a list of names");
+  assert_int_equal(load_text("run:\n  bad-key: 1\n", &sc, path, sizeof path, err, sizeof err),
+                   -1);
+  expect_at(err, path, 2, "'bad-key' is not a valid key (letters, digits, '_', '.')");
+  assert_int_equal(load_text("run:\n  rows:\nobject: ode\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   -1);
+  expect_at(err, path, 2, "'run.rows' has no value");
+}
+
+/* Unknown keys are errors, not ignored: the message names the file, the line and the key. */
+static void test_unknown_key(void **state) {
+  (void)state;
+  char path[64], err[1024] = "";
+  assert_int_equal(check_text("name: t\nrun:\n  rows: 10\n  bogus: 3\n", path, sizeof path, err,
+                              sizeof err),
+                   -1);
+  expect_at(err, path, 4, "unknown parameter 'run.bogus'");
+  assert_int_equal(check_text("name: t\nphysiks:\n  mass: 0.03\n", path, sizeof path, err,
+                              sizeof err),
+                   -1);
+  expect_at(err, path, 3, "unknown parameter 'physiks.mass'");
+}
+
+static void test_wrong_type_and_enum(void **state) {
+  (void)state;
+  char path[64], err[1024] = "";
+  assert_int_equal(check_text("name: t\nphysics:\n  mass: abc\n", path, sizeof path, err,
+                              sizeof err),
+                   -1);
+  expect_at(err, path, 3, "parameter 'physics.mass': 'abc' is not a finite number");
+  assert_int_equal(check_text("name: t\nrun: {rows: many}\n", path, sizeof path, err, sizeof err),
+                   -1);
+  expect_at(err, path, 2, "parameter 'run.rows': 'many' is not an integer");
+  assert_int_equal(check_text("name: t\nobject: blackbox\n", path, sizeof path, err, sizeof err),
+                   -1);
+  expect_at(err, path, 2, "parameter 'object': 'blackbox' is not one of: whitebox, ode, none");
+}
+
+static void test_set_errors(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  memset(&sc, 0, sizeof sc);
+  char err[1024] = "";
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows", err, sizeof err), -1);
+  assert_string_equal(err, "--set 'run.rows': expected key=value");
+  assert_int_equal(cfs_scenario_set(&sc, "=5", err, sizeof err), -1);
+  assert_string_equal(err, "--set '=5': expected key=value");
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows=", err, sizeof err), -1);
+  assert_string_equal(err, "--set 'run.rows=': expected key=value");
+  assert_int_equal(cfs_scenario_set(&sc, "run..rows=5", err, sizeof err), -1);
+  assert_string_equal(err, "--set 'run..rows=5': 'run..rows' is not a valid key");
+  assert_int_equal(sc.n_entries, 0);
+  /* a well-formed --set of an unknown key or a bad value fails the whole-scenario check */
+  assert_int_equal(cfs_scenario_set(&sc, "run.nope=1", err, sizeof err), 0);
+  assert_int_equal(cfs_registry_check(&sc, err, sizeof err), -1);
+  assert_string_equal(err, "--set: unknown parameter 'run.nope'");
+  cfs_scenario_free(&sc);
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows=many", err, sizeof err), 0);
+  assert_int_equal(cfs_registry_check(&sc, err, sizeof err), -1);
+  assert_string_equal(err, "--set: parameter 'run.rows': 'many' is not an integer");
+  cfs_scenario_free(&sc);
+}
+
+/* --set replaces the file's entry (one entry per key) and becomes its source. */
+static void test_set_overrides(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "";
+  assert_int_equal(load_text("name: t\nrun:\n  rows: 10\n", &sc, path, sizeof path, err,
+                             sizeof err),
+                   0);
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows=20", err, sizeof err), 0);
+  assert_int_equal(cfs_scenario_set(&sc, "test.hang_name=a=b", err, sizeof err), 0);
+  assert_int_equal(sc.n_entries, 2);
+  assert_string_equal(cfs_scenario_get(&sc, "run.rows"), "20");
+  assert_string_equal(sc.entries[0].where, "--set");
+  assert_string_equal(cfs_scenario_get(&sc, "test.hang_name"), "a=b"); /* first '=' splits */
+  assert_null(cfs_scenario_get(&sc, "run.window"));
+  assert_int_equal(cfs_registry_check(&sc, err, sizeof err), 0);
+  cfs_scenario_free(&sc);
+}
+
+static void test_unknown_builtin(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char err[2048] = "";
+  assert_int_equal(cfs_scenario_load(&sc, "paper/nosuch", err, sizeof err), -1);
+  assert_contains(err, "unknown scenario 'paper/nosuch': no such file and no built-in of that "
+                       "name (built-in: ");
+  assert_contains(err, "paper/line");
+  assert_contains(err, "test/chain");
+  /* names may not climb out of the scenario directory */
+  assert_int_equal(cfs_scenario_load(&sc, "../scenarios/test/chain", err, sizeof err), -1);
+  assert_contains(err, "unknown scenario '../scenarios/test/chain'");
+}
+
+/* With CFSIM_SCENARIO_DIR the list is exactly the .yaml files there, subdirectories prefixed. */
+static void test_builtin_dir_override(void **state) {
+  (void)state;
+  char dir[] = "/tmp/cfsim-rt-dir-XXXXXX", sub[64], file[96], other[96], err[1024] = "";
+  assert_non_null(mkdtemp(dir));
+  snprintf(sub, sizeof sub, "%s/demo", dir);
+  snprintf(file, sizeof file, "%s/demo/hover.yaml", dir);
+  snprintf(other, sizeof other, "%s/notes.txt", dir);
+  assert_int_equal(mkdir(sub, 0700), 0);
+  FILE *f = fopen(file, "w");
+  assert_non_null(f);
+  assert_true(fputs("run: {rows: 3}\n", f) >= 0);
+  assert_int_equal(fclose(f), 0);
+  f = fopen(other, "w");
+  assert_non_null(f);
+  assert_int_equal(fclose(f), 0);
+  assert_int_equal(setenv("CFSIM_SCENARIO_DIR", dir, 1), 0);
+  cfs_scenario sc;
+  assert_int_equal(cfs_scenario_load(&sc, "demo/nosuch", err, sizeof err), -1);
+  assert_string_equal(err, "unknown scenario 'demo/nosuch': no such file and no built-in of that "
+                           "name (built-in: demo/hover)");
+  assert_int_equal(cfs_scenario_load(&sc, "demo/hover", err, sizeof err), 0);
+  assert_string_equal(sc.name, "demo/hover"); /* no name: key, the built-in name */
+  assert_string_equal(cfs_scenario_get(&sc, "run.rows"), "3");
+  cfs_scenario_free(&sc);
+  assert_int_equal(unsetenv("CFSIM_SCENARIO_DIR"), 0);
+  assert_int_equal(unlink(file), 0);
+  assert_int_equal(unlink(other), 0);
+  assert_int_equal(rmdir(sub), 0);
+  assert_int_equal(rmdir(dir), 0);
+}
+
+static void test_builtin_chain(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char err[1024] = "";
+  assert_int_equal(cfs_scenario_load(&sc, "test/chain", err, sizeof err), 0);
+  assert_string_equal(sc.name, "test/chain");
+  assert_int_equal(sc.n_clients, 4);
+  assert_string_equal(sc.clients[1], "chain_b:cfsim-testchain");
+  assert_string_equal(cfs_scenario_get(&sc, "run.rows"), "600");
+  assert_string_equal(cfs_scenario_get(&sc, "object"), "none");
+  assert_int_equal(cfs_registry_check(&sc, err, sizeof err), 0);
+  cfs_scenario_free(&sc);
+}
+
+static const char nested_yaml[] = "name: demo\n"                                      /* 1 */
+                                  "description: free text, not a parameter\n"         /* 2 */
+                                  "object: ode\n"                                     /* 3 */
+                                  "clients: [trajectory, \"chain_b:cfsim-testchain "  /* 4 */
+                                  "--type-hash 1234\"]\n"                             /*   */
+                                  "physics:\n"                                        /* 5 */
+                                  "  rotor:\n"                                        /* 6 */
+                                  "    kf: 3.16e-10\n"                                /* 7 */
+                                  "  mass: 0.027\n"                                   /* 8 */
+                                  "run: {rows: 48, seed: 7}\n";                       /* 9 */
+
+static void assert_entry(const cfs_scenario *sc, size_t i, const char *key, const char *value,
+                         const char *path, int line) {
+  char where[600];
+  snprintf(where, sizeof where, "%s:%d", path, line);
+  assert_true(i < sc->n_entries);
+  assert_string_equal(sc->entries[i].key, key);
+  assert_string_equal(sc->entries[i].value, value);
+  assert_string_equal(sc->entries[i].where, where);
+}
+
+static void test_nested_keys_and_clients(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "";
+  assert_int_equal(load_text(nested_yaml, &sc, path, sizeof path, err, sizeof err), 0);
+  assert_string_equal(sc.name, "demo");
+  assert_string_equal(sc.path, path);
+  assert_int_equal(sc.n_clients, 2);
+  assert_string_equal(sc.clients[0], "trajectory");
+  assert_string_equal(sc.clients[1], "chain_b:cfsim-testchain --type-hash 1234");
+  assert_int_equal(sc.n_entries, 5);
+  assert_entry(&sc, 0, "object", "ode", path, 3);
+  assert_entry(&sc, 1, "physics.rotor.kf", "3.16e-10", path, 7);
+  assert_entry(&sc, 2, "physics.mass", "0.027", path, 8);
+  assert_entry(&sc, 3, "run.rows", "48", path, 9);
+  assert_entry(&sc, 4, "run.seed", "7", path, 9);
+  assert_null(cfs_scenario_get(&sc, "description"));
+  assert_null(cfs_scenario_get(&sc, "name"));
+  cfs_scenario_free(&sc);
+  /* block list of clients, and keys after a nested mapping closes */
+  assert_int_equal(load_text("clients:\n  - trajectory\n  - \"chain_a:cfsim-testchain\"\n"
+                             "a:\n  b:\n    c: 1\n  d: 2\ne: 3\n",
+                             &sc, path, sizeof path, err, sizeof err),
+                   0);
+  assert_int_equal(sc.n_clients, 2);
+  assert_string_equal(sc.clients[1], "chain_a:cfsim-testchain");
+  assert_int_equal(sc.n_entries, 3);
+  assert_entry(&sc, 0, "a.b.c", "1", path, 6);
+  assert_entry(&sc, 1, "a.d", "2", path, 7);
+  assert_entry(&sc, 2, "e", "3", path, 8);
+  assert_string_equal(sc.name, path); /* no name: key, the file's name */
+  cfs_scenario_free(&sc);
+}
+
+static uint64_t digest_of(const char *yaml) {
+  cfs_scenario sc;
+  char err[512] = "";
+  memset(&sc, 0, sizeof sc);
+  assert_int_equal(cfs_scenario_parse(&sc, yaml, strlen(yaml), "digest.yaml", err, sizeof err), 0);
+  uint64_t d = cfs_scenario_digest(&sc);
+  cfs_scenario_free(&sc);
+  return d;
+}
+
+static void test_digest(void **state) {
+  (void)state;
+  uint64_t base = digest_of("name: d\nclients: [a, b]\nrun: {rows: 10, seed: 3}\n"
+                            "physics: {mass: 0.03}\n");
+  /* same assignments in another order, and in flat form */
+  assert_true(digest_of("name: d\nphysics: {mass: 0.03}\nrun: {seed: 3, rows: 10}\n"
+                        "clients: [a, b]\n") == base);
+  assert_true(digest_of("name: d\nclients: [a, b]\nphysics.mass: 0.03\nrun.seed: 3\n"
+                        "run.rows: 10\n") == base);
+  /* any change of a value, a key, a client or the name changes it */
+  assert_true(digest_of("name: d\nclients: [a, b]\nrun: {rows: 10, seed: 3}\n"
+                        "physics: {mass: 0.031}\n") != base);
+  assert_true(digest_of("name: d\nclients: [a, b]\nrun: {rows: 10, seed: 3}\n"
+                        "physics: {masss: 0.03}\n") != base);
+  assert_true(digest_of("name: d\nclients: [a, c]\nrun: {rows: 10, seed: 3}\n"
+                        "physics: {mass: 0.03}\n") != base);
+  assert_true(digest_of("name: e\nclients: [a, b]\nrun: {rows: 10, seed: 3}\n"
+                        "physics: {mass: 0.03}\n") != base);
+  /* a value moving to the other key of a pair is a different scenario */
+  assert_true(digest_of("name: d\nclients: [a, b]\nrun: {rows: 3, seed: 10}\n"
+                        "physics: {mass: 0.03}\n") != base);
+  /* --set giving the file's own value leaves the digest alone; another value does not */
+  cfs_scenario sc;
+  char err[512] = "";
+  const char *yaml = "name: d\nclients: [a, b]\nrun: {rows: 10, seed: 3}\nphysics: {mass: 0.03}\n";
+  memset(&sc, 0, sizeof sc);
+  assert_int_equal(cfs_scenario_parse(&sc, yaml, strlen(yaml), "digest.yaml", err, sizeof err), 0);
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows=10", err, sizeof err), 0);
+  assert_true(cfs_scenario_digest(&sc) == base);
+  assert_int_equal(cfs_scenario_set(&sc, "run.rows=11", err, sizeof err), 0);
+  assert_true(cfs_scenario_digest(&sc) != base);
+  cfs_scenario_free(&sc);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_yaml_syntax_errors),
+      cmocka_unit_test(test_wrong_shapes),
+      cmocka_unit_test(test_unknown_key),
+      cmocka_unit_test(test_wrong_type_and_enum),
+      cmocka_unit_test(test_set_errors),
+      cmocka_unit_test(test_set_overrides),
+      cmocka_unit_test(test_unknown_builtin),
+      cmocka_unit_test(test_builtin_dir_override),
+      cmocka_unit_test(test_builtin_chain),
+      cmocka_unit_test(test_nested_keys_and_clients),
+      cmocka_unit_test(test_digest),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
