@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -34,6 +35,7 @@ typedef struct {
   char name[64];
   int status; /* valid once exited */
   int exited;
+  struct rusage usage; /* peak RSS and CPU time, once exited */
 } child;
 
 static child children[CFS_MAX_LINEUP + 1];
@@ -119,11 +121,13 @@ static pid_t spawn(const char *name, char *const argv[]) {
 static int reap(void) {
   int any = 0, status;
   pid_t pid;
-  while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+  struct rusage ru;
+  while ((pid = wait4(-1, &status, WNOHANG, &ru)) > 0) {
     for (int i = 0; i < n_children; i++) {
       if (children[i].pid == pid) {
         children[i].exited = 1;
         children[i].status = status;
+        children[i].usage = ru;
         any = 1;
       }
     }
@@ -219,6 +223,23 @@ static int run_fused(const cfs_scenario *sc, const cfs_run_params *run, const cf
 out:
   for (int i = 0; i < n; i++) cfs_participant_destroy(&parts[i]);
   return rc;
+}
+
+/* processes.json: what each process cost (for ./cfsim bench and the curious). */
+static void write_processes(const char *path) {
+  FILE *f = fopen(path, "w");
+  if (!f) return;
+  fprintf(f, "[\n");
+  for (int i = 0; i < n_children; i++) {
+    const child *c = &children[i];
+    double user = c->usage.ru_utime.tv_sec + 1e-6 * c->usage.ru_utime.tv_usec;
+    double sys = c->usage.ru_stime.tv_sec + 1e-6 * c->usage.ru_stime.tv_usec;
+    fprintf(f, "  {\"name\": \"%s\", \"pid\": %d, \"exit\": %d, \"max_rss_kb\": %ld, "
+            "\"user_s\": %.6f, \"sys_s\": %.6f}%s\n", c->name, c->pid, exit_code(c),
+            c->usage.ru_maxrss, user, sys, i + 1 < n_children ? "," : "");
+  }
+  fprintf(f, "]\n");
+  fclose(f);
 }
 
 static void usage(void) {
@@ -406,6 +427,9 @@ int main(int argc, char **argv) {
     }
     usleep(20000);
   }
+  char procs_path[700];
+  snprintf(procs_path, sizeof procs_path, "%s/processes.json", dir);
+  write_processes(procs_path);
   int rc = exit_code(master);
   const char *failed = NULL;
   int failed_rc = 0;

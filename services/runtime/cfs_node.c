@@ -495,8 +495,25 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       }
     }
     if (!missing) break;
+    /* a QoS mismatch is otherwise silent: name the policy */
+    for (int i = 0; i < n->n_in; i++) {
+      dds_requested_incompatible_qos_status_t q;
+      if (dds_get_requested_incompatible_qos_status(n->in[i].reader, &q) == 0 && q.total_count) {
+        snprintf(err, errlen, "topic '%s': a writer offers incompatible QoS (policy id %d)",
+                 n->in[i].topic, (int)q.last_policy_id);
+        return -1;
+      }
+    }
+    for (int i = 0; i < n->n_out; i++) {
+      dds_offered_incompatible_qos_status_t q;
+      if (dds_get_offered_incompatible_qos_status(n->out[i].writer, &q) == 0 && q.total_count) {
+        snprintf(err, errlen, "topic '%s': a reader requests incompatible QoS (policy id %d)",
+                 n->out[i].topic, (int)q.last_policy_id);
+        return -1;
+      }
+    }
     if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "topic '%s': %u of %u endpoints matched after %.1f s (a QoS or type "
+      snprintf(err, errlen, "topic '%s': %u of %u endpoints matched after %.1f s (a type "
                "mismatch, or a participant that is gone)", missing, have, want,
                n->cfg.run->start_timeout_s);
       return -1;

@@ -17,12 +17,31 @@ fi
 
 WORK="$(mktemp -d /tmp/cfsim-test.XXXXXX)"
 PIDS=()
-cleanup() {
+PID_FILES=() # "name pid" files (a launcher's DIR/pids) whose processes are ours too
+BIN_REAL="$(cd "$BIN" && pwd -P)"
+
+# Kill (SIGKILL) and reap what this test started: every PID in PIDS, and every PID listed in a
+# tracked PID file that still runs one of our programs (a PID of a long-gone process may have
+# been reused by someone else's).
+stop_started() {
+  local f name p exe
+  for f in "${PID_FILES[@]:-}"; do
+    [ -n "$f" ] && [ -f "$f" ] || continue
+    while read -r name p; do
+      exe="$(readlink "/proc/$p/exe" 2>/dev/null)" || continue
+      case "$exe" in "$BIN_REAL"/*) kill -9 "$p" 2>/dev/null || true ;; esac
+    done <"$f"
+  done
   for p in "${PIDS[@]:-}"; do [ -n "$p" ] && kill -9 "$p" 2>/dev/null || true; done
   for p in "${PIDS[@]:-}"; do [ -n "$p" ] && wait "$p" 2>/dev/null || true; done
+}
+cleanup() {
+  stop_started
   rm -rf "$WORK"
 }
 trap cleanup EXIT
+trap 'exit 143' TERM # run the EXIT trap (and its cleanup) when the test is stopped
+trap 'exit 130' INT
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
@@ -39,4 +58,99 @@ start() {
   "$@" >"$WORK/$name.log" 2>&1 &
   PIDS+=("$!")
   eval "PID_$name=$!"
+}
+
+# track_pid_file FILE: the processes FILE lists ("name pid" lines) are stopped by the cleanup.
+track_pid_file() { PID_FILES+=("$1"); }
+
+# Milliseconds of wall-clock time (no fork of date).
+now_ms() {
+  local us="${EPOCHREALTIME//[!0-9]/}"
+  echo $((us / 1000))
+}
+
+# wait_gone PID MS: wait up to MS ms for PID to end; status 1 if it is still there.
+wait_gone() {
+  local deadline=$(($(now_ms) + $2))
+  while kill -0 "$1" 2>/dev/null; do
+    [ "$(now_ms)" -lt "$deadline" ] || return 1
+    sleep 0.05
+  done
+}
+
+# exit_of PID: prints the exit status of a background child of this shell that has ended.
+exit_of() {
+  local rc=0
+  wait "$1" || rc=$?
+  echo "$rc"
+}
+
+# pid_of FILE NAME: the PID recorded for NAME in a launcher's pids file.
+pid_of() { awk -v n="$2" '$1 == n { print $2 }' "$1"; }
+
+# wait_lines FILE N MS: wait up to MS ms until FILE has at least N lines.
+wait_lines() {
+  local deadline=$(($(now_ms) + $3))
+  until [ -f "$1" ] && [ "$(wc -l <"$1")" -ge "$2" ]; do
+    [ "$(now_ms)" -lt "$deadline" ] || return 1
+    sleep 0.05
+  done
+}
+
+# wait_growing FILE MS: wait up to MS ms until FILE exists and grows within 0.2 s.
+wait_growing() {
+  local deadline=$(($(now_ms) + $2)) size
+  while :; do
+    if [ -f "$1" ]; then
+      size=$(stat -c %s "$1")
+      sleep 0.2
+      [ "$(stat -c %s "$1")" -gt "$size" ] && return 0
+    else
+      sleep 0.05
+    fi
+    [ "$(now_ms)" -lt "$deadline" ] || return 1
+  done
+}
+
+# expect_in FILE TEXT: fail unless FILE contains TEXT (a fixed string); shows FILE if not.
+expect_in() {
+  grep -qF -- "$2" "$1" 2>/dev/null && return 0
+  echo "--- $1:" >&2
+  cat "$1" >&2 2>/dev/null || true
+  fail "$1 does not contain: $2"
+}
+
+# none_alive FILE: fail if a process listed in FILE ("name pid" lines) still exists.
+none_alive() {
+  local name p
+  while read -r name p; do
+    ! kill -0 "$p" 2>/dev/null || fail "$name (pid $p) is still alive"
+  done <"$1"
+}
+
+# run_case NAME FUNCTION: run one case of a test in a subshell with its own directory
+# ($WORK/NAME) and cleanup, so a failing case neither hides the others nor leaves processes.
+# finish_cases fails the test if any case failed.
+CASES_FAILED=()
+run_case() {
+  local name="$1" rc=0
+  shift
+  echo "== $name"
+  set +e
+  (
+    set -e
+    WORK="$WORK/$name"
+    mkdir -p "$WORK"
+    PIDS=()
+    PID_FILES=()
+    trap stop_started EXIT
+    "$@"
+  )
+  rc=$?
+  set -e
+  if [ "$rc" -eq 0 ]; then echo "ok: $name"; else CASES_FAILED+=("$name"); fi
+}
+finish_cases() {
+  [ "${#CASES_FAILED[@]}" -eq 0 ] || fail "failed cases: ${CASES_FAILED[*]}"
+  echo "all cases passed"
 }

@@ -45,9 +45,8 @@ static void test_ode_without_recorder(void **state) {
   (void)state;
   cfs_lineup l;
   char err[256] = "";
-  assert_int_equal(build("object: ode\nclients: [trajectory]\nrun: {record: 0}\n", &l, err,
-                         sizeof err),
-                   0);
+  assert_int_equal(
+      build("object: ode\nclients: [trajectory]\nrun: {record: 0}\n", &l, err, sizeof err), 0);
   assert_int_equal(l.n, 2);
   assert_entry(&l, 0, "odemodel", "odemodel", "cfsim-odemodel");
   assert_entry(&l, 1, "trajectory", "trajectory", "cfsim-trajectory");
@@ -83,9 +82,8 @@ static void test_duplicate_names(void **state) {
   assert_int_equal(build("object: none\nclients: [recorder]\n", &l, err, sizeof err), -1);
   assert_string_equal(err, "participant name 'recorder' appears twice in the scenario");
   /* without the recorder the same client list is fine */
-  assert_int_equal(build("object: none\nclients: [recorder]\nrun: {record: 0}\n", &l, err,
-                         sizeof err),
-                   0);
+  assert_int_equal(
+      build("object: none\nclients: [recorder]\nrun: {record: 0}\n", &l, err, sizeof err), 0);
   assert_int_equal(l.n, 1);
 }
 

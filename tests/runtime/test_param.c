@@ -62,8 +62,9 @@ static void test_find(void **state) {
 /* %.17g text parses back to the same double, bit for bit; short values stay short. */
 static void test_double_round_trip(void **state) {
   (void)state;
-  static const char *const values[] = {"0.027", "-2.5", "3.16e-10", "1e-300", "0.1",
-                                       "123456789.125", "-0", "1.7976931348623157e308"};
+  static const char *const values[] = {
+      "0.027", "-2.5",          "3.16e-10", "1e-300",
+      "0.1",   "123456789.125", "-0",       "1.7976931348623157e308"};
   char err[256], text[64];
   for (size_t k = 0; k < sizeof values / sizeof values[0]; k++) {
     demo_params p = defaults();
@@ -195,8 +196,9 @@ static void test_run_defaults(void **state) {
 /* Window, pacing, timeouts, lease and recording change how a run executes, never its results. */
 static void test_run_affects_results(void **state) {
   (void)state;
-  static const char *const execution[] = {"run.window", "run.realtime", "run.start_timeout_s",
-                                          "run.stall_timeout_s", "run.lease_s", "run.record"};
+  static const char *const execution[] = {"run.window",          "run.realtime",
+                                          "run.start_timeout_s", "run.stall_timeout_s",
+                                          "run.lease_s",         "run.record"};
   for (size_t k = 0; k < sizeof execution / sizeof execution[0]; k++)
     assert_int_equal(cfs_run_param_affects_results(execution[k]), 0);
   static const char *const results[] = {"run.seed", "run.rows", "object", "physics.mass",
@@ -218,9 +220,8 @@ static void test_run_load(void **state) {
   (void)state;
   cfs_run_params r;
   char err[512] = "";
-  assert_int_equal(load_run("run: {rows: 10, window: 64}\nphysics: {mass: 0.03}\n", &r, err,
-                            sizeof err),
-                   0);
+  assert_int_equal(
+      load_run("run: {rows: 10, window: 64}\nphysics: {mass: 0.03}\n", &r, err, sizeof err), 0);
   assert_int_equal(r.rows, 10);
   assert_int_equal(r.window, 64); /* other sections are not the run table's business */
   assert_int_equal(load_run("trajectory: {rows: 96}\nrun: {rows: 10}\n", &r, err, sizeof err), 0);
@@ -245,12 +246,12 @@ static void test_run_load_errors(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_defaults),         cmocka_unit_test(test_find),
+      cmocka_unit_test(test_defaults),          cmocka_unit_test(test_find),
       cmocka_unit_test(test_double_round_trip), cmocka_unit_test(test_double_errors),
-      cmocka_unit_test(test_int_round_trip),   cmocka_unit_test(test_enum_round_trip),
+      cmocka_unit_test(test_int_round_trip),    cmocka_unit_test(test_enum_round_trip),
       cmocka_unit_test(test_string_round_trip), cmocka_unit_test(test_unknown_key),
-      cmocka_unit_test(test_run_defaults),     cmocka_unit_test(test_run_affects_results),
-      cmocka_unit_test(test_run_load),         cmocka_unit_test(test_run_load_errors),
+      cmocka_unit_test(test_run_defaults),      cmocka_unit_test(test_run_affects_results),
+      cmocka_unit_test(test_run_load),          cmocka_unit_test(test_run_load_errors),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

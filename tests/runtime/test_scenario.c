@@ -38,12 +38,10 @@ static void test_yaml_syntax_errors(void **state) {
   (void)state;
   cfs_scenario sc;
   char path[64], err[1024] = "";
-  assert_int_equal(load_text("name: t\nrun:\n  rows: 10: 20\n", &sc, path, sizeof path, err,
-                             sizeof err),
-                   -1);
+  assert_int_equal(
+      load_text("name: t\nrun:\n  rows: 10: 20\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 3, "mapping values are not allowed in this context");
-  assert_int_equal(load_text("name: t\nrun:\n\trows: 1\n", &sc, path, sizeof path, err,
-                             sizeof err),
+  assert_int_equal(load_text("name: t\nrun:\n\trows: 1\n", &sc, path, sizeof path, err, sizeof err),
                    -1);
   expect_at(err, path, 3, "found character that cannot start any token");
   assert_int_equal(load_text("a: 1\n---\nb: 2\n", &sc, path, sizeof path, err, sizeof err), -1);
@@ -56,24 +54,20 @@ static void test_wrong_shapes(void **state) {
   (void)state;
   cfs_scenario sc;
   char path[64], err[1024] = "";
-  assert_int_equal(load_text("name: t\nrun:\n  rows: [1, 2]\n", &sc, path, sizeof path, err,
-                             sizeof err),
-                   -1);
+  assert_int_equal(
+      load_text("name: t\nrun:\n  rows: [1, 2]\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 3, "'run.rows': lists are only allowed for 'clients'");
   assert_int_equal(load_text("- a\n- b\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 1, "'(document)': lists are only allowed for 'clients'");
-  assert_int_equal(load_text("name: t\nclients: trajectory\n", &sc, path, sizeof path, err,
-                             sizeof err),
-                   -1);
+  assert_int_equal(
+      load_text("name: t\nclients: trajectory\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 2, "clients must be a list, e.g. [trajectory]");
   assert_int_equal(load_text("clients: [{a: 1}]\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 1, "clients must be a list of names");
-  assert_int_equal(load_text("run:\n  bad-key: 1\n", &sc, path, sizeof path, err, sizeof err),
-                   -1);
+  assert_int_equal(load_text("run:\n  bad-key: 1\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 2, "'bad-key' is not a valid key (letters, digits, '_', '.')");
-  assert_int_equal(load_text("run:\n  rows:\nobject: ode\n", &sc, path, sizeof path, err,
-                             sizeof err),
-                   -1);
+  assert_int_equal(
+      load_text("run:\n  rows:\nobject: ode\n", &sc, path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 2, "'run.rows' has no value");
 }
 
@@ -81,22 +75,20 @@ static void test_wrong_shapes(void **state) {
 static void test_unknown_key(void **state) {
   (void)state;
   char path[64], err[1024] = "";
-  assert_int_equal(check_text("name: t\nrun:\n  rows: 10\n  bogus: 3\n", path, sizeof path, err,
-                              sizeof err),
-                   -1);
+  assert_int_equal(
+      check_text("name: t\nrun:\n  rows: 10\n  bogus: 3\n", path, sizeof path, err, sizeof err),
+      -1);
   expect_at(err, path, 4, "unknown parameter 'run.bogus'");
-  assert_int_equal(check_text("name: t\nphysiks:\n  mass: 0.03\n", path, sizeof path, err,
-                              sizeof err),
-                   -1);
+  assert_int_equal(
+      check_text("name: t\nphysiks:\n  mass: 0.03\n", path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 3, "unknown parameter 'physiks.mass'");
 }
 
 static void test_wrong_type_and_enum(void **state) {
   (void)state;
   char path[64], err[1024] = "";
-  assert_int_equal(check_text("name: t\nphysics:\n  mass: abc\n", path, sizeof path, err,
-                              sizeof err),
-                   -1);
+  assert_int_equal(
+      check_text("name: t\nphysics:\n  mass: abc\n", path, sizeof path, err, sizeof err), -1);
   expect_at(err, path, 3, "parameter 'physics.mass': 'abc' is not a finite number");
   assert_int_equal(check_text("name: t\nrun: {rows: many}\n", path, sizeof path, err, sizeof err),
                    -1);
@@ -136,9 +128,8 @@ static void test_set_overrides(void **state) {
   (void)state;
   cfs_scenario sc;
   char path[64], err[1024] = "";
-  assert_int_equal(load_text("name: t\nrun:\n  rows: 10\n", &sc, path, sizeof path, err,
-                             sizeof err),
-                   0);
+  assert_int_equal(
+      load_text("name: t\nrun:\n  rows: 10\n", &sc, path, sizeof path, err, sizeof err), 0);
   assert_int_equal(cfs_scenario_set(&sc, "run.rows=20", err, sizeof err), 0);
   assert_int_equal(cfs_scenario_set(&sc, "test.hang_name=a=b", err, sizeof err), 0);
   assert_int_equal(sc.n_entries, 2);
@@ -210,16 +201,16 @@ static void test_builtin_chain(void **state) {
   cfs_scenario_free(&sc);
 }
 
-static const char nested_yaml[] = "name: demo\n"                                      /* 1 */
-                                  "description: free text, not a parameter\n"         /* 2 */
-                                  "object: ode\n"                                     /* 3 */
-                                  "clients: [trajectory, \"chain_b:cfsim-testchain "  /* 4 */
-                                  "--type-hash 1234\"]\n"                             /*   */
-                                  "physics:\n"                                        /* 5 */
-                                  "  rotor:\n"                                        /* 6 */
-                                  "    kf: 3.16e-10\n"                                /* 7 */
-                                  "  mass: 0.027\n"                                   /* 8 */
-                                  "run: {rows: 48, seed: 7}\n";                       /* 9 */
+static const char nested_yaml[] = "name: demo\n"                                     /* 1 */
+                                  "description: free text, not a parameter\n"        /* 2 */
+                                  "object: ode\n"                                    /* 3 */
+                                  "clients: [trajectory, \"chain_b:cfsim-testchain " /* 4 */
+                                  "--type-hash 1234\"]\n"                            /*   */
+                                  "physics:\n"                                       /* 5 */
+                                  "  rotor:\n"                                       /* 6 */
+                                  "    kf: 3.16e-10\n"                               /* 7 */
+                                  "  mass: 0.027\n"                                  /* 8 */
+                                  "run: {rows: 48, seed: 7}\n";                      /* 9 */
 
 static void assert_entry(const cfs_scenario *sc, size_t i, const char *key, const char *value,
                          const char *path, int line) {

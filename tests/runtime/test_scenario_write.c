@@ -3,7 +3,6 @@
  * contain. */
 #include "runtime_test.h"
 
-#include "cfs_registry.h"
 #include "cfs_scenario.h"
 
 /* Writes sc to a temporary file and loads it back into out. */
@@ -20,7 +19,8 @@ static void write_and_reload(const cfs_scenario *sc, cfs_scenario *out) {
 static void assert_same_scenario(const cfs_scenario *a, const cfs_scenario *b) {
   assert_string_equal(a->name, b->name);
   assert_int_equal(a->n_clients, b->n_clients);
-  for (size_t i = 0; i < a->n_clients; i++) assert_string_equal(a->clients[i], b->clients[i]);
+  for (size_t i = 0; i < a->n_clients; i++)
+    assert_string_equal(a->clients[i], b->clients[i]);
   assert_int_equal(a->n_entries, b->n_entries);
   for (size_t i = 0; i < a->n_entries; i++) {
     assert_string_equal(a->entries[i].key, b->entries[i].key);
@@ -56,8 +56,8 @@ static void test_round_trip(void **state) {
 /* String parameters may hold quotes, backslashes and YAML punctuation (paths, labels). */
 static void test_round_trip_special_characters(void **state) {
   (void)state;
-  static const char *const values[] = {"say \"hi\"", "C:\\temp\\x", "a: b # c", "[not, a, list]",
-                                       "'single'", "tab\\tliteral"};
+  static const char *const values[] = {"say \"hi\"",     "C:\\temp\\x", "a: b # c",
+                                       "[not, a, list]", "'single'",    "tab\\tliteral"};
   for (size_t k = 0; k < sizeof values / sizeof values[0]; k++) {
     cfs_scenario sc, back;
     char set[128], err[1024] = "";

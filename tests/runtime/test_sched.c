@@ -10,20 +10,24 @@
 #define BASE_HZ 1200
 #define N_STEPS 600 /* consumer steps checked per pair: many periods of every ratio */
 
-static int64_t period_ticks(int64_t rate_hz) { return BASE_HZ / rate_hz; }
+static int64_t period_ticks(int64_t rate_hz) {
+  return BASE_HZ / rate_hz;
+}
 
 /* Latest producer step k whose time k/f_prod is not after the consumer time i/f_cons, found by
  * counting up (no division): the rule stated directly. */
 static int64_t brute_index_read(int64_t i, int64_t f_cons, int64_t f_prod) {
   int64_t k = 0;
-  while ((k + 1) * f_cons <= i * f_prod) k++;
+  while ((k + 1) * f_cons <= i * f_prod)
+    k++;
   return k;
 }
 
 /* First consumer step i whose time is not before the producer time of step j. */
 static int64_t brute_visible_from(int64_t j, int64_t f_prod, int64_t f_cons) {
   int64_t i = 0;
-  while (i * f_prod < j * f_cons) i++;
+  while (i * f_prod < j * f_cons)
+    i++;
   return i;
 }
 
@@ -39,8 +43,8 @@ static int64_t index_via_stamp(int64_t i, int64_t f_cons, int64_t f_prod) {
 /* The 100 Hz controller reads 240 Hz sensor index floor(12j/5). */
 static void test_100hz_reads_240hz(void **state) {
   (void)state;
-  static const int64_t hand[][2] = {{0, 0}, {1, 2}, {2, 4}, {3, 7}, {4, 9}, {5, 12}, {7, 16},
-                                    {100, 240}};
+  static const int64_t hand[][2] = {{0, 0}, {1, 2},  {2, 4},  {3, 7},
+                                    {4, 9}, {5, 12}, {7, 16}, {100, 240}};
   for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++) {
     assert_int_equal(cfs_index_read(hand[k][0], 100, 240), hand[k][1]);
     assert_int_equal(index_via_stamp(hand[k][0], 100, 240), hand[k][1]);
@@ -73,8 +77,8 @@ static void test_240hz_sees_100hz(void **state) {
 /* The 50 Hz ODE at step n reads 48 Hz trajectory output floor(48n/50). */
 static void test_50hz_reads_48hz(void **state) {
   (void)state;
-  static const int64_t hand[][2] = {{0, 0}, {1, 0}, {25, 24}, {26, 24}, {50, 48}, {51, 48},
-                                    {52, 49}};
+  static const int64_t hand[][2] = {{0, 0},   {1, 0},   {25, 24}, {26, 24},
+                                    {50, 48}, {51, 48}, {52, 49}};
   for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++) {
     assert_int_equal(cfs_index_read(hand[k][0], 50, 48), hand[k][1]);
     assert_int_equal(index_via_stamp(hand[k][0], 50, 48), hand[k][1]);
@@ -112,7 +116,8 @@ static void test_expected_stamp_brute_force(void **state) {
     int64_t p = periods[k];
     for (int64_t t = 0; t <= 6 * BASE_HZ; t++) {
       int64_t latest = 0;
-      for (int64_t s = 0; s <= t; s += p) latest = s;
+      for (int64_t s = 0; s <= t; s += p)
+        latest = s;
       int64_t got = cfs_expected_stamp(t, p);
       assert_int_equal(got, latest);
       assert_true(got <= t && t < got + p);
@@ -190,8 +195,8 @@ static void test_grant_paced(void **state) {
 
 static void test_grant_never_backwards(void **state) {
   (void)state;
-  assert_int_equal(cfs_grant_horizon(12, 3, 5, 1000, -1), 12);   /* late progress report */
-  assert_int_equal(cfs_grant_horizon(60, 100, 5, 1000, 40), 60); /* pacing limit behind */
+  assert_int_equal(cfs_grant_horizon(12, 3, 5, 1000, -1), 12);       /* late progress report */
+  assert_int_equal(cfs_grant_horizon(60, 100, 5, 1000, 40), 60);     /* pacing limit behind */
   assert_int_equal(cfs_grant_horizon(1000, 1000, 5, 900, -1), 1000); /* end below current */
 }
 
@@ -214,7 +219,8 @@ static void run_lockstep(int64_t window, int64_t end, int64_t pace_per_round) {
     if (paced >= 0) assert_true(h <= paced || h == horizon);
     horizon = h;
     for (int i = 0; i < N; i++) {
-      while (next[i] <= horizon) next[i] += periods[i]; /* step at ticks <= horizon only */
+      while (next[i] <= horizon)
+        next[i] += periods[i]; /* step at ticks <= horizon only */
       progress[i] = next[i] - 1 > end ? end : next[i] - 1;
     }
     if (paced >= 0) paced += pace_per_round;
@@ -225,10 +231,10 @@ static void run_lockstep(int64_t window, int64_t end, int64_t pace_per_round) {
 
 static void test_grant_lockstep_terminates(void **state) {
   (void)state;
-  run_lockstep(5, 6000, 0);    /* strict */
-  run_lockstep(320, 6000, 0);  /* window 64 */
-  run_lockstep(5, 6001, 0);    /* end tick not a multiple of any period */
-  run_lockstep(320, 6000, 7);  /* paced: the wall clock, not the window, limits */
+  run_lockstep(5, 6000, 0);   /* strict */
+  run_lockstep(320, 6000, 0); /* window 64 */
+  run_lockstep(5, 6001, 0);   /* end tick not a multiple of any period */
+  run_lockstep(320, 6000, 7); /* paced: the wall clock, not the window, limits */
 }
 
 int main(void) {
