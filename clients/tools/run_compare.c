@@ -41,8 +41,10 @@ int run_compare_load(const char *run, cfs_export_rows *rows, char *err, size_t e
   }
   const int rc = cfs_export_load_rows(path, 0, rows, why, sizeof why);
   if (rc < 0) {
-    if (strstr(why, path) != NULL) snprintf(err, err_size, "%s", why);
-    else snprintf(err, err_size, "%s: %s", path, why);
+    if (strstr(why, path) != NULL)
+      snprintf(err, err_size, "%s", why);
+    else
+      snprintf(err, err_size, "%s: %s", path, why);
     return -1;
   }
   if (rc > 0) {

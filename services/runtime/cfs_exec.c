@@ -1,5 +1,7 @@
 /* cfs_exec: run a participant's tasks in lockstep over DDS, and the common service main. */
 #include <getopt.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +11,7 @@
 #include "cfs_node.h"
 #include "cfs_participant.h"
 #include "cfs_sched.h"
+#include "cfs_time.h"
 
 typedef struct {
   int reader[CFS_MAX_TASK_PORTS]; /* node reader index per input */
@@ -45,9 +48,9 @@ static int publish(cfs_node *node, task_rt *rt, const cfs_task *t, int o, int n_
   return 0;
 }
 
-static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
-                     const cfs_start_info *start, char *err, size_t errlen) {
-  /* outputs that lead by a period start with their tick-0 sample */
+/* Periods from Start, and the tick-0 samples of outputs that lead by a period. */
+static int start_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+                       const cfs_start_info *start, char *err, size_t errlen) {
   for (int k = 0; k < p->n_tasks; k++) {
     const cfs_task *t = &p->tasks[k];
     task_rt *rt = &rts[k];
@@ -62,6 +65,11 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
     for (int o = 0; o < t->n_out; o++)
       if (outs[o] && publish(node, rt, t, o, n_vehicles, 0, err, errlen) != 0) return -1;
   }
+  return 0;
+}
+
+static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+                     const cfs_start_info *start, char *err, size_t errlen) {
   for (;;) {
     int64_t tick = INT64_MAX;
     for (int k = 0; k < p->n_tasks; k++)
@@ -100,6 +108,165 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
     return -1;
   }
   return -1;
+}
+
+/* ---- event-driven stepping (run.exec = listener) ------------------------------------------
+ * The same steps as run_tasks, but never blocking: advance() runs every step whose inputs and
+ * grant are there, from whichever thread saw data arrive (DDS's receive thread, through the
+ * node's listener, or the main thread as a safety net). A try-lock plus a pending flag make
+ * sure exactly one thread steps and no arrival is missed. */
+typedef struct {
+  cfs_node *node;
+  cfs_participant *p;
+  task_rt *rts;
+  int n_vehicles;
+  const cfs_start_info *start;
+  pthread_mutex_t mu;
+  atomic_int pending;
+  atomic_int state; /* 0 stepping, 1 all ticks done, -1 failed */
+  atomic_llong steps;
+  char err[1024];
+} event_exec;
+
+static void advance(event_exec *x) {
+  cfs_node *node = x->node;
+  cfs_node_drain_control(node);
+  if (cfs_node_aborted(node, x->err, sizeof x->err)) {
+    atomic_store(&x->state, -1);
+    return;
+  }
+  for (;;) {
+    int64_t tick = INT64_MAX;
+    for (int k = 0; k < x->p->n_tasks; k++)
+      if (x->rts[k].next < tick) tick = x->rts[k].next;
+    if (tick > x->start->end_tick) {
+      if (cfs_node_report_blocked(node, x->start->end_tick, x->err, sizeof x->err) != 0)
+        atomic_store(&x->state, -1);
+      else
+        atomic_store(&x->state, 1);
+      return;
+    }
+    if (tick > cfs_node_horizon(node)) {
+      if (cfs_node_report_blocked(node, tick - 1, x->err, sizeof x->err) != 0)
+        atomic_store(&x->state, -1);
+      return;
+    }
+    for (int k = 0; k < x->p->n_tasks; k++) {
+      const cfs_task *t = &x->p->tasks[k];
+      task_rt *rt = &x->rts[k];
+      if (rt->next != tick) continue;
+      for (int i = 0; i < t->n_in; i++) {
+        int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
+        for (int v = 0; v < x->n_vehicles; v++) {
+          void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
+          int got = cfs_node_poll(node, rt->reader[i], (uint32_t)v, stamp, dst, x->err,
+                                  sizeof x->err);
+          if (got < 0) {
+            atomic_store(&x->state, -1);
+            return;
+          }
+          if (got == 0) return; /* not there yet: the next arrival calls us again */
+        }
+      }
+      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, x->n_vehicles};
+      if (t->step(x->p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, x->err,
+                  sizeof x->err) != 0) {
+        atomic_store(&x->state, -1);
+        return;
+      }
+      for (int o = 0; o < t->n_out; o++)
+        if (publish(node, rt, t, o, x->n_vehicles, tick + t->out[o].offset_periods * rt->period,
+                    x->err, sizeof x->err) != 0) {
+          atomic_store(&x->state, -1);
+          return;
+        }
+      rt->next += rt->period;
+      atomic_fetch_add(&x->steps, 1);
+    }
+    if (cfs_node_progress(node, tick, x->err, sizeof x->err) != 0) {
+      atomic_store(&x->state, -1);
+      return;
+    }
+  }
+}
+
+static void kick(void *arg) {
+  event_exec *x = arg;
+  atomic_store(&x->pending, 1);
+  while (atomic_load(&x->pending)) {
+    if (pthread_mutex_trylock(&x->mu) != 0) return; /* the holder sees pending and goes on */
+    atomic_store(&x->pending, 0);
+    if (atomic_load(&x->state) == 0) advance(x);
+    pthread_mutex_unlock(&x->mu);
+  }
+}
+
+static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+                           const cfs_start_info *start, double wait_timeout_s, char *err,
+                           size_t errlen) {
+  event_exec *x = calloc(1, sizeof *x);
+  if (!x) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  *x = (event_exec){.node = node, .p = p, .rts = rts, .n_vehicles = n_vehicles, .start = start};
+  pthread_mutex_init(&x->mu, NULL);
+  int rc = -1;
+  if (cfs_node_set_data_listener(node, kick, x, err, errlen) != 0) goto out;
+  long long seen = -1;
+  double last_change = cfs_now_s();
+  for (;;) {
+    kick(x); /* safety net, and the first steps */
+    int st = atomic_load(&x->state);
+    if (st != 0) break;
+    long long steps = atomic_load(&x->steps);
+    if (steps != seen) {
+      seen = steps;
+      last_change = cfs_now_s();
+    } else if (cfs_now_s() - last_change > wait_timeout_s) {
+      pthread_mutex_lock(&x->mu);
+      snprintf(err, errlen, "no step possible for %.1f s (inputs or grant missing)",
+               wait_timeout_s);
+      atomic_store(&x->state, -1);
+      pthread_mutex_unlock(&x->mu);
+      break;
+    }
+    cfs_node_wait_control(node, 0.05);
+  }
+  pthread_mutex_lock(&x->mu); /* no callback is stepping from here on */
+  if (atomic_load(&x->state) < 0) {
+    if (!err[0] || x->err[0]) snprintf(err, errlen, "%s", x->err);
+    pthread_mutex_unlock(&x->mu);
+    goto out;
+  }
+  pthread_mutex_unlock(&x->mu);
+  /* every tick done: wait for the Stop */
+  double deadline = cfs_now_s() + wait_timeout_s;
+  for (;;) {
+    pthread_mutex_lock(&x->mu);
+    cfs_node_drain_control(node);
+    int stopped = cfs_node_stopped(node), aborted = cfs_node_aborted(node, err, errlen);
+    pthread_mutex_unlock(&x->mu);
+    if (aborted) goto out;
+    if (stopped) {
+      rc = 0;
+      goto out;
+    }
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "no Stop from the time-master within %.1f s", wait_timeout_s);
+      goto out;
+    }
+    cfs_node_wait_control(node, 0.05);
+  }
+out:
+  /* the node (and its listener) is destroyed by the caller; keep x alive until then */
+  pthread_mutex_lock(&x->mu);
+  atomic_store(&x->state, -1);
+  pthread_mutex_unlock(&x->mu);
+  cfs_node_detach_listener(node);
+  pthread_mutex_destroy(&x->mu);
+  free(x);
+  return rc;
 }
 
 int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_digest,
@@ -145,7 +312,12 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
     }
   }
   if (cfs_node_ready(node, err, sizeof err) != 0) goto done;
-  if (run_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) == 0) rc = CFS_EXIT_OK;
+  if (start_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) != 0) goto done;
+  int ran = run->exec == CFS_EXEC_LISTENER
+                ? run_tasks_event(node, p, rts, n_vehicles, &start, run->stall_timeout_s + 5.0,
+                                  err, sizeof err)
+                : run_tasks(node, p, rts, n_vehicles, &start, err, sizeof err);
+  if (ran == 0) rc = CFS_EXIT_OK;
   goto done;
 oom:
   snprintf(err, sizeof err, "out of memory");

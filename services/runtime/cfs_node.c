@@ -52,6 +52,10 @@ struct cfs_node {
   dds_entity_t w_reg, w_prog;
   dds_entity_t r_start, r_grant, r_stop, r_abort;
   dds_entity_t c_grant, c_stop, c_abort, c_grant_status;
+  dds_entity_t ws_ctl;      /* control only: the event-driven loop's main thread */
+  dds_listener_t *listener; /* data and grants -> the event-driven step */
+  void (*on_data)(void *arg);
+  void *on_data_arg;
   in_port in[MAX_PORTS];
   int n_in;
   out_port out[MAX_PORTS];
@@ -190,7 +194,7 @@ static int drain_data(cfs_node *n, in_port *p) {
   }
 }
 
-static void drain_control(cfs_node *n) {
+void cfs_node_drain_control(cfs_node *n) {
   void *s[1] = {NULL};
   dds_sample_info_t info;
   while (dds_take(n->r_grant, s, &info, 1, 1) > 0) {
@@ -235,7 +239,7 @@ static int pump(cfs_node *n, dds_duration_t timeout) {
   dds_attach_t trig[MAX_PORTS + 8];
   dds_return_t rc = dds_waitset_wait(n->ws, trig, MAX_PORTS + 8, timeout);
   if (rc < 0) return -1;
-  drain_control(n);
+  cfs_node_drain_control(n);
   for (int i = 0; i < n->n_in; i++)
     if (drain_data(n, &n->in[i]) < 0) return -1;
   return 0;
@@ -285,6 +289,7 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) 
 
 void cfs_node_destroy(cfs_node *n) {
   if (!n) return;
+  cfs_node_detach_listener(n);
   for (int i = 0; i < n->n_in; i++) {
     for (int v = 0; n->in[i].rings && v < n->n_vehicles; v++) {
       free(n->in[i].rings[v].buf);
@@ -431,7 +436,7 @@ int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) 
       dds_return_loan(n->r_start, s, 1);
       continue;
     }
-    drain_control(n);
+    cfs_node_drain_control(n);
     if (n->aborted) {
       snprintf(err, errlen, "%s", n->reason);
       return -1;
@@ -556,7 +561,7 @@ static int check_run(cfs_node *n, char *err, size_t errlen) {
 
 int cfs_node_await_grant(cfs_node *n, int64_t tick, char *err, size_t errlen) {
   if (tick <= n->horizon) return 0;
-  drain_control(n);
+  cfs_node_drain_control(n);
   double deadline = cfs_now_s() + n->wait_timeout_s;
   while (tick > n->horizon) {
     if (check_run(n, err, errlen) != 0) return -1;
@@ -638,4 +643,60 @@ const char *cfs_node_stop_reason(const cfs_node *n) { return n->reason; }
 int cfs_node_aborted(const cfs_node *n, char *why, size_t whylen) {
   if (n->aborted && why) snprintf(why, whylen, "%s", n->reason);
   return n->aborted;
+}
+
+static void on_data_available(dds_entity_t reader, void *arg) {
+  (void)reader;
+  cfs_node *n = arg;
+  n->on_data(n->on_data_arg);
+}
+
+int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, char *err,
+                               size_t errlen) {
+  n->on_data = fn;
+  n->on_data_arg = arg;
+  n->listener = dds_create_listener(n);
+  if (!n->listener) {
+    snprintf(err, errlen, "cannot create a DDS listener");
+    return -1;
+  }
+  dds_lset_data_available(n->listener, on_data_available);
+  for (int i = 0; i < n->n_in; i++) {
+    dds_return_t rc = dds_set_listener(n->in[i].reader, n->listener);
+    if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
+  }
+  dds_return_t rc = dds_set_listener(n->r_grant, n->listener);
+  if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
+  /* the main thread waits on control only */
+  n->ws_ctl = dds_create_waitset(n->dp);
+  dds_entity_t c1 = dds_create_readcondition(n->r_stop, DDS_ANY_STATE);
+  dds_entity_t c2 = dds_create_readcondition(n->r_abort, DDS_ANY_STATE);
+  if (n->ws_ctl < 0 || c1 < 0 || c2 < 0 || dds_waitset_attach(n->ws_ctl, c1, 0) < 0 ||
+      dds_waitset_attach(n->ws_ctl, c2, 1) < 0) {
+    snprintf(err, errlen, "cannot create the control waitset");
+    return -1;
+  }
+  return 0;
+}
+
+void cfs_node_wait_control(cfs_node *n, double timeout_s) {
+  dds_attach_t trig[2];
+  dds_waitset_wait(n->ws_ctl, trig, 2, (dds_duration_t)(timeout_s * 1e9));
+}
+
+int64_t cfs_node_horizon(const cfs_node *n) { return n->horizon; }
+int cfs_node_stopped(const cfs_node *n) { return n->stopped; }
+
+int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen) {
+  if (n->reported >= done_tick) return 0;
+  return publish_progress(n, done_tick, err, errlen);
+}
+
+void cfs_node_detach_listener(cfs_node *n) {
+  /* dds_set_listener waits for a running callback to return: none runs after this */
+  if (!n->listener) return;
+  for (int i = 0; i < n->n_in; i++) dds_set_listener(n->in[i].reader, NULL);
+  dds_set_listener(n->r_grant, NULL);
+  dds_delete_listener(n->listener);
+  n->listener = NULL;
 }

@@ -87,6 +87,22 @@ int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_
 /* Every step with tick <= tick is done. Published lazily (when blocking, or every few ticks). */
 int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen);
 
+/* Event-driven stepping: fn(arg) is called from DDS's receive thread whenever data or a grant
+ * arrives (it must not block). The caller then drives control with cfs_node_wait_control and
+ * must serialise every other call on the node with what fn does. */
+int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, char *err,
+                               size_t errlen);
+/* Remove the listener; after it returns no callback runs. */
+void cfs_node_detach_listener(cfs_node *n);
+/* Take pending grants, Stop and Abort (never data). */
+void cfs_node_drain_control(cfs_node *n);
+/* Wait up to timeout_s for Stop, Abort or a liveliness change of the master (never data). */
+void cfs_node_wait_control(cfs_node *n, double timeout_s);
+int64_t cfs_node_horizon(const cfs_node *n);
+int cfs_node_stopped(const cfs_node *n);
+/* Publish progress now unless already reported (the event-driven loop's "I must wait"). */
+int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen);
+
 /* The run's end: why we stopped, for messages. */
 const char *cfs_node_stop_reason(const cfs_node *n);
 /* Set when the time-master aborted the run; the Abort's text. */

@@ -6,6 +6,7 @@
 #include "cfs_scenario.h"
 
 static const char *const object_choices[] = {"whitebox", "ode", "none", NULL};
+static const char *const exec_choices[] = {"listener", "waitset", NULL};
 
 static const cfs_param_def run_defs[] = {
     CFS_PARAM_E(cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
@@ -22,6 +23,8 @@ static const cfs_param_def run_defs[] = {
                 "lockstep window, in periods of the fastest participant (1 = strict)"),
     CFS_PARAM_D(cfs_run_params, realtime, "run.realtime", 0,
                 "0: as fast as possible; F > 0: paced to wall-clock time x F"),
+    CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_WAITSET, exec_choices,
+                "how participants wait for inputs: listener (step in DDS callbacks) or waitset"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
                 "wall-clock deadline for every participant to register and match, s"),
     CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5,
@@ -119,6 +122,7 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
 
 int cfs_run_param_affects_results(const char *key) {
   static const char *const execution_only[] = {"run.window",          "run.realtime",
+                                               "run.exec",
                                                "run.start_timeout_s", "run.stall_timeout_s",
                                                "run.lease_s",         "run.record",
                                                NULL};

@@ -12,6 +12,9 @@ enum { CFS_EXIT_OK = 0, CFS_EXIT_ERROR = 1, CFS_EXIT_USAGE = 2, CFS_EXIT_ABORTED
 
 typedef enum { CFS_OBJECT_WHITEBOX, CFS_OBJECT_ODE, CFS_OBJECT_NONE } cfs_object;
 
+/* listener: step inside DDS's data callbacks (fewer thread wake-ups); waitset: a blocking loop. */
+typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
+
 typedef struct {
   int object;                 /* cfs_object: which engine-specific participants run */
   long seed;                  /* random seed handed to every participant */
@@ -21,6 +24,7 @@ typedef struct {
   long record;                /* 1: the recorder takes part and writes run.cbor */
   long window;                /* lockstep window in periods of the fastest participant */
   double realtime;            /* 0: as fast as possible; F: paced to wall clock x F */
+  int exec;                   /* cfs_exec_mode: how a participant waits for its inputs */
   double start_timeout_s;     /* registration and matching deadline */
   double stall_timeout_s;     /* no progress within this wall time aborts the run */
   double lease_s;             /* writer liveliness lease */

@@ -34,3 +34,5 @@ cfsim_paper_object_test(ode_lemniscate_authors_log paper/lemniscate
 
 # Issue 5: the fused runner is bit-identical to the distributed run.
 cfsim_integration_test(fused_equals_distributed test_fused.sh 400)
+cfsim_integration_test(runtime_kill9 test_kill9.sh 60)
+cfsim_integration_test(runtime_refusals test_refusals.sh 90)

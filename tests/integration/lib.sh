@@ -154,3 +154,14 @@ finish_cases() {
   [ "${#CASES_FAILED[@]}" -eq 0 ] || fail "failed cases: ${CASES_FAILED[*]}"
   echo "all cases passed"
 }
+
+# fail_show MESSAGE: fail, first showing the tail of every log and summary under $WORK.
+fail_show() {
+  local f
+  for f in "$WORK"/*.log "$WORK"/*/summary.json; do
+    [ -f "$f" ] || continue
+    echo "--- $f (last 20 lines):" >&2
+    tail -n 20 "$f" >&2
+  done
+  fail "$@"
+}

@@ -31,4 +31,3 @@ grep -Eq "^  x \[m\] +0\.243 +\*\(0\.244\)" "$WORK/stdout" || fail "Table III x 
 grep -q "^Table VII  lemniscate-33g" "$WORK/stdout" || fail "Table VII missing"
 grep -q "check failed" "$WORK/stderr" || fail "no check failure message"
 [ ! -e "$WORK/v/triangle.csv" ] || fail "triangle.csv written without its run"
-echo "1 passed, 0 failed"

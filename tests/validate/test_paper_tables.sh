@@ -83,4 +83,3 @@ if "$BIN/cfsim-compare" "$R/line-whitebox" "$WORK/cut.cbor" >/dev/null 2>"$WORK/
 fi
 grep -q "$WORK/cut.cbor" "$WORK/err" || { cat "$WORK/err"; fail "truncation error does not name the file"; }
 echo "truncated log: $(cat "$WORK/err")"
-echo "1 passed, 0 failed"

@@ -21,8 +21,8 @@
 typedef struct {
   int rows;
   int ticks_per_row;
-  const char *exit_text;        /* trailer exit */
-  double x[MAX_ROWS + 1];       /* row 0 is the initial state at tick 0 */
+  const char *exit_text;  /* trailer exit */
+  double x[MAX_ROWS + 1]; /* row 0 is the initial state at tick 0 */
   double z[MAX_ROWS + 1];
   double pitch[MAX_ROWS + 1];
 } synthetic_run;
