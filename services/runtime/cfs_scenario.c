@@ -353,19 +353,37 @@ int cfs_scenario_check(const cfs_scenario *sc, const cfs_param_table *const *tab
   return 0;
 }
 
+/* A YAML double-quoted scalar: every value reads back exactly, whatever it contains. */
+static void put_quoted(FILE *f, const char *s) {
+  fputc('"', f);
+  for (; *s; s++) {
+    unsigned char c = (unsigned char)*s;
+    if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
+    else if (c < 0x20) fprintf(f, "\\x%02x", c);
+    else fputc(c, f);
+  }
+  fputc('"', f);
+}
+
 int cfs_scenario_write(const cfs_scenario *sc, const char *path, char *err, size_t errlen) {
   FILE *f = fopen(path, "w");
   if (!f) {
     snprintf(err, errlen, "%s: cannot create", path);
     return -1;
   }
-  fprintf(f, "# resolved scenario (written by cfsim; parameters flattened)\n");
-  fprintf(f, "name: \"%s\"\nclients: [", sc->name);
-  for (size_t i = 0; i < sc->n_clients; i++)
-    fprintf(f, "%s\"%s\"", i ? ", " : "", sc->clients[i]);
+  fprintf(f, "# resolved scenario (written by cfsim; parameters flattened)\nname: ");
+  put_quoted(f, sc->name);
+  fprintf(f, "\nclients: [");
+  for (size_t i = 0; i < sc->n_clients; i++) {
+    fprintf(f, "%s", i ? ", " : "");
+    put_quoted(f, sc->clients[i]);
+  }
   fprintf(f, "]\n");
-  for (size_t i = 0; i < sc->n_entries; i++)
-    fprintf(f, "%s: \"%s\"\n", sc->entries[i].key, sc->entries[i].value);
+  for (size_t i = 0; i < sc->n_entries; i++) {
+    fprintf(f, "%s: ", sc->entries[i].key);
+    put_quoted(f, sc->entries[i].value);
+    fputc('\n', f);
+  }
   if (fclose(f) != 0) {
     snprintf(err, errlen, "%s: write error", path);
     return -1;
