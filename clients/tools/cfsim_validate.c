@@ -279,7 +279,7 @@ static int paper_cell(double value, double paper, int paper_known, char *cell, s
   char mine[32], theirs[32];
   if (paper_stats_format_paper(value, mine, sizeof mine) != 0) snprintf(mine, sizeof mine, "?");
   if (!paper_known) {
-    snprintf(cell, size, "%-8s %-9s", mine, "(-)");
+    snprintf(cell, size, "%-8s (-)", mine);
     return 0;
   }
   if (paper_stats_format_paper(paper, theirs, sizeof theirs) != 0)
@@ -287,7 +287,7 @@ static int paper_cell(double value, double paper, int paper_known, char *cell, s
   const int equal = strcmp(mine, theirs) == 0;
   char paren[40];
   snprintf(paren, sizeof paren, "(%s)", theirs);
-  snprintf(cell, size, "%-8s%s%-9s", mine, equal ? " " : "*", paren);
+  snprintf(cell, size, "%-8s%s%s", mine, equal ? " " : "*", paren);
   return equal;
 }
 
@@ -297,7 +297,7 @@ static void print_table(const validate_table *t, const run_compare_result *r,
   printf("\nTable %s  %s: white-box - ODE over %zu rows", t->table, t->trajectory, r->rows);
   if (paper_rows > 0 && (size_t)paper_rows != r->rows)
     printf("  * the paper's run has %ld rows", paper_rows);
-  printf("\n  %-12s %-19s %-19s %-19s\n", "", "max error", "mean error", "std");
+  printf("\n  %-12s %-19s %-19s %s\n", "", "max error", "mean error", "std");
   if (paper_rows > 0) {
     check->row_counts++;
     check->rows_equal += (size_t)paper_rows == r->rows;
@@ -318,7 +318,7 @@ static void print_table(const validate_table *t, const run_compare_result *r,
       check->figures++;
       check->figures_equal +=
           paper_cell(values[k], paper_values[k], theirs != NULL, cell, sizeof cell);
-      printf(" %-19s", cell);
+      printf(k < 2 ? " %-19s" : " %s", cell);
     }
     printf("\n");
   }
