@@ -50,10 +50,10 @@ static long bounded_length(const char *s, size_t cap) {
 int cfs_log_sample_add(cfs_log_sample *s, const char *name, const double *v, int count) {
   if (s->n_fields < 0 || s->n_fields >= CFS_LOG_MAX_FIELDS) return -1;
   if (count < 0 || count > CFS_LOG_MAX_VALUES || (count > 0 && v == NULL)) return -1;
-  if (strlen(name) >= CFS_LOG_NAME_LEN) return -1;
+  size_t len = strnlen(name, CFS_LOG_NAME_LEN);
+  if (len >= CFS_LOG_NAME_LEN) return -1;
   cfs_log_field *f = &s->fields[s->n_fields++];
-  memset(f, 0, sizeof *f);
-  strcpy(f->name, name);
+  memcpy(f->name, name, len + 1); /* no memset: this runs for every field of every sample */
   f->count = count;
   if (count > 0) memcpy(f->v, v, (size_t)count * sizeof v[0]);
   return 0;
@@ -94,8 +94,19 @@ static void enc_int(log_encoder *e, int64_t v) {
   }
 }
 
+/* A float64 written directly (major type 7, 0xfb, big-endian bits), as cbor_encode_double does:
+ * the recorder writes several per sample, so the call is worth saving. */
 static void enc_double(log_encoder *e, double v) {
-  if (!e->full) enc_advance(e, cbor_encode_double(v, e->buf + e->len, e->cap - e->len));
+  if (e->full || e->cap - e->len < 9) {
+    e->full = true;
+    return;
+  }
+  uint64_t bits;
+  memcpy(&bits, &v, sizeof bits);
+  unsigned char *p = e->buf + e->len;
+  p[0] = 0xfb;
+  for (int i = 0; i < 8; i++) p[1 + i] = (unsigned char)(bits >> (56 - 8 * i));
+  e->len += 9;
 }
 
 static void enc_bool(log_encoder *e, bool v) {
@@ -112,6 +123,16 @@ static void enc_array(log_encoder *e, size_t n) {
 
 static void enc_text(log_encoder *e, const char *s) {
   size_t n = strlen(s);
+  if (n < 24) { /* one-byte head (0x60 | length): every key and name cfsim writes */
+    if (e->full || e->cap - e->len < n + 1) {
+      e->full = true;
+      return;
+    }
+    e->buf[e->len++] = (unsigned char)(0x60 | n);
+    memcpy(e->buf + e->len, s, n);
+    e->len += n;
+    return;
+  }
   if (!e->full) enc_advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
   if (e->full) return;
   if (e->cap - e->len < n) {

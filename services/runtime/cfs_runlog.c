@@ -62,9 +62,13 @@ void cfs_runlog_header_free(cfs_runlog_header *rh) {
 
 void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic,
                        const char *writer, cfs_log_sample *out) {
-  memset(out, 0, sizeof *out);
-  snprintf(out->topic, sizeof out->topic, "%s", topic);
-  snprintf(out->writer, sizeof out->writer, "%s", writer);
+  /* called for every logged sample: copy the names, skip clearing the 1.6 kB struct */
+  size_t lt = strnlen(topic, sizeof out->topic - 1), lw = strnlen(writer, sizeof out->writer - 1);
+  memcpy(out->topic, topic, lt);
+  out->topic[lt] = '\0';
+  memcpy(out->writer, writer, lw);
+  out->writer[lw] = '\0';
+  out->n_fields = 0;
   out->vehicle = cfs_sample_vehicle(t, s);
   out->tick = cfs_sample_tick(t, s);
   for (int f = 0; f < t->n_fields; f++)

@@ -6,6 +6,10 @@
 # processes; the test fails if any case failed.
 . "$(dirname "$0")/lib.sh"
 
+# Liveliness is not under test here: a 1 s lease keeps a starved but live process on this shared
+# machine from being declared gone before the refusal under test happens.
+LEASE=(--set run.lease_s=1)
+
 # A test/chain scenario in which chain_b claims another IDL.
 type_hash_case() {
   cat >"$WORK/typehash.yaml" <<'YAML'
@@ -22,7 +26,7 @@ test:
 YAML
   local run="$WORK/run"
   track_pid_file "$run/pids"
-  start launcher "$BIN/cfsim-launch" "$WORK/typehash.yaml" --isolate --out "$run"
+  start launcher "$BIN/cfsim-launch" "$WORK/typehash.yaml" --isolate --out "$run" "${LEASE[@]}"
   wait_gone "$PID_launcher" 15000 || fail_show "launcher still running after 15 s"
   local rc
   rc=$(exit_of "$PID_launcher")
@@ -38,7 +42,7 @@ YAML
 # Two processes register as chain_b (started by hand, without the launcher).
 duplicate_case() {
   loopback_config
-  local s=(--scenario test/chain --set run.record=0)
+  local s=(--scenario test/chain --set run.record=0 "${LEASE[@]}")
   start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
   start chain_a "$BIN/cfsim-testchain" "${s[@]}" --name chain_a
   sleep 0.1
@@ -65,7 +69,7 @@ duplicate_case() {
 # chain_d never starts: the master gives up after run.start_timeout_s and names it.
 missing_case() {
   loopback_config
-  local s=(--scenario test/chain --set run.record=0 --set run.start_timeout_s=2)
+  local s=(--scenario test/chain --set run.record=0 --set run.start_timeout_s=2 "${LEASE[@]}")
   local t0
   t0=$(now_ms)
   start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
@@ -108,7 +112,7 @@ unknown_set_case() {
 stall_case() {
   local run="$WORK/run"
   track_pid_file "$run/pids"
-  start launcher "$BIN/cfsim-launch" test/chain --isolate --out "$run" \
+  start launcher "$BIN/cfsim-launch" test/chain --isolate --out "$run" "${LEASE[@]}" \
     --set test.hang_name=chain_c --set test.hang_at_tick=600 --set run.stall_timeout_s=1
   # abort after ~1 s of stall, then the launcher waits stall_timeout_s + 5 s for the hung
   # participant before it kills it
