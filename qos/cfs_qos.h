@@ -11,4 +11,13 @@ dds_qos_t *cfs_qos_data(double lease_s);
  * reliable, keep-last 1 per key, transient-local (durability service history set too). */
 dds_qos_t *cfs_qos_control(double lease_s);
 
+/* Write and send at once. The Cyclone configurations enable write batching (several samples
+ * of one step leave in one packet, flushed by the runtime after each step's outputs); control
+ * messages must not wait for a batch. */
+static inline dds_return_t cfs_write_now(dds_entity_t writer, const void *sample) {
+  dds_return_t rc = dds_write(writer, sample);
+  if (rc >= 0) dds_write_flush(writer); /* void in Cyclone 0.10 */
+  return rc;
+}
+
 #endif

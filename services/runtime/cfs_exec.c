@@ -45,7 +45,7 @@ static int publish(cfs_node *node, task_rt *rt, const cfs_task *t, int o, int n_
     if (cfs_node_write(node, rt->writer[o], s, err, errlen) != 0) return -1;
   }
   (void)t;
-  return 0;
+  return cfs_node_flush(node, rt->writer[o], err, errlen);
 }
 
 /* Periods from Start, and the tick-0 samples of outputs that lead by a period. */
@@ -77,6 +77,7 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
     if (tick > start->end_tick) break;
     int g = cfs_node_await_grant(node, tick, err, errlen);
     if (g != 0) return g < 0 ? -1 : 0;
+    cfs_node_stepping(node, tick);
     for (int k = 0; k < p->n_tasks; k++) {
       const cfs_task *t = &p->tasks[k];
       task_rt *rt = &rts[k];
@@ -223,7 +224,17 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     if (steps != seen) {
       seen = steps;
       last_change = cfs_now_s();
-    } else if (cfs_now_s() - last_change > wait_timeout_s) {
+    } else if (cfs_now_s() - last_change > CFS_BLOCKED_REPORT_S &&
+               pthread_mutex_trylock(&x->mu) == 0) {
+      /* waiting long: report exactly how far we are (see cfs_node_report_blocked) */
+      int64_t next = INT64_MAX;
+      for (int k = 0; k < p->n_tasks; k++)
+        if (rts[k].next < next) next = rts[k].next;
+      if (next <= start->end_tick && next <= cfs_node_horizon(node))
+        cfs_node_report_blocked(node, next - 1, err, errlen);
+      pthread_mutex_unlock(&x->mu);
+    }
+    if (cfs_now_s() - last_change > wait_timeout_s) {
       pthread_mutex_lock(&x->mu);
       snprintf(err, errlen, "no step possible for %.1f s (inputs or grant missing)",
                wait_timeout_s);

@@ -75,6 +75,7 @@ struct cfs_node {
   char reason[512];
   double wait_timeout_s;
   uint64_t dropped;     /* samples refused (unknown vehicle, stamp out of order) */
+  int64_t stepping;     /* tick of the step being prepared (for a precise progress report) */
 };
 
 /* ---- small helpers ------------------------------------------------------------------------ */
@@ -391,7 +392,7 @@ static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   r.type_hash = n->cfg.type_hash;
   r.build_version = CFS_BUILD_VERSION;
   r.pid = (int32_t)getpid();
-  dds_return_t rc = dds_write(n->w_reg, &r);
+  dds_return_t rc = cfs_write_now(n->w_reg, &r);
   return rc < 0 ? dds_fail(err, errlen, "publish registration", rc) : 0;
 }
 
@@ -539,7 +540,7 @@ int64_t cfs_node_input_period(const cfs_node *n, int reader) { return n->in[read
 
 static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
   cfsim_Progress p = {.name = n->name, .tick = tick};
-  dds_return_t rc = dds_write(n->w_prog, &p);
+  dds_return_t rc = cfs_write_now(n->w_prog, &p);
   if (rc < 0) return dds_fail(err, errlen, "publish progress", rc);
   n->reported = tick;
   return 0;
@@ -605,8 +606,15 @@ static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp,
       if (ring_get(r, stamp, out, &next) == 1) return 1;
       return 0;
     }
-    if (deadline == 0) deadline = cfs_now_s() + n->wait_timeout_s;
-    else if (cfs_now_s() > deadline) {
+    if (deadline == 0) {
+      deadline = cfs_now_s() + n->wait_timeout_s;
+    } else if (cfs_now_s() > deadline - n->wait_timeout_s + CFS_BLOCKED_REPORT_S &&
+               n->reported < n->stepping - 1) {
+      /* waiting long for an input: say exactly how far we are, so the time-master blames the
+       * participant that is really stuck and not the ones waiting for it */
+      if (publish_progress(n, n->stepping - 1, err, errlen) != 0) return -1;
+    }
+    if (cfs_now_s() > deadline) {
       snprintf(err, errlen, "topic '%s' vehicle %u: sample stamped %lld did not arrive within "
                "%.1f s", p->topic, vehicle, (long long)stamp, n->wait_timeout_s);
       return -1;
@@ -635,6 +643,12 @@ int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_
              dds_strretcode(rc));
     return -1;
   }
+  return 0;
+}
+
+int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen) {
+  (void)err, (void)errlen;
+  dds_write_flush(n->out[writer].writer); /* void in Cyclone 0.10: nothing to check */
   return 0;
 }
 
@@ -686,6 +700,8 @@ void cfs_node_wait_control(cfs_node *n, double timeout_s) {
 
 int64_t cfs_node_horizon(const cfs_node *n) { return n->horizon; }
 int cfs_node_stopped(const cfs_node *n) { return n->stopped; }
+
+void cfs_node_stepping(cfs_node *n, int64_t tick) { n->stepping = tick; }
 
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen) {
   if (n->reported >= done_tick) return 0;

@@ -82,7 +82,10 @@ int cfs_node_read(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
 int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
                   size_t errlen);
 
+/* Queue a sample; cfs_node_flush sends what a writer has queued (the configuration batches
+ * writes so one step's samples for all vehicles share packets). */
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen);
+int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen);
 
 /* Every step with tick <= tick is done. Published lazily (when blocking, or every few ticks). */
 int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen);
@@ -100,6 +103,10 @@ void cfs_node_drain_control(cfs_node *n);
 void cfs_node_wait_control(cfs_node *n, double timeout_s);
 int64_t cfs_node_horizon(const cfs_node *n);
 int cfs_node_stopped(const cfs_node *n);
+/* A participant blocked this long on an input reports its exact progress (s). */
+#define CFS_BLOCKED_REPORT_S 0.3
+/* The tick whose inputs are being read (for that report). */
+void cfs_node_stepping(cfs_node *n, int64_t tick);
 /* Publish progress now unless already reported (the event-driven loop's "I must wait"). */
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen);
 

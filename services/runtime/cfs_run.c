@@ -19,11 +19,13 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_I(cfs_run_params, vehicles, "run.vehicles", 1, "number of vehicles"),
     CFS_PARAM_I(cfs_run_params, record, "run.record", 1,
                 "1: the recorder takes part and writes run.cbor; 0: no log"),
-    CFS_PARAM_I(cfs_run_params, window, "run.window", 1,
+    /* 32: measured fastest on 2 cores (./cfsim bench); results never depend on it */
+    CFS_PARAM_I(cfs_run_params, window, "run.window", 32,
                 "lockstep window, in periods of the fastest participant (1 = strict)"),
     CFS_PARAM_D(cfs_run_params, realtime, "run.realtime", 0,
                 "0: as fast as possible; F > 0: paced to wall-clock time x F"),
-    CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_WAITSET, exec_choices,
+    /* listener: less CPU per step than the waitset loop in ./cfsim bench */
+    CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_LISTENER, exec_choices,
                 "how participants wait for inputs: listener (step in DDS callbacks) or waitset"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
                 "wall-clock deadline for every participant to register and match, s"),

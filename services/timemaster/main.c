@@ -88,7 +88,7 @@ static int fail(master *M, const char *participant, int64_t tick, const char *fm
   vsnprintf(reason, sizeof reason, fmt, ap);
   va_end(ap);
   cfsim_Abort a = {(char *)(participant ? participant : ""), tick, reason};
-  if (M->w_abort > 0) dds_write(M->w_abort, &a);
+  if (M->w_abort > 0) cfs_write_now(M->w_abort, &a);
   if (tick >= 0) fprintf(stderr, ME ": run aborted at tick %" PRId64 ": %s\n", tick, reason);
   else fprintf(stderr, ME ": run aborted: %s\n", reason);
   write_summary(M, "aborted", reason, M->horizon);
@@ -310,7 +310,7 @@ static int publish_start(master *M) {
   cfsim_Start st = {M->run_id, (uint64_t)M->run.seed, M->end_tick, M->base_rate, M->window,
                     M->digest,
                     {(uint32_t)s->n_topics, (uint32_t)s->n_topics, topics, false}};
-  dds_return_t rc = dds_write(M->w_start, &st);
+  dds_return_t rc = cfs_write_now(M->w_start, &st);
   if (rc < 0) return fail(M, "", -1, "publish Start: %s", dds_strretcode(rc));
   return 0;
 }
@@ -349,7 +349,7 @@ static void show_progress(const master *M, int64_t tick, int final) {
 
 static int publish_grant(master *M, int64_t h) {
   cfsim_Grant g = {h};
-  dds_return_t rc = dds_write(M->w_grant, &g);
+  dds_return_t rc = cfs_write_now(M->w_grant, &g);
   if (rc < 0) return fail(M, "", M->horizon, "publish grant: %s", dds_strretcode(rc));
   M->horizon = h;
   return 0;
@@ -374,7 +374,7 @@ static int phase_run(master *M) {
     double now = cfs_now_s();
     if (minp >= M->end_tick) {
       cfsim_Stop st = {M->end_tick, "completed"};
-      dds_return_t w = dds_write(M->w_stop, &st);
+      dds_return_t w = cfs_write_now(M->w_stop, &st);
       if (w < 0) return fail(M, "", M->end_tick, "publish Stop: %s", dds_strretcode(w));
       if (M->show_progress) show_progress(M, M->end_tick, 1);
       write_summary(M, "completed", "completed", M->end_tick);
@@ -388,12 +388,28 @@ static int phase_run(master *M) {
     if (want > M->horizon && (rc = publish_grant(M, want))) return rc;
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;
-    for (int i = 0; i < M->lineup.n; i++) {
-      const member *m = &M->m[i];
-      if (m->progress < M->horizon && now - m->progress_wall > M->run.stall_timeout_s)
-        return fail(M, M->lineup.e[i].name, m->progress + 1,
-                    "participant '%s' made no progress for %.1f s (stalled at tick %" PRId64 ")",
-                    M->lineup.e[i].name, M->run.stall_timeout_s, m->progress + 1);
+    /* blame the participant behind the horizon whose progress is oldest: the ones waiting for
+     * it report where they are, so their progress is more recent */
+    int stalest = -1;
+    for (int i = 0; i < M->lineup.n; i++)
+      if (M->m[i].progress < M->horizon &&
+          (stalest < 0 || M->m[i].progress_wall < M->m[stalest].progress_wall))
+        stalest = i;
+    if (stalest >= 0 && now - M->m[stalest].progress_wall > M->run.stall_timeout_s) {
+      const member *m = &M->m[stalest];
+      /* name every participant still behind, with where it is: the stalled one and those
+       * waiting for it */
+      char behind[600] = "";
+      size_t used = 0;
+      for (int j = 0; j < M->lineup.n && used < sizeof behind; j++)
+        if (M->m[j].progress < M->horizon)
+          used += (size_t)snprintf(behind + used, sizeof behind - used, "%s%s at %" PRId64,
+                                   used ? ", " : "", M->lineup.e[j].name, M->m[j].progress);
+      return fail(M, M->lineup.e[stalest].name, m->progress + 1,
+                  "participant '%s' made no progress for %.1f s (stalled at tick %" PRId64
+                  "; behind the horizon %" PRId64 ": %s)",
+                  M->lineup.e[stalest].name, M->run.stall_timeout_s, m->progress + 1, M->horizon,
+                  behind);
     }
     if (M->show_progress && now - last_bar > 0.2) {
       show_progress(M, minp < 0 ? 0 : minp, 0);

@@ -133,9 +133,10 @@ none_alive() {
 # finish_cases fails the test if any case failed.
 CASES_FAILED=()
 run_case() {
-  local name="$1" rc=0
+  local name="$1" rc=0 t0
   shift
   echo "== $name"
+  t0=$(now_ms)
   set +e
   (
     set -e
@@ -148,7 +149,10 @@ run_case() {
   )
   rc=$?
   set -e
-  if [ "$rc" -eq 0 ]; then echo "ok: $name"; else CASES_FAILED+=("$name"); fi
+  if [ "$rc" -eq 0 ]; then echo "ok: $name ($(($(now_ms) - t0)) ms)"; else
+    echo "FAILED: $name ($(($(now_ms) - t0)) ms)"
+    CASES_FAILED+=("$name")
+  fi
 }
 finish_cases() {
   [ "${#CASES_FAILED[@]}" -eq 0 ] || fail "failed cases: ${CASES_FAILED[*]}"

@@ -180,7 +180,8 @@ static void test_run_defaults(void **state) {
   assert_int_equal(r.row_rate_hz, 240);
   assert_int_equal(r.vehicles, 1);
   assert_int_equal(r.record, 1);
-  assert_int_equal(r.window, 1);
+  assert_int_equal(r.window, 32);
+  assert_int_equal(r.exec, CFS_EXEC_LISTENER);
   assert_true(r.realtime == 0.0);
   assert_true(r.start_timeout_s == 20.0);
   assert_true(r.stall_timeout_s == 5.0);
