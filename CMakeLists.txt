@@ -50,7 +50,7 @@ endif()
 foreach(dir
     services/runtime
     services/physics services/controller services/sensors services/estimator
-    services/odemodel services/timemaster
+    services/odemodel services/timemaster services/gateway
     clients/trajectory clients/recorder clients/launcher clients/tools)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -5,8 +5,11 @@
 
 #include <dds/dds.h>
 
-/* Per-tick data: reliable, keep-all, volatile; writer liveliness with the given lease. */
-dds_qos_t *cfs_qos_data(double lease_s);
+/* Per-tick data: reliable, keep-all, volatile; writer liveliness with the given lease. A writer
+ * carries its participant's name as user data (owner), so readers accept samples of a topic only
+ * from the participant the time-master assigned it to; readers (owner NULL) get resource limits
+ * so a flooding writer cannot grow them without bound. */
+dds_qos_t *cfs_qos_data(double lease_s, const char *owner);
 /* Control state that late joiners need (registration, start, grant, progress, stop, abort):
  * reliable, keep-last 1 per key, transient-local (durability service history set too). */
 dds_qos_t *cfs_qos_control(double lease_s);

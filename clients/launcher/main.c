@@ -42,7 +42,9 @@ static child children[CFS_MAX_LINEUP + 1];
 static int n_children;
 static volatile sig_atomic_t got_signal;
 
-static void on_signal(int sig) { got_signal = sig; }
+static void on_signal(int sig) {
+  got_signal = sig;
+}
 
 static int mkdirs(const char *path) {
   char tmp[1024];
@@ -56,9 +58,25 @@ static int mkdirs(const char *path) {
   return mkdir(tmp, 0755) != 0 && errno != EEXIST ? -1 : 0;
 }
 
-static int write_cyclone_config(const char *path, const char *tag, char *err, size_t errlen) {
+/* One text substitution of a configuration template. */
+typedef struct {
+  const char *key;   /* e.g. "@TAG@" */
+  const char *value; /* lines after the first get the indentation of the template line */
+} tpl_subst;
+
+static void put_value(FILE *out, const char *value, const char *indent, size_t indent_len) {
+  for (const char *v = value; *v; v++) {
+    fputc(*v, out);
+    if (*v == '\n' && v[1]) fwrite(indent, 1, indent_len, out);
+  }
+}
+
+/* Write the Cyclone configuration qos/TEMPLATE with every key replaced by its value. One
+ * function for every template (loopback, LAN), so they are filled the same way. */
+static int write_config(const char *template_name, const char *path, const tpl_subst *subs,
+                        int n_subs, char *err, size_t errlen) {
   char tpl_path[1024];
-  snprintf(tpl_path, sizeof tpl_path, "%s/qos/loopback.xml.in", CFS_SOURCE_DIR);
+  snprintf(tpl_path, sizeof tpl_path, "%s/qos/%s", CFS_SOURCE_DIR, template_name);
   FILE *in = fopen(tpl_path, "r");
   if (!in) {
     snprintf(err, errlen, "cannot read %s", tpl_path);
@@ -72,16 +90,33 @@ static int write_cyclone_config(const char *path, const char *tag, char *err, si
   }
   char line[1024];
   while (fgets(line, sizeof line, in)) {
-    char *at = strstr(line, "@TAG@");
-    if (at) {
-      *at = '\0';
-      fprintf(out, "%s%s%s", line, tag, at + 5);
-    } else {
-      fputs(line, out);
+    size_t indent_len = strspn(line, " \t");
+    const char *p = line;
+    for (;;) {
+      const char *first = NULL;
+      int which = -1;
+      for (int i = 0; i < n_subs; i++) {
+        const char *at = strstr(p, subs[i].key);
+        if (at && (!first || at < first)) {
+          first = at;
+          which = i;
+        }
+      }
+      if (!first) {
+        fputs(p, out);
+        break;
+      }
+      fwrite(p, 1, (size_t)(first - p), out);
+      put_value(out, subs[which].value, line, indent_len);
+      p = first + strlen(subs[which].key);
     }
   }
   fclose(in);
-  return fclose(out) == 0 ? 0 : -1;
+  if (fclose(out) != 0) {
+    snprintf(err, errlen, "cannot write %s", path);
+    return -1;
+  }
+  return 0;
 }
 
 /* Run in a private network namespace with only loopback, where the kernel allows it. */
@@ -107,7 +142,7 @@ static pid_t spawn(const char *name, char *const argv[]) {
   if (pid == 0) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
-    execv(argv[0], argv);
+    execvp(argv[0], argv); /* a path, or ssh found on PATH */
     fprintf(stderr, ME ": cannot start %s (%s): %s\n", name, argv[0], strerror(errno));
     _exit(127);
   }
@@ -137,7 +172,8 @@ static int reap(void) {
 
 static int running(void) {
   int n = 0;
-  for (int i = 0; i < n_children; i++) n += !children[i].exited;
+  for (int i = 0; i < n_children; i++)
+    n += !children[i].exited;
   return n;
 }
 
@@ -198,8 +234,10 @@ static int run_fused(const cfs_scenario *sc, const cfs_run_params *run, const cf
     if (strcmp(e->role, "recorder") == 0) continue;
     const cfs_service *svc = cfs_service_find(e->role);
     if (!svc || strcmp(e->program + 6, e->role) != 0) {
-      fprintf(stderr, ME ": --fused: participant '%s' (%s) has no in-process implementation; "
-              "run it distributed\n", e->name, e->program);
+      fprintf(stderr,
+              ME ": --fused: participant '%s' (%s) has no in-process implementation; "
+                 "run it distributed\n",
+              e->name, e->program);
       goto out;
     }
     cfs_participant *p = &parts[n++];
@@ -216,12 +254,22 @@ static int run_fused(const cfs_scenario *sc, const cfs_run_params *run, const cf
            ? CFS_EXIT_OK
            : CFS_EXIT_ERROR;
   if (rc != CFS_EXIT_OK) fprintf(stderr, ME ": --fused: %s\n", err);
-  cfs_summary s = {sc->name, run_id, "fused", run->seed, res.base_rate_hz, res.end_tick,
-                   rc == CFS_EXIT_OK ? res.end_tick : 0, res.wall_s, n, 0,
-                   rc == CFS_EXIT_OK ? "completed" : "aborted", rc == CFS_EXIT_OK ? "completed" : err};
+  cfs_summary s = {sc->name,
+                   run_id,
+                   "fused",
+                   run->seed,
+                   res.base_rate_hz,
+                   res.end_tick,
+                   rc == CFS_EXIT_OK ? res.end_tick : 0,
+                   res.wall_s,
+                   n,
+                   0,
+                   rc == CFS_EXIT_OK ? "completed" : "aborted",
+                   rc == CFS_EXIT_OK ? "completed" : err};
   if (cfs_summary_write(summary, &s) != 0) fprintf(stderr, ME ": cannot write %s\n", summary);
 out:
-  for (int i = 0; i < n; i++) cfs_participant_destroy(&parts[i]);
+  for (int i = 0; i < n; i++)
+    cfs_participant_destroy(&parts[i]);
   return rc;
 }
 
@@ -234,38 +282,327 @@ static void write_processes(const char *path) {
     const child *c = &children[i];
     double user = c->usage.ru_utime.tv_sec + 1e-6 * c->usage.ru_utime.tv_usec;
     double sys = c->usage.ru_stime.tv_sec + 1e-6 * c->usage.ru_stime.tv_usec;
-    fprintf(f, "  {\"name\": \"%s\", \"pid\": %d, \"exit\": %d, \"max_rss_kb\": %ld, "
-            "\"user_s\": %.6f, \"sys_s\": %.6f}%s\n", c->name, c->pid, exit_code(c),
-            c->usage.ru_maxrss, user, sys, i + 1 < n_children ? "," : "");
+    fprintf(f,
+            "  {\"name\": \"%s\", \"pid\": %d, \"exit\": %d, \"max_rss_kb\": %ld, "
+            "\"user_s\": %.6f, \"sys_s\": %.6f}%s\n",
+            c->name, c->pid, exit_code(c), c->usage.ru_maxrss, user, sys,
+            i + 1 < n_children ? "," : "");
   }
   fprintf(f, "]\n");
   fclose(f);
 }
 
+/* --hosts FILE: a multi-host run. FILE has one line per host (qos/README.md):
+ *   name  address  participant[,participant...]  [interface]
+ * participants by name or role ("timemaster" for the time-master); interface "auto" or a NIC
+ * name (default: the interface that holds address). Each host gets DIR/cyclonedds-NAME.xml
+ * from qos/lan.xml.in, listing every host's address as a unicast peer. */
+#define MAX_HOSTS 32
+typedef struct {
+  char name[64];
+  char address[128];
+  char interface[64];
+  char config[700]; /* its Cyclone configuration, absolute path */
+} run_host;
+
+typedef struct {
+  int n;
+  run_host h[MAX_HOSTS];
+  int master;             /* host of the time-master */
+  int of[CFS_MAX_LINEUP]; /* host of each lineup entry */
+} host_plan;
+
+/* Names go into file names and XML attributes; addresses into XML and shell commands. */
+static int plain_word(const char *s, const char *extra) {
+  if (!*s) return 0;
+  for (; *s; s++)
+    if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') ||
+          strchr(extra, *s)))
+      return 0;
+  return 1;
+}
+
+static int host_assign(int *slot, int host, const host_plan *hp, const char *who, char *err,
+                       size_t errlen) {
+  if (*slot >= 0 && *slot != host) {
+    snprintf(err, errlen, "'%s' is on two hosts (%s and %s)", who, hp->h[*slot].name,
+             hp->h[host].name);
+    return -1;
+  }
+  *slot = host;
+  return 0;
+}
+
+static int hosts_load(const char *file, const cfs_lineup *lineup, host_plan *hp, char *err,
+                      size_t errlen) {
+  FILE *f = fopen(file, "r");
+  if (!f) {
+    snprintf(err, errlen, "cannot read hosts file %s: %s", file, strerror(errno));
+    return -1;
+  }
+  memset(hp, 0, sizeof *hp);
+  hp->master = -1;
+  for (int i = 0; i < lineup->n; i++)
+    hp->of[i] = -1;
+  char line[1024], e2[512];
+  int lineno = 0, rc = 0;
+  while (rc == 0 && fgets(line, sizeof line, f)) {
+    lineno++;
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    char *save = NULL, *name = strtok_r(line, " \t\r\n", &save);
+    if (!name) continue;
+    char *address = strtok_r(NULL, " \t\r\n", &save);
+    char *members = strtok_r(NULL, " \t\r\n", &save);
+    char *iface = strtok_r(NULL, " \t\r\n", &save);
+    if (!members || strtok_r(NULL, " \t\r\n", &save)) {
+      snprintf(e2, sizeof e2, "expected: name address participant[,participant...] [interface]");
+      rc = -1;
+    } else if (hp->n == MAX_HOSTS) {
+      snprintf(e2, sizeof e2, "more than %d hosts", MAX_HOSTS);
+      rc = -1;
+    } else if (!plain_word(name, "_.-") || !plain_word(address, "_.:-") ||
+               (iface && !plain_word(iface, "_.:-"))) {
+      snprintf(e2, sizeof e2,
+               "host name, address and interface may hold only letters, digits "
+               "and _ . : -");
+      rc = -1;
+    }
+    for (int k = 0; rc == 0 && k < hp->n; k++)
+      if (strcmp(hp->h[k].name, name) == 0) {
+        snprintf(e2, sizeof e2, "host '%s' is listed twice", name);
+        rc = -1;
+      }
+    if (rc) break;
+    int host = hp->n++;
+    run_host *h = &hp->h[host];
+    snprintf(h->name, sizeof h->name, "%s", name);
+    snprintf(h->address, sizeof h->address, "%s", address);
+    snprintf(h->interface, sizeof h->interface, "%s", iface ? iface : "");
+    char *msave = NULL;
+    for (char *who = strtok_r(members, ",", &msave); who && rc == 0;
+         who = strtok_r(NULL, ",", &msave)) {
+      int found = 0;
+      if (strcmp(who, "timemaster") == 0) {
+        found = 1;
+        rc = host_assign(&hp->master, host, hp, who, e2, sizeof e2);
+      }
+      /* a participant's name; else every participant of that role */
+      for (int i = 0; i < lineup->n && !found; i++)
+        if (strcmp(lineup->e[i].name, who) == 0) {
+          found = 1;
+          rc = host_assign(&hp->of[i], host, hp, who, e2, sizeof e2);
+        }
+      int by_name = found;
+      for (int i = 0; i < lineup->n && !by_name && rc == 0; i++)
+        if (strcmp(lineup->e[i].role, who) == 0) {
+          found = 1;
+          rc = host_assign(&hp->of[i], host, hp, lineup->e[i].name, e2, sizeof e2);
+        }
+      if (rc == 0 && !found) {
+        snprintf(e2, sizeof e2,
+                 "'%s' is neither the timemaster nor a participant or role of "
+                 "this scenario",
+                 who);
+        rc = -1;
+      }
+    }
+  }
+  fclose(f);
+  if (rc) {
+    snprintf(err, errlen, "hosts file %s line %d: %s", file, lineno, e2);
+    return -1;
+  }
+  char missing[512] = "";
+  size_t used = 0;
+  if (hp->master < 0) used += (size_t)snprintf(missing, sizeof missing, "timemaster");
+  for (int i = 0; i < lineup->n && used < sizeof missing; i++)
+    if (hp->of[i] < 0)
+      used += (size_t)snprintf(missing + used, sizeof missing - used, "%s%s", used ? ", " : "",
+                               lineup->e[i].name);
+  if (used) {
+    snprintf(err, errlen, "hosts file %s places no host for: %s", file, missing);
+    return -1;
+  }
+  return 0;
+}
+
+/* DIR/cyclonedds-NAME.xml for every host: its interface, every host a unicast peer. */
+static int hosts_write_configs(host_plan *hp, const char *dir, const char *tag, char *err,
+                               size_t errlen) {
+  char peers[MAX_HOSTS * 160];
+  size_t used = 0;
+  for (int k = 0; k < hp->n; k++)
+    used += (size_t)snprintf(peers + used, sizeof peers - used, "%s<Peer address=\"%s\"/>",
+                             k ? "\n" : "", hp->h[k].address);
+  for (int k = 0; k < hp->n; k++) {
+    run_host *h = &hp->h[k];
+    char iface[160];
+    if (!h->interface[0])
+      snprintf(iface, sizeof iface, "address=\"%s\"", h->address);
+    else if (strcmp(h->interface, "auto") == 0)
+      snprintf(iface, sizeof iface, "autodetermine=\"true\"");
+    else
+      snprintf(iface, sizeof iface, "name=\"%s\"", h->interface);
+    snprintf(h->config, sizeof h->config, "%s/cyclonedds-%s.xml", dir, h->name);
+    const tpl_subst lan[] = {{"@TAG@", tag}, {"@INTERFACE@", iface}, {"@PEERS@", peers}};
+    if (write_config("lan.xml.in", h->config, lan, 3, err, errlen) != 0) return -1;
+  }
+  return 0;
+}
+
+/* Append text to a shell command: raw (operators), or as one word, single-quoted unless it is
+ * a plain word. */
+static void shell_raw(char *out, size_t outlen, const char *text) {
+  size_t used = strlen(out);
+  snprintf(out + used, outlen - used, "%s", text);
+}
+
+static void shell_word(char *out, size_t outlen, const char *s) {
+  if (plain_word(s, "_./:=,@%+-")) {
+    shell_raw(out, outlen, s);
+    return;
+  }
+  shell_raw(out, outlen, "'");
+  for (char one[2] = {0, 0}; *s; s++) {
+    one[0] = *s;
+    shell_raw(out, outlen, *s == '\'' ? "'\\''" : one);
+  }
+  shell_raw(out, outlen, "'");
+}
+
+/* The shell command that starts one process on its host (the same paths on every host). */
+static int host_command(char *out, size_t outlen, const char *dir, const run_host *h,
+                        char *const argv[]) {
+  char uri[760];
+  snprintf(uri, sizeof uri, "file://%s", h->config);
+  out[0] = '\0';
+  shell_raw(out, outlen, "cd ");
+  shell_word(out, outlen, dir);
+  shell_raw(out, outlen, " && CYCLONEDDS_URI=");
+  shell_word(out, outlen, uri);
+  shell_raw(out, outlen, " exec");
+  for (int i = 0; argv[i]; i++) {
+    shell_raw(out, outlen, " ");
+    shell_word(out, outlen, argv[i]);
+  }
+  return strlen(out) + 1 < outlen ? 0 : -1;
+}
+
+/* How the processes of a run start: as children here, or on their hosts (--hosts), over ssh or
+ * as printed commands (--print). */
+typedef struct {
+  const host_plan *hp; /* NULL: every process a child of this launcher */
+  int print_only;
+  const char *dir;
+  int n_cmds;
+  int cmd_host[CFS_MAX_LINEUP + 1];
+  char cmd_name[CFS_MAX_LINEUP + 1][64];
+  char cmd[CFS_MAX_LINEUP + 1][2048];
+} process_start;
+
+static pid_t start_process(process_start *ps, int host, const char *name, char *const argv[]) {
+  if (!ps->hp) return spawn(name, argv);
+  char cmd[sizeof ps->cmd[0]];
+  if (host_command(cmd, sizeof cmd, ps->dir, &ps->hp->h[host], argv) != 0) {
+    errno = ENAMETOOLONG;
+    return -1;
+  }
+  if (ps->print_only) {
+    int k = ps->n_cmds++;
+    ps->cmd_host[k] = host;
+    snprintf(ps->cmd_name[k], sizeof ps->cmd_name[k], "%s", name);
+    memcpy(ps->cmd[k], cmd, sizeof cmd);
+    return 0;
+  }
+  /* UNTESTED (no ssh hosts here): -tt gives the remote process a terminal, so it gets SIGHUP
+   * when this ssh goes away (Ctrl-C or a kill here stops the remote side too) */
+  char *ssh[] = {"ssh", "-n", "-tt", "-o", "BatchMode=yes", (char *)ps->hp->h[host].address,
+                 cmd,   NULL};
+  return spawn(name, ssh);
+}
+
+/* --print: per host, the commands that start its processes by hand. */
+static void print_host_commands(const process_start *ps, const char *scenario_name,
+                                double start_timeout_s) {
+  printf("# cfsim: multi-host run of '%s', run directory %s\n"
+         "# Copy the run directory to the same path on every host (it holds the resolved scenario\n"
+         "# and one Cyclone configuration per host; the programs must be at the same paths too),\n"
+         "# then run each command in its own shell on its host, all within %.0f s\n"
+         "# (run.start_timeout_s). The time-master writes summary.json, the recorder run.cbor.\n",
+         scenario_name, ps->dir, start_timeout_s);
+  for (int k = 0; k < ps->hp->n; k++) {
+    printf("# host %s %s:", ps->hp->h[k].name, ps->hp->h[k].address);
+    for (int i = 0; i < ps->n_cmds; i++)
+      if (ps->cmd_host[i] == k) printf(" %s", ps->cmd_name[i]);
+    printf("\n");
+    for (int i = 0; i < ps->n_cmds; i++)
+      if (ps->cmd_host[i] == k) printf("%s\n", ps->cmd[i]);
+  }
+}
+
+/* Run a command to its end (ssh set-up steps); 0 if it exited 0. */
+static int run_to_end(char *const argv[]) {
+  pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    execvp(argv[0], argv);
+    _exit(127);
+  }
+  int status;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
+}
+
+/* UNTESTED (no ssh hosts here): the run directory to the same path on every host. */
+static int copy_run_dir(const host_plan *hp, const char *dir, const char *scn, char *err,
+                        size_t errlen) {
+  for (int k = 0; k < hp->n; k++) {
+    const run_host *h = &hp->h[k];
+    char target[700];
+    snprintf(target, sizeof target, "%s:%s/", h->address, dir);
+    char *mk[] = {"ssh", "-n",        "-o", "BatchMode=yes", (char *)h->address, "mkdir",
+                  "-p",  (char *)dir, NULL};
+    char *cp[] = {"scp", "-q", "-o", "BatchMode=yes", (char *)scn, (char *)h->config, target, NULL};
+    if (run_to_end(mk) != 0 || run_to_end(cp) != 0) {
+      snprintf(err, errlen, "cannot copy the run directory to host %s (%s) over ssh", h->name,
+               h->address);
+      return -1;
+    }
+  }
+  return 0;
+}
+
 static void usage(void) {
   fprintf(stderr,
           "usage: ./cfsim run NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
-          "                   [--realtime F] [--isolate] [--fused]\n"
+          "                   [--realtime F] [--isolate] [--fused] [--hosts FILE [--print]]\n"
           "  NAME is a built-in scenario (e.g. paper/line), FILE a scenario YAML file.\n"
           "  --out DIR      run directory (default out/<scenario>): run.cbor, summary.json\n"
           "  --set k=v      override a parameter (e.g. physics.mass=0.03303)\n"
           "  --window N     lockstep window in periods of the fastest participant (1 = strict)\n"
           "  --realtime F   pace to wall clock x F (0: as fast as possible)\n"
           "  --isolate      run inside a private network namespace (loopback only)\n"
-          "  --fused        every participant in this process, no DDS (same results)\n");
+          "  --fused        every participant in this process, no DDS (same results)\n"
+          "  --hosts FILE   across machines: FILE places each process on a host (qos/README.md);\n"
+          "                 starts them there over ssh\n"
+          "  --print        with --hosts: write the per-host configurations and print the\n"
+          "                 commands to start each host's processes by hand\n");
 }
 
 int main(int argc, char **argv) {
   const char *out_dir = NULL;
   char *sets[80];
-  int n_sets = 0, isolate = 0, fused = 0;
+  int n_sets = 0, isolate = 0, fused = 0, print_only = 0;
+  const char *hosts_file = NULL;
   char window_set[64], realtime_set[64];
   static const struct option opts[] = {
-      {"out", required_argument, 0, 'o'},      {"set", required_argument, 0, 's'},
-      {"window", required_argument, 0, 'w'},   {"realtime", required_argument, 0, 'r'},
-      {"isolate", no_argument, 0, 'i'},        {"fused", no_argument, 0, 'f'},
-      {"help", no_argument, 0, 'h'},
-      {0, 0, 0, 0}};
+      {"out", required_argument, 0, 'o'},    {"set", required_argument, 0, 's'},
+      {"window", required_argument, 0, 'w'}, {"realtime", required_argument, 0, 'r'},
+      {"isolate", no_argument, 0, 'i'},      {"fused", no_argument, 0, 'f'},
+      {"hosts", required_argument, 0, 'H'},  {"print", no_argument, 0, 'P'},
+      {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if ((c == 's' || c == 'w' || c == 'r') && n_sets >= 78) {
@@ -273,8 +610,12 @@ int main(int argc, char **argv) {
       return CFS_EXIT_USAGE;
     }
     switch (c) {
-    case 'o': out_dir = optarg; break;
-    case 's': sets[n_sets++] = optarg; break;
+    case 'o':
+      out_dir = optarg;
+      break;
+    case 's':
+      sets[n_sets++] = optarg;
+      break;
     case 'w':
       snprintf(window_set, sizeof window_set, "run.window=%s", optarg);
       sets[n_sets++] = window_set;
@@ -283,14 +624,32 @@ int main(int argc, char **argv) {
       snprintf(realtime_set, sizeof realtime_set, "run.realtime=%s", optarg);
       sets[n_sets++] = realtime_set;
       break;
-    case 'i': isolate = 1; break;
-    case 'f': fused = 1; break;
-    case 'h': usage(); return 0;
-    default: usage(); return CFS_EXIT_USAGE;
+    case 'i':
+      isolate = 1;
+      break;
+    case 'f':
+      fused = 1;
+      break;
+    case 'H':
+      hosts_file = optarg;
+      break;
+    case 'P':
+      print_only = 1;
+      break;
+    case 'h':
+      usage();
+      return 0;
+    default:
+      usage();
+      return CFS_EXIT_USAGE;
     }
   }
   if (optind != argc - 1) {
     usage();
+    return CFS_EXIT_USAGE;
+  }
+  if ((print_only && !hosts_file) || (hosts_file && (isolate || fused))) {
+    fprintf(stderr, ME ": --print needs --hosts; --hosts excludes --isolate and --fused\n");
     return CFS_EXIT_USAGE;
   }
   const char *scenario = argv[optind];
@@ -320,6 +679,17 @@ int main(int argc, char **argv) {
     snprintf(err, sizeof err, "cannot create run directory %s: %s", dir, strerror(errno));
     goto bad;
   }
+  if (hosts_file) {
+    /* the commands for other hosts name it: absolute */
+    char *abs = realpath(dir, NULL);
+    if (!abs || strlen(abs) >= sizeof dir) {
+      free(abs);
+      snprintf(err, sizeof err, "run directory %s: no usable absolute path", dir);
+      goto bad;
+    }
+    snprintf(dir, sizeof dir, "%s", abs);
+    free(abs);
+  }
   snprintf(scn, sizeof scn, "%s/scenario.yaml", dir);
   snprintf(summary, sizeof summary, "%s/summary.json", dir);
   snprintf(logp, sizeof logp, "%s/run.cbor", dir);
@@ -345,14 +715,27 @@ int main(int argc, char **argv) {
     cfs_scenario_free(&sc);
     return frc;
   }
-  if (write_cyclone_config(cfg, tag, err, sizeof err) != 0) goto bad;
-  snprintf(path, sizeof path, "file://%s", cfg);
-  if (cfg[0] != '/') {
-    char cwd[512];
-    if (getcwd(cwd, sizeof cwd)) snprintf(path, sizeof path, "file://%s/%s", cwd, cfg);
+  static process_start ps; /* large: command buffers for every process */
+  host_plan hp;
+  ps.dir = dir;
+  if (hosts_file) {
+    if (hosts_load(hosts_file, &lineup, &hp, err, sizeof err) != 0 ||
+        hosts_write_configs(&hp, dir, tag, err, sizeof err) != 0)
+      goto bad;
+    ps.hp = &hp;
+    ps.print_only = print_only;
+    if (!print_only && copy_run_dir(&hp, dir, scn, err, sizeof err) != 0) goto bad;
+  } else {
+    const tpl_subst loopback[] = {{"@TAG@", tag}};
+    if (write_config("loopback.xml.in", cfg, loopback, 1, err, sizeof err) != 0) goto bad;
+    snprintf(path, sizeof path, "file://%s", cfg);
+    if (cfg[0] != '/') {
+      char cwd[512];
+      if (getcwd(cwd, sizeof cwd)) snprintf(path, sizeof path, "file://%s/%s", cwd, cfg);
+    }
+    setenv("CYCLONEDDS_URI", path, 1);
+    if (isolate) isolate_network();
   }
-  setenv("CYCLONEDDS_URI", path, 1);
-  if (isolate) isolate_network();
 
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
@@ -364,9 +747,11 @@ int main(int argc, char **argv) {
   char bindir[512], master_bin[600];
   bin_dir(bindir, sizeof bindir);
   snprintf(master_bin, sizeof master_bin, "%s/cfsim-timemaster", bindir);
-  char *margv[] = {master_bin, "--scenario", scn, "--run-id", run_id, "--summary", summary,
-                   isatty(2) ? "--progress" : NULL, NULL};
-  if (spawn("timemaster", margv) < 0) {
+  char *margv[] = {
+      master_bin, "--scenario", scn,     "--run-id",
+      run_id,     "--summary",  summary, isatty(2) && !print_only ? "--progress" : NULL,
+      NULL};
+  if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv) < 0) {
     snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
     goto bad;
   }
@@ -378,18 +763,22 @@ int main(int argc, char **argv) {
     char *extra[16];
     int n_extra = 0;
     char *save = NULL, *word = strtok_r(prog, " ", &save);
-    if (strchr(word, '/')) snprintf(bin, sizeof bin, "%s", word);
-    else snprintf(bin, sizeof bin, "%s/%s", bindir, word);
-    while ((word = strtok_r(NULL, " ", &save)) != NULL && n_extra < 16) extra[n_extra++] = word;
+    if (strchr(word, '/'))
+      snprintf(bin, sizeof bin, "%s", word);
+    else
+      snprintf(bin, sizeof bin, "%s/%s", bindir, word);
+    while ((word = strtok_r(NULL, " ", &save)) != NULL && n_extra < 16)
+      extra[n_extra++] = word;
     char *pargv[32] = {bin, "--scenario", scn, "--name", (char *)e->name};
     int k = 5;
     if (strcmp(e->role, "recorder") == 0) {
       pargv[k++] = "--log";
       pargv[k++] = logp;
     }
-    for (int j = 0; j < n_extra; j++) pargv[k++] = extra[j];
+    for (int j = 0; j < n_extra; j++)
+      pargv[k++] = extra[j];
     pargv[k] = NULL;
-    if (spawn(e->name, pargv) < 0) {
+    if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv) < 0) {
       snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
       signal_all(SIGKILL);
       wait_all(1.0);
@@ -397,12 +786,19 @@ int main(int argc, char **argv) {
     }
   }
 
+  if (print_only) {
+    print_host_commands(&ps, sc.name, run.start_timeout_s);
+    cfs_scenario_free(&sc);
+    return fflush(stdout) == 0 ? 0 : CFS_EXIT_ERROR;
+  }
+
   /* who is who, for users and tests that need a PID (never kill by name) */
   char pids_path[700];
   snprintf(pids_path, sizeof pids_path, "%s/pids", dir);
   FILE *pf = fopen(pids_path, "w");
   if (pf) {
-    for (int i = 0; i < n_children; i++) fprintf(pf, "%s %d\n", children[i].name, children[i].pid);
+    for (int i = 0; i < n_children; i++)
+      fprintf(pf, "%s %d\n", children[i].name, children[i].pid);
     fclose(pf);
   }
 
@@ -443,8 +839,15 @@ int main(int argc, char **argv) {
             failed_rc);
     rc = CFS_EXIT_ERROR;
   } else if (rc != 0) {
-    fprintf(stderr, ME ": '%s' failed (time-master exit %d); run directory %s\n", sc.name, rc,
-            dir);
+    fprintf(stderr, ME ": '%s' failed (time-master exit %d); run directory %s\n", sc.name, rc, dir);
+  }
+  if (hosts_file) {
+    int rec = -1;
+    for (int i = 0; i < lineup.n; i++)
+      if (strcmp(lineup.e[i].role, "recorder") == 0) rec = hp.of[i];
+    fprintf(stderr, ME ": note: on host %s: %s/summary.json", hp.h[hp.master].name, dir);
+    if (rec >= 0) fprintf(stderr, "; on host %s: %s/run.cbor", hp.h[rec].name, dir);
+    fprintf(stderr, "\n");
   }
   cfs_scenario_free(&sc);
   return rc;

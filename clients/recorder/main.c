@@ -42,6 +42,7 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
       if (g == 1) snprintf(err, errlen, "run stopped before the end tick");
       goto done;
     }
+    cfs_node_stepping(node, tick);
     for (int k = 0; k < n_topics; k++) {
       if (tick % topics[k].period_ticks) continue;
       for (int v = 0; v < n_vehicles; v++) {

@@ -21,6 +21,8 @@ typedef struct {
   size_t head, count, cap, size;
 } ring;
 
+#define MAX_PUBLICATIONS 8
+
 typedef struct {
   char topic[64];
   const cfs_type_info *type;
@@ -28,7 +30,18 @@ typedef struct {
   ring *rings; /* per vehicle */
   int64_t period;
   uint32_t expect_writers;
+  char writer[64]; /* the participant Start assigned the topic to */
+  /* publications seen, and whether they belong to that participant */
+  dds_instance_handle_t pub[MAX_PUBLICATIONS];
+  int pub_ok[MAX_PUBLICATIONS], n_pub;
 } in_port;
+
+/* Why a sample was refused, counted per reason. */
+enum { REJECT_FOREIGN, REJECT_VEHICLE, REJECT_STAMP, REJECT_AHEAD, REJECT_VALUE, REJECT_N };
+static const char *const reject_names[REJECT_N] = {
+    "from a participant that does not own the topic", "for a vehicle not in this run",
+    "stamped off its producer's grid or not after the last one", "stamped ahead of the grant",
+    "with a NaN, infinite or out-of-range value"};
 
 typedef struct {
   char topic[64];
@@ -75,6 +88,8 @@ struct cfs_node {
   char reason[512];
   double wait_timeout_s;
   uint64_t dropped;     /* samples refused (unknown vehicle, stamp out of order) */
+  uint64_t rejected[REJECT_N];
+  int bad_input;        /* an invalid sample from a topic's owner (abort policy) */
   int64_t stepping;     /* tick of the step being prepared (for a precise progress report) */
 };
 
@@ -177,19 +192,108 @@ static int ring_get(ring *r, int64_t stamp, void *out, int64_t *next) {
 
 /* ---- draining readers --------------------------------------------------------------------- */
 
+/* Does a publication belong to the topic's owner? Its writer carries the owner's name as user
+ * data (cfs_qos_data). Answers are cached per publication. */
+static int owner_of(in_port *p, dds_instance_handle_t h) {
+  int ok = 0;
+  dds_builtintopic_endpoint_t *ep = dds_get_matched_publication_data(p->reader, h);
+  if (ep) {
+    void *ud = NULL;
+    size_t sz = 0;
+    ok = p->writer[0] && dds_qget_userdata(ep->qos, &ud, &sz) && sz == strlen(p->writer) &&
+         memcmp(ud, p->writer, sz) == 0;
+    dds_free(ud);
+    dds_builtintopic_free_endpoint(ep);
+  }
+  return ok;
+}
+
+static void remember_publication(in_port *p, dds_instance_handle_t h, int ok) {
+  for (int i = 0; i < p->n_pub; i++)
+    if (p->pub[i] == h) {
+      p->pub_ok[i] = ok;
+      return;
+    }
+  if (p->n_pub < MAX_PUBLICATIONS) {
+    p->pub[p->n_pub] = h;
+    p->pub_ok[p->n_pub++] = ok;
+  }
+}
+
+/* The owner's publications are learnt when everything matched (cfs_node_ready), before any
+ * data flows; a publication seen later is asked about once. */
+static int publication_owned(in_port *p, dds_instance_handle_t h) {
+  for (int i = 0; i < p->n_pub; i++)
+    if (p->pub[i] == h) return p->pub_ok[i];
+  int ok = owner_of(p, h);
+  remember_publication(p, h, ok);
+  return ok;
+}
+
+static int learn_owner(in_port *p, char *err, size_t errlen) {
+  dds_instance_handle_t hs[MAX_PUBLICATIONS];
+  dds_return_t n = dds_get_matched_publications(p->reader, hs, MAX_PUBLICATIONS);
+  int owned = 0;
+  for (int i = 0; i < n && i < MAX_PUBLICATIONS; i++) {
+    int ok = owner_of(p, hs[i]);
+    remember_publication(p, hs[i], ok);
+    owned += ok;
+  }
+  if (owned == 0) {
+    snprintf(err, errlen, "topic '%s': none of its %d writers belongs to '%s', its owner",
+             p->topic, (int)n, p->writer);
+    return -1;
+  }
+  return 0;
+}
+
+static void reject(cfs_node *n, in_port *p, int reason, uint32_t vehicle, int64_t stamp,
+                   const char *detail) {
+  if (n->rejected[reason]++ == 0) /* the first of each kind is reported, all are counted */
+    fprintf(stderr, "cfsim-%s (%s): refused a '%s' sample %s (vehicle %u, tick %lld)%s%s\n",
+            n->role, n->name, p->topic, reject_names[reason], vehicle, (long long)stamp,
+            detail ? ": " : "", detail ? detail : "");
+  if (reason != REJECT_FOREIGN && n->cfg.run->bad_input == CFS_BAD_INPUT_ABORT &&
+      !n->bad_input) {
+    n->bad_input = 1;
+    snprintf(n->reason, sizeof n->reason, "invalid input: a '%s' sample %s (vehicle %u, tick "
+             "%lld)%s%s; set run.bad_input=drop to go on", p->topic, reject_names[reason],
+             vehicle, (long long)stamp, detail ? ": " : "", detail ? detail : "");
+  }
+}
+
+/* Validate and keep one sample: owner, vehicle, stamp on the grid and not ahead of what the
+ * grant allows, every value finite and in range. */
+static void accept_sample(cfs_node *n, in_port *p, const void *s, dds_instance_handle_t pub) {
+  uint32_t v = cfs_sample_vehicle(p->type, s);
+  int64_t stamp = cfs_sample_tick(p->type, s);
+  char why[160];
+  if (!publication_owned(p, pub)) return reject(n, p, REJECT_FOREIGN, v, stamp, NULL);
+  if ((int)v >= n->n_vehicles) return reject(n, p, REJECT_VEHICLE, v, stamp, NULL);
+  if (stamp < 0 || (p->period > 0 && stamp % p->period != 0))
+    return reject(n, p, REJECT_STAMP, v, stamp, NULL);
+  /* a producer steps at most at the horizon it was granted, which may be ahead of ours by a
+   * window, and stamps its output at most one period later */
+  int64_t limit = (n->horizon < 0 ? 0 : n->horizon) + 2 * n->start.window_ticks + 2 * p->period;
+  if (p->period > 0 && stamp > limit) return reject(n, p, REJECT_AHEAD, v, stamp, NULL);
+  if (cfs_sample_check(p->type, s, why, sizeof why) != 0)
+    return reject(n, p, REJECT_VALUE, v, stamp, why);
+  int rc = ring_push(&p->rings[v], stamp, s);
+  if (rc == -1) return reject(n, p, REJECT_STAMP, v, stamp, "duplicate or out of order");
+  if (rc != 0) n->dropped++;
+}
+
 static int drain_data(cfs_node *n, in_port *p) {
   void *samples[TAKE_BATCH];
   dds_sample_info_t infos[TAKE_BATCH];
+  /* until Start named the topic's owner nothing can be judged: leave samples in the reader */
+  if (!p->writer[0]) return 0;
   for (;;) {
     samples[0] = NULL;
     dds_return_t got = dds_take(p->reader, samples, infos, TAKE_BATCH, TAKE_BATCH);
     if (got < 0) return -1;
-    for (int i = 0; i < got; i++) {
-      if (!infos[i].valid_data) continue;
-      uint32_t v = cfs_sample_vehicle(p->type, samples[i]);
-      int64_t stamp = cfs_sample_tick(p->type, samples[i]);
-      if ((int)v >= n->n_vehicles || ring_push(&p->rings[v], stamp, samples[i]) != 0) n->dropped++;
-    }
+    for (int i = 0; i < got; i++)
+      if (infos[i].valid_data) accept_sample(n, p, samples[i], infos[i].publication_handle);
     dds_return_loan(p->reader, samples, got);
     if (got < TAKE_BATCH) return 0;
   }
@@ -290,6 +394,10 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) 
 
 void cfs_node_destroy(cfs_node *n) {
   if (!n) return;
+  for (int r = 0; r < REJECT_N; r++)
+    if (n->rejected[r])
+      fprintf(stderr, "cfsim-%s (%s): refused %llu samples %s\n", n->role, n->name,
+              (unsigned long long)n->rejected[r], reject_names[r]);
   cfs_node_detach_listener(n);
   for (int i = 0; i < n->n_in; i++) {
     for (int v = 0; n->in[i].rings && v < n->n_vehicles; v++) {
@@ -319,7 +427,7 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
   memset(p, 0, sizeof *p);
   snprintf(p->topic, sizeof p->topic, "%s", topic);
   p->type = ti;
-  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s);
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, NULL);
   p->reader = dds_create_reader(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (p->reader < 0) return dds_fail(err, errlen, topic, p->reader);
@@ -352,7 +460,7 @@ int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32
   p->type = ti;
   p->rate_hz = rate_hz;
   p->offset_periods = offset_periods;
-  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s);
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name);
   p->writer = dds_create_writer(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (p->writer < 0) return dds_fail(err, errlen, topic, p->writer);
@@ -530,6 +638,11 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       return -1;
     }
   }
+  /* everything matched: from now on samples are judged, and the owners' are known */
+  for (int i = 0; i < n->n_in; i++) {
+    snprintf(n->in[i].writer, sizeof n->in[i].writer, "%s", find_topic(n, n->in[i].topic)->writer);
+    if (learn_owner(&n->in[i], err, errlen) != 0) return -1;
+  }
   /* report often enough that the master can slide the window without waiting for us */
   n->report_every = n->start.window_ticks / 2;
   if (n->report_every < 1) n->report_every = 1;
@@ -553,7 +666,7 @@ int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
 }
 
 static int check_run(cfs_node *n, char *err, size_t errlen) {
-  if (n->aborted) {
+  if (n->aborted || n->bad_input) {
     snprintf(err, errlen, "%s", n->reason);
     return -1;
   }

@@ -7,6 +7,7 @@
 
 static const char *const object_choices[] = {"whitebox", "ode", "none", NULL};
 static const char *const exec_choices[] = {"listener", "waitset", NULL};
+static const char *const bad_input_choices[] = {"abort", "drop", NULL};
 
 static const cfs_param_def run_defs[] = {
     CFS_PARAM_E(cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
@@ -27,6 +28,9 @@ static const cfs_param_def run_defs[] = {
     /* listener: less CPU per step than the waitset loop in ./cfsim bench */
     CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_LISTENER, exec_choices,
                 "how participants wait for inputs: listener (step in DDS callbacks) or waitset"),
+    CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT,
+                bad_input_choices,
+                "an invalid sample from a topic's writer: abort the run, or drop it"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
                 "wall-clock deadline for every participant to register and match, s"),
     CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5,
@@ -37,6 +41,11 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_D(cfs_run_params, start_z, "run.start_z", 2, "initial z of the vehicle, m"),
     CFS_PARAM_D(cfs_run_params, spacing_m, "run.spacing_m", 1.0,
                 "vehicle v starts and flies offset by v * spacing_m in y, m"),
+    CFS_PARAM_S(cfs_run_params, gateway_for, "run.gateway_for", "",
+                "role whose participant cfsim-gateway replaces, forwarding its steps to "
+                "run.gateway_device (empty: none)"),
+    CFS_PARAM_S(cfs_run_params, gateway_device, "run.gateway_device", "",
+                "the gateway's device, udp://A.B.C.D:PORT (a cfsim-device or a board)"),
 };
 
 const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],
@@ -73,6 +82,37 @@ static int add_role(cfs_lineup *l, const char *role, char *err, size_t errlen) {
   return add(l, role, strlen(role), role, strlen(role), NULL, err, errlen);
 }
 
+/* run.gateway_for: the service participant of that role runs as cfsim-gateway, keeping its
+ * name and role, so the time-master and the log see the same participant. */
+static int gateway_swap(cfs_lineup *l, const cfs_run_params *run, char *err, size_t errlen) {
+  const char *role = run->gateway_for, *dev = run->gateway_device;
+  if (!role[0]) return 0;
+  char service_program[sizeof l->e[0].program];
+  snprintf(service_program, sizeof service_program, "cfsim-%s", role);
+  cfs_lineup_entry *e = NULL;
+  for (int i = 0; i < l->n && !e; i++)
+    if (strcmp(l->e[i].role, role) == 0 && strcmp(l->e[i].program, service_program) == 0 &&
+        strcmp(role, "recorder") != 0)
+      e = &l->e[i];
+  if (!e) {
+    snprintf(err, errlen, "run.gateway_for = '%s': no service of that role in this run", role);
+    return -1;
+  }
+  if (!dev[0] || strchr(dev, ' ')) {
+    snprintf(err, errlen, "run.gateway_for = '%s' needs run.gateway_device = udp://A.B.C.D:PORT "
+             "(no spaces)", role);
+    return -1;
+  }
+  int n = snprintf(e->program, sizeof e->program, "cfsim-gateway --role %s --device %s", role,
+                   dev);
+  if (n < 0 || (size_t)n >= sizeof e->program) {
+    snprintf(err, errlen, "run.gateway_device = '%s': too long for the gateway's command line",
+             dev);
+    return -1;
+  }
+  return 0;
+}
+
 int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out, char *err,
                      size_t errlen) {
   static const char *const whitebox[] = {"physics", "controller", "sensors", "estimator", NULL};
@@ -97,7 +137,7 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
     }
   }
   if (run->record && add_role(out, "recorder", err, errlen) != 0) return -1;
-  return 0;
+  return gateway_swap(out, run, err, errlen);
 }
 
 int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, size_t errlen) {
@@ -124,9 +164,10 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
 
 int cfs_run_param_affects_results(const char *key) {
   static const char *const execution_only[] = {"run.window",          "run.realtime",
-                                               "run.exec",
+                                               "run.exec",            "run.bad_input",
                                                "run.start_timeout_s", "run.stall_timeout_s",
                                                "run.lease_s",         "run.record",
+                                               "run.gateway_for",     "run.gateway_device",
                                                NULL};
   for (int i = 0; execution_only[i]; i++)
     if (strcmp(key, execution_only[i]) == 0) return 0;

@@ -15,6 +15,11 @@ typedef enum { CFS_OBJECT_WHITEBOX, CFS_OBJECT_ODE, CFS_OBJECT_NONE } cfs_object
 /* listener: step inside DDS's data callbacks (fewer thread wake-ups); waitset: a blocking loop. */
 typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
 
+/* An invalid sample from a topic's own writer (NaN, out of range, stamp off the grid): abort the
+ * run, or drop it and go on (its consumer then waits for the valid one). Samples from any other
+ * writer are always dropped. */
+typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
+
 typedef struct {
   int object;                 /* cfs_object: which engine-specific participants run */
   long seed;                  /* random seed handed to every participant */
@@ -25,11 +30,14 @@ typedef struct {
   long window;                /* lockstep window in periods of the fastest participant */
   double realtime;            /* 0: as fast as possible; F: paced to wall clock x F */
   int exec;                   /* cfs_exec_mode: how a participant waits for its inputs */
+  int bad_input;              /* cfs_bad_input: what an invalid sample does to the run */
   double start_timeout_s;     /* registration and matching deadline */
   double stall_timeout_s;     /* no progress within this wall time aborts the run */
   double lease_s;             /* writer liveliness lease */
   double start_x, start_y, start_z; /* initial position of vehicle 0, m */
   double spacing_m;           /* vehicle v starts and flies offset by v * spacing_m in y */
+  char gateway_for[CFS_PARAM_STRLEN];    /* role run by cfsim-gateway instead ("": none) */
+  char gateway_device[CFS_PARAM_STRLEN]; /* the gateway's device, udp://A.B.C.D:PORT */
 } cfs_run_params;
 
 extern const cfs_param_table cfs_run_param_table;
@@ -74,7 +82,9 @@ int cfs_run_param_affects_results(const char *key);
 int cfs_run_params_load(const struct cfs_scenario *sc, cfs_run_params *run, char *err,
                         size_t errlen);
 
-/* Fails (err) on a malformed client spec or a duplicate name. */
+/* Fails (err) on a malformed client spec or a duplicate name. With run.gateway_for set, the
+ * participant of that role runs as "cfsim-gateway --role ROLE --device DEVICE" (same name and
+ * role); fails if no service participant has that role or run.gateway_device is missing. */
 int cfs_lineup_build(const struct cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out,
                      char *err, size_t errlen);
 

@@ -2,18 +2,27 @@
 
 #include <string.h>
 
-#define F(st, field) {#field, offsetof(st, field), (int)(sizeof(((st *)0)->field) / sizeof(double))}
+#include <math.h>
+#include <stdio.h>
+
+/* Field, and the range every value must lie in (the README's topic table documents them). */
+#define F(st, field, lo, hi)                                                                     \
+  {#field, offsetof(st, field), (int)(sizeof(((st *)0)->field) / sizeof(double)), lo, hi}
 
 static const cfs_field_desc state_fields[] = {
-    F(cfsim_State, pos_m),  F(cfsim_State, quat_xyzw),  F(cfsim_State, rpy_deg),
-    F(cfsim_State, vel_ms), F(cfsim_State, omega_rads),
+    F(cfsim_State, pos_m, -1e4, 1e4),       F(cfsim_State, quat_xyzw, -1.000001, 1.000001),
+    F(cfsim_State, rpy_deg, -360, 360),     F(cfsim_State, vel_ms, -1e3, 1e3),
+    F(cfsim_State, omega_rads, -1e4, 1e4),
 };
-static const cfs_field_desc imu_fields[] = {F(cfsim_Imu, acc_ms2), F(cfsim_Imu, gyro_rads)};
-static const cfs_field_desc attitude_fields[] = {F(cfsim_Attitude, rpy_deg)};
-static const cfs_field_desc setpoint_fields[] = {
-    F(cfsim_Setpoint, rpy_deg), F(cfsim_Setpoint, thrust_pwm), F(cfsim_Setpoint, target_pos_m)};
-static const cfs_field_desc motors_fields[] = {F(cfsim_Motors, pwm)};
-static const cfs_field_desc scalar_fields[] = {F(cfsim_Scalar, value)};
+static const cfs_field_desc imu_fields[] = {F(cfsim_Imu, acc_ms2, -1e4, 1e4),
+                                            F(cfsim_Imu, gyro_rads, -1e4, 1e4)};
+static const cfs_field_desc attitude_fields[] = {F(cfsim_Attitude, rpy_deg, -360, 360)};
+/* attitude set points within +-90 deg, thrust within the PWM range */
+static const cfs_field_desc setpoint_fields[] = {F(cfsim_Setpoint, rpy_deg, -90, 90),
+                                                 F(cfsim_Setpoint, thrust_pwm, 0, 65535),
+                                                 F(cfsim_Setpoint, target_pos_m, -1e4, 1e4)};
+static const cfs_field_desc motors_fields[] = {F(cfsim_Motors, pwm, 0, 65535)};
+static const cfs_field_desc scalar_fields[] = {F(cfsim_Scalar, value, -1e300, 1e300)};
 
 #define T(type, fields)                                                                           \
   {#type,                  &cfsim_##type##_desc,                                                  \
@@ -34,4 +43,18 @@ const cfs_type_info *cfs_type_find(const char *name) {
 const cfs_type_info *cfs_types_all(int *n) {
   *n = (int)(sizeof types / sizeof types[0]);
   return types;
+}
+
+int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size_t whylen) {
+  for (int f = 0; f < t->n_fields; f++) {
+    const cfs_field_desc *d = &t->fields[f];
+    const double *v = (const double *)((const char *)sample + d->offset);
+    for (int k = 0; k < d->count; k++) {
+      if (!isfinite(v[k]) || v[k] < d->min || v[k] > d->max) {
+        snprintf(why, whylen, "%s[%d] = %g outside [%g, %g]", d->name, k, v[k], d->min, d->max);
+        return -1;
+      }
+    }
+  }
+  return 0;
 }

@@ -12,6 +12,7 @@ typedef struct {
   const char *name; /* field name in the log, as in the IDL */
   size_t offset;
   int count;        /* number of doubles */
+  double min, max;  /* documented range of every value; outside it a sample is refused */
 } cfs_field_desc;
 
 typedef struct {
@@ -40,5 +41,9 @@ static inline void cfs_sample_stamp(const cfs_type_info *t, void *s, uint32_t ve
   *(uint32_t *)((char *)s + t->vehicle_offset) = vehicle;
   *(int64_t *)((char *)s + t->tick_offset) = tick;
 }
+
+/* 0 if every value is finite and within its field's range; else -1 with why naming the field,
+ * the index and the value. */
+int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size_t whylen);
 
 #endif

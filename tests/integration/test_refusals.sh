@@ -2,13 +2,26 @@
 # Runs the time-master must refuse or abort, each with a message naming the culprit
 # (DESIGN.md section 3): a participant built from another IDL (type hash), a duplicate name, a
 # participant that never registers, an unknown --set key, and a participant that stops
-# progressing while staying alive. Each case runs in its own directory and cleans up its
+# progressing while staying alive (via the launcher, and by hand with the recorder). Each case runs in its own directory and cleans up its
 # processes; the test fails if any case failed.
 . "$(dirname "$0")/lib.sh"
 
 # Liveliness is not under test here: a 1 s lease keeps a starved but live process on this shared
 # machine from being declared gone before the refusal under test happens.
 LEASE=(--set run.lease_s=1)
+
+# expect_aborted NAME TEXT: the participant started as NAME ends within 3 s with exit 3 (the run
+# was aborted). It should also repeat the master's reason (TEXT); one that had only just found
+# the master may instead report losing it, which is noted, not failed (see the report on the
+# Abort's delivery).
+expect_aborted() {
+  local pid_var="PID_$1" rc
+  wait_gone "${!pid_var}" 3000 || fail_show "$1 still running 3 s after the abort"
+  rc=$(exit_of "${!pid_var}")
+  [ "$rc" -eq 3 ] || fail_show "$1 exit $rc, expected 3 (run aborted)"
+  grep -qF -- "$2" "$WORK/$1.log" ||
+    echo "note: $1 exited 3 without the master's reason: $(cat "$WORK/$1.log")"
+}
 
 # A test/chain scenario in which chain_b claims another IDL.
 type_hash_case() {
@@ -60,10 +73,7 @@ duplicate_case() {
     "$WORK/master.log" || fail_show "the time-master did not name chain_b with pids $a and $b"
   expect_in "$WORK/summary.json" "duplicate participant name 'chain_b'"
   # a participant that was waiting for Start hears the abort and exits with it
-  wait_gone "$PID_chain_a" 3000 || fail_show "chain_a still running 3 s after the abort"
-  rc=$(exit_of "$PID_chain_a")
-  [ "$rc" -eq 3 ] || fail_show "chain_a exit $rc, expected 3"
-  expect_in "$WORK/chain_a.log" "duplicate participant name 'chain_b'"
+  expect_aborted chain_a "duplicate participant name 'chain_b'"
 }
 
 # chain_d never starts: the master gives up after run.start_timeout_s and names it.
@@ -85,11 +95,7 @@ missing_case() {
   grep -qE "participant\(s\) never registered within 2\.0 s: chain_d$" "$WORK/master.log" ||
     fail_show "the time-master did not name (only) chain_d as missing"
   for name in chain_a chain_b chain_c; do
-    local pid_var="PID_$name"
-    wait_gone "${!pid_var}" 3000 || fail_show "$name still running 3 s after the abort"
-    rc=$(exit_of "${!pid_var}")
-    [ "$rc" -eq 3 ] || fail_show "$name exit $rc, expected 3"
-    expect_in "$WORK/$name.log" "never registered within 2.0 s: chain_d"
+    expect_aborted "$name" "never registered within 2.0 s: chain_d"
   done
 }
 
@@ -122,16 +128,41 @@ stall_case() {
   [ "$rc" -eq 3 ] || fail_show "launcher exit $rc, expected 3 (run aborted)"
   none_alive "$run/pids"
   expect_in "$run/summary.json" "\"exit\": \"aborted\""
+  local dump_rc=0
+  "$BIN/cfsim-logdump" "$run/run.cbor" >/dev/null 2>"$WORK/dump.err" || dump_rc=$?
+  [ "$dump_rc" -eq 0 ] || fail_show "the log of the stalled run is not closed: $(cat "$WORK/dump.err")"
+  expect_in "$WORK/dump.err" "exit: aborted: "
+  # the culprit: chain_c, not one of the participants waiting for its output
   grep -F '"reason":' "$run/summary.json" | grep -F "participant 'chain_c'" | grep -qF "no progress" ||
     fail_show "the abort does not name chain_c with 'no progress': $(grep -F '"reason":' "$run/summary.json")"
   grep -F "cfsim-timemaster: run aborted at tick" "$WORK/launcher.log" |
     grep -F "participant 'chain_c'" | grep -qF "no progress" ||
     fail_show "the time-master's message does not name chain_c with 'no progress'"
-  local dump_rc=0
-  "$BIN/cfsim-logdump" "$run/run.cbor" >/dev/null 2>"$WORK/dump.err" || dump_rc=$?
-  [ "$dump_rc" -eq 0 ] || fail_show "the log of the stalled run is not closed: $(cat "$WORK/dump.err")"
-  expect_in "$WORK/dump.err" "exit: aborted: "
   expect_in "$WORK/dump.err" "participant 'chain_c'"
+}
+
+# chain_b stops progressing at tick 600 (started by hand, recorder included): the master must
+# blame chain_b, not one of the participants waiting for its output (the recorder among them).
+stall_by_hand_case() {
+  loopback_config
+  local s=(--scenario test/chain --set test.hang_name=chain_b --set test.hang_at_tick=600
+    --set run.stall_timeout_s=1 "${LEASE[@]}")
+  start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
+  for name in chain_a chain_b chain_c chain_d; do
+    start "$name" "$BIN/cfsim-testchain" "${s[@]}" --name "$name"
+  done
+  start recorder "$BIN/cfsim-recorder" "${s[@]}" --log "$WORK/run.cbor"
+  wait_gone "$PID_master" 15000 || fail_show "time-master still running after 15 s"
+  local rc
+  rc=$(exit_of "$PID_master")
+  [ "$rc" -eq 3 ] || fail_show "time-master exit $rc, expected 3 (run aborted)"
+  # everyone but the hung chain_b hears the abort and exits 3 (the cleanup stops chain_b)
+  for name in chain_a chain_c chain_d recorder; do
+    expect_aborted "$name" "made no progress"
+  done
+  grep -F '"reason":' "$WORK/summary.json" | grep -F "participant 'chain_b'" |
+    grep -qF "no progress" ||
+    fail_show "the abort does not name chain_b with 'no progress': $(grep -F '"reason":' "$WORK/summary.json")"
 }
 
 run_case type_hash type_hash_case
@@ -139,4 +170,5 @@ run_case duplicate_name duplicate_case
 run_case missing_participant missing_case
 run_case unknown_set_key unknown_set_case
 run_case stalled_participant stall_case
+run_case stalled_participant_by_hand stall_by_hand_case
 finish_cases

@@ -1,0 +1,254 @@
+#include "fw_params.h"
+
+#include <string.h>
+
+/* Fills a params struct from its table's defaults (the lead folds this into the runtime). */
+static void params_fill_defaults(const cfs_param_table *t, void *params) {
+  memset(params, 0, t->struct_size);
+  for (size_t i = 0; i < t->n_defs; i++) {
+    const cfs_param_def *d = &t->defs[i];
+    char *field = (char *)params + d->offset;
+    if (d->type == CFS_PARAM_DOUBLE) {
+      memcpy(field, &d->def, sizeof(double));
+    } else if (d->type == CFS_PARAM_INT) {
+      const long v = (long)d->def;
+      memcpy(field, &v, sizeof v);
+    } else if (d->type == CFS_PARAM_ENUM) {
+      const int v = (int)d->def;
+      memcpy(field, &v, sizeof v);
+    } else {
+      strncpy(field, d->def_str ? d->def_str : "", CFS_PARAM_STRLEN - 1);
+      field[CFS_PARAM_STRLEN - 1] = '\0';
+    }
+  }
+}
+
+#define TABLE(name, section, defs, type)                                                           \
+  const cfs_param_table name = {section, defs, sizeof defs / sizeof defs[0], sizeof(type)}
+
+/* The PID entries every loop has. KEY is the full key prefix ("fw_controller.rate_roll"), E the
+ * error unit, O the output unit, W the loop's name in the help text. */
+#define PID_CORE(ST, F, KEY, W, E, O, KP, KI, KD, KFF, ILIM, FEN, FCUT)                            \
+  CFS_PARAM_D(ST, F.kp, KEY "_kp", KP, W " proportional gain, " O " per " E),                      \
+      CFS_PARAM_D(ST, F.ki, KEY "_ki", KI, W " integral gain, " O " per (" E " s)"),               \
+      CFS_PARAM_D(ST, F.kd, KEY "_kd", KD, W " derivative gain (on the measurement), " O " per (" E \
+                                                                                   "/s)"),         \
+      CFS_PARAM_D(ST, F.kff, KEY "_kff", KFF, W " feed-forward gain on the setpoint, " O " per " E),  \
+      CFS_PARAM_D(ST, F.i_limit, KEY "_i_limit", ILIM,                                             \
+                  W " clamp of the integral state, " E " s (0 = none)"),                          \
+      CFS_PARAM_I(ST, F.d_filter_enable, KEY "_d_filter", FEN,                                     \
+                  W " lpf2p filter on the derivative: 1 on, 0 off"),                               \
+      CFS_PARAM_D(ST, F.d_filter_cutoff_hz, KEY "_d_filter_cutoff", FCUT,                          \
+                  W " derivative filter cutoff, Hz")
+#define PID_FULL(ST, F, KEY, W, E, O, KP, KI, KD, KFF, ILIM, OLIM, FEN, FCUT)                      \
+  PID_CORE(ST, F, KEY, W, E, O, KP, KI, KD, KFF, ILIM, FEN, FCUT),                                 \
+      CFS_PARAM_D(ST, F.output_limit, KEY "_output_limit", OLIM,                                   \
+                  W " clamp of the output, " O " (0 = none)")
+
+/* ---- fw_controller ---------------------------------------------------------------------- */
+#define CD(field, key, def, help) CFS_PARAM_D(fw_controller_params, field, key, def, help)
+#define CTL_PID(i, name, E, O, KP, KI, KD, ILIM, FCUT)                                           \
+  PID_FULL(fw_controller_params, i, "fw_controller." name, name " PID", E, O, KP, KI, KD, 0.0,  \
+           ILIM, 0.0, 0, FCUT)
+static const cfs_param_def controller_defs[] = {
+    CD(main_rate_hz, "fw_controller.main_rate_hz", 1000.0,
+       "stabilizer loop rate (the gyro data-ready clock), Hz"),
+    CD(attitude_rate_hz, "fw_controller.attitude_rate_hz", 500.0,
+       "attitude and rate PID rate, Hz; must divide main_rate_hz"),
+    CD(estimator_rate_hz, "fw_controller.estimator_rate_hz", 250.0,
+       "Mahony attitude estimator rate, Hz; must divide main_rate_hz"),
+    CD(mahony.two_kp, "fw_controller.mahony_two_kp", 0.8,
+       "Mahony 2 Kp (sensfusion6.kp), rad/s per unit of normalised gravity error"),
+    CD(mahony.two_ki, "fw_controller.mahony_two_ki", 0.002,
+       "Mahony 2 Ki (sensfusion6.ki), rad/s^2 per unit error; <= 0 disables the integral"),
+    CTL_PID(attitude[0], "attitude_roll", "deg", "deg/s", 6.0, 3.0, 0.0, 20.0, 15.0),
+    CTL_PID(attitude[1], "attitude_pitch", "deg", "deg/s", 6.0, 3.0, 0.0, 20.0, 15.0),
+    CTL_PID(attitude[2], "attitude_yaw", "deg", "deg/s", 6.0, 1.0, 0.35, 360.0, 15.0),
+    CTL_PID(rate[0], "rate_roll", "deg/s", "int16 command", 250.0, 500.0, 2.5, 33.3, 30.0),
+    CTL_PID(rate[1], "rate_pitch", "deg/s", "int16 command", 250.0, 500.0, 2.5, 33.3, 30.0),
+    CTL_PID(rate[2], "rate_yaw", "deg/s", "int16 command", 120.0, 16.7, 0.0, 166.7, 30.0),
+    CD(yaw_max_delta_deg, "fw_controller.yaw_max_delta", 0.0,
+       "yaw-rate mode keeps the yaw setpoint within this of the yaw, deg (0 = off)"),
+    CD(mixer.idle_thrust, "fw_controller.idle_thrust", 0.0,
+       "lowest motor ratio, 0..65535 (0: the cf2 auto-arms and forces idle thrust to 0)"),
+};
+#undef CTL_PID
+#undef CD
+TABLE(fw_controller_param_table, "fw_controller", controller_defs, fw_controller_params);
+
+/* ---- fw_sensors ------------------------------------------------------------------------- */
+#define SD(field, key, def, help) CFS_PARAM_D(fw_imu_params, field, key, def, help)
+static const cfs_param_def sensors_defs[] = {
+    SD(sample_rate_hz, "fw_sensors.sample_rate_hz", 1000.0, "IMU sample rate, Hz"),
+    SD(gravity_ms2, "fw_sensors.gravity", 9.81,
+       "one g of the accelerometer's unit, m/s^2 (equal to the plant's gravity: 1 g at rest)"),
+    CFS_PARAM_I(fw_imu_params, noise_enable, "fw_sensors.noise", 1,
+                "1: white noise and bias random walk on, 0: off (quantisation stays)"),
+    CFS_PARAM_I(fw_imu_params, seed, "fw_sensors.seed", 1,
+                "seed of the counter-based noise streams (keyed by seed, vehicle, sensor, tick)"),
+    SD(gyro_noise_density_dps_rthz, "fw_sensors.gyro_noise_density", 0.014,
+       "gyro white-noise density, deg/s/sqrt(Hz) (BMI088 typical); sigma = density/sqrt(dt)"),
+    SD(gyro_bias_rw_dps_rts, "fw_sensors.gyro_bias_random_walk", 5e-4,
+       "gyro bias random walk, deg/s per sqrt(s) (assumed; not in the datasheet)"),
+    SD(gyro_bias_initial_dps[0], "fw_sensors.gyro_bias_x", 0.0,
+       "gyro x bias left after the start-up calibration, deg/s"),
+    SD(gyro_bias_initial_dps[1], "fw_sensors.gyro_bias_y", 0.0, "gyro y residual bias, deg/s"),
+    SD(gyro_bias_initial_dps[2], "fw_sensors.gyro_bias_z", 0.0, "gyro z residual bias, deg/s"),
+    SD(gyro_lsb_dps, "fw_sensors.gyro_lsb", 4000.0 / 65536.0,
+       "gyro quantisation step, deg/s per LSB (+-2000 deg/s in int16); 0 = none"),
+    SD(gyro_lpf_cutoff_hz, "fw_sensors.gyro_lpf_cutoff", 80.0, "gyro lpf2p cutoff, Hz"),
+    SD(acc_noise_density_g_rthz, "fw_sensors.acc_noise_density", 175e-6,
+       "accelerometer white-noise density, g/sqrt(Hz) (BMI088 typical); sigma = density/sqrt(dt)"),
+    SD(acc_bias_rw_g_rts, "fw_sensors.acc_bias_random_walk", 5e-5,
+       "accelerometer bias random walk, g per sqrt(s) (assumed)"),
+    SD(acc_bias_initial_g[0], "fw_sensors.acc_bias_x", 0.0, "accelerometer x residual bias, g"),
+    SD(acc_bias_initial_g[1], "fw_sensors.acc_bias_y", 0.0, "accelerometer y residual bias, g"),
+    SD(acc_bias_initial_g[2], "fw_sensors.acc_bias_z", 0.0, "accelerometer z residual bias, g"),
+    SD(acc_lsb_g, "fw_sensors.acc_lsb", 48.0 / 65536.0,
+       "accelerometer quantisation step, g per LSB (+-24 g in int16); 0 = none"),
+    SD(acc_lpf_cutoff_hz, "fw_sensors.acc_lpf_cutoff", 30.0, "accelerometer lpf2p cutoff, Hz"),
+};
+#undef SD
+TABLE(fw_sensors_param_table, "fw_sensors", sensors_defs, fw_imu_params);
+
+/* ---- fw_motor (the plant) --------------------------------------------------------------- */
+static const char *const airframe_choices[] = {"cf21", "cf20", NULL};
+#define MD(field, key, def, help) CFS_PARAM_D(fw_plant_params, field, key, def, help)
+static const cfs_param_def motor_defs[] = {
+    MD(motor.thrust_c0, "fw_motor.thrust_c0", -0.024765379,
+       "per-motor thrust fit f(V) constant, N (2.1+ props)"),
+    MD(motor.thrust_c1, "fw_motor.thrust_c1", 0.065237935, "thrust fit linear term, N/V"),
+    MD(motor.thrust_c2, "fw_motor.thrust_c2", -0.026792505, "thrust fit quadratic term, N/V^2"),
+    MD(motor.thrust_c3, "fw_motor.thrust_c3", 0.006776789, "thrust fit cubic term, N/V^3"),
+    MD(motor.thrust_min_n, "fw_motor.thrust_min", 0.0128176,
+       "battery compensation dead zone: commands below this thrust give 0, N per motor"),
+    MD(motor.thrust_max_n, "fw_motor.thrust_max", 0.12,
+       "thrust a 65535 command asks for, N per motor"),
+    MD(motor.battery_v, "fw_motor.battery_voltage", 3.9,
+       "battery voltage under load, V (assumed constant; the firmware filter starts at 4.2)"),
+    MD(motor.battery_filter_gain, "fw_motor.battery_filter_gain", 0.01,
+       "firmware battery-voltage filter gain per 1 kHz tick, 1 (tau about 100 ms)"),
+    MD(motor.battery_filter_init_v, "fw_motor.battery_filter_initial", 4.2,
+       "initial value of the filtered battery voltage, V"),
+    MD(motor.battery_min_v, "fw_motor.battery_min_voltage", 2.0,
+       "below this filtered voltage the compensation outputs 0, V"),
+    CFS_PARAM_I(fw_plant_params, motor.pwm_bits, "fw_motor.pwm_bits", 8,
+                "motor PWM resolution, bits (duty = (ratio >> (16 - bits)) / 2^bits); 0 = "
+                "continuous ratio / 65535"),
+    MD(motor.lag_time_constant_s, "fw_motor.lag_time_constant", 0.03,
+       "first-order motor and propeller thrust lag, s (assumed; the firmware gives none); 0 = "
+       "none"),
+    MD(motor.thrust_to_torque_m, "fw_motor.thrust_to_torque", 0.0069929,
+       "yaw reaction torque per N of thrust, N m/N (2.1+ props)"),
+    MD(motor.arm_length_m, "fw_motor.arm_length", 0.046,
+       "centre to motor axis, m (motors at +-arm/sqrt 2 on x and y)"),
+    MD(ground_effect.rotor_radius_m, "fw_motor.rotor_radius", 0.0225,
+       "propeller radius for the ground effect, m"),
+    MD(ground_effect.max_gain, "fw_motor.ground_effect_max_gain", 1.5,
+       "cap of the ground-effect thrust ratio 1/(1 - (R/4h)^2), 1; 1 disables it"),
+    MD(ground_effect.ground_height_m, "fw_motor.ground_height", 0.0, "world z of the ground, m"),
+    CFS_PARAM_E(fw_plant_params, airframe, "fw_motor.airframe", FW_AIRFRAME_CF21,
+                airframe_choices, "mass and inertia set of the rigid body: cf21 or cf20"),
+    MD(cf21.mass_kg, "fw_motor.cf21_mass", 0.029, "CF2.1 mass (firmware CF_MASS), kg"),
+    MD(cf21.inertia_kgm2[0], "fw_motor.cf21_ixx", 1.70421e-5,
+       "CF2.1 roll inertia (CF2.0 value scaled by mass), kg m^2"),
+    MD(cf21.inertia_kgm2[1], "fw_motor.cf21_iyy", 1.71285e-5, "CF2.1 pitch inertia, kg m^2"),
+    MD(cf21.inertia_kgm2[2], "fw_motor.cf21_izz", 3.00921e-5, "CF2.1 yaw inertia, kg m^2"),
+    MD(cf20.mass_kg, "fw_motor.cf20_mass", 0.0282,
+       "CF2.0 mass (Bitcraze Gazebo model: 25 g body + 4 x 0.8 g props), kg"),
+    MD(cf20.inertia_kgm2[0], "fw_motor.cf20_ixx", 1.6572e-5, "CF2.0 roll inertia, kg m^2"),
+    MD(cf20.inertia_kgm2[1], "fw_motor.cf20_iyy", 1.6656e-5, "CF2.0 pitch inertia, kg m^2"),
+    MD(cf20.inertia_kgm2[2], "fw_motor.cf20_izz", 2.9262e-5, "CF2.0 yaw inertia, kg m^2"),
+    MD(gravity_ms2, "fw_motor.gravity", 9.81, "gravitational acceleration along -z, m/s^2"),
+    MD(rate_hz, "fw_motor.rate_hz", 1000.0, "plant step rate (motor lag, rigid body), Hz"),
+};
+#undef MD
+TABLE(fw_motor_param_table, "fw_motor", motor_defs, fw_plant_params);
+
+/* ---- fw_position ------------------------------------------------------------------------ */
+#define PD(field, key, def, help) CFS_PARAM_D(fw_position_params, field, key, def, help)
+#define POS_PID(i, name, E, O, KP, KI)                                                           \
+  PID_CORE(fw_position_params, i, "fw_position." name, name " PID", E, O, KP, KI, 0.0, 0.0,     \
+           5000.0, 1, 20.0)
+static const cfs_param_def position_defs[] = {
+    PD(rate_hz, "fw_position.rate_hz", 100.0,
+       "position and velocity PID rate, Hz; must divide fw_controller.main_rate_hz"),
+    POS_PID(pos[0], "x", "m", "m/s", 2.0, 0.0),
+    POS_PID(pos[1], "y", "m", "m/s", 2.0, 0.0),
+    POS_PID(pos[2], "z", "m", "m/s", 2.0, 0.5),
+    POS_PID(vel[0], "vx", "m/s", "deg", 25.0, 1.0),
+    POS_PID(vel[1], "vy", "m/s", "deg", 25.0, 1.0),
+    POS_PID(vel[2], "vz", "m/s", "thrust command / thrust_scale", 25.0, 15.0),
+    PD(thrust_base, "fw_position.thrust_base", 36000.0,
+       "hover thrust feed-forward, per-motor command 0..65535"),
+    PD(thrust_min, "fw_position.thrust_min", 20000.0,
+       "lowest thrust command of the velocity loop, 0..65535"),
+    PD(thrust_scale, "fw_position.thrust_scale", 1000.0,
+       "thrust command per vz PID output unit, 1"),
+    PD(roll_limit_deg, "fw_position.roll_limit", 20.0, "clamp of the roll demand, deg"),
+    PD(pitch_limit_deg, "fw_position.pitch_limit", 20.0, "clamp of the pitch demand, deg"),
+    PD(rp_limit_overhead, "fw_position.rp_limit_overhead", 1.1,
+       "vx/vy PID output limit = this x the roll/pitch limit, 1"),
+    PD(vel_max_ms[0], "fw_position.x_vel_max", 1.0, "x position PID output limit base, m/s"),
+    PD(vel_max_ms[1], "fw_position.y_vel_max", 1.0, "y position PID output limit base, m/s"),
+    PD(vel_max_ms[2], "fw_position.z_vel_max", 1.0, "z position PID output limit base, m/s"),
+    PD(vel_max_overhead, "fw_position.vel_max_overhead", 1.1,
+       "position PID output limit = this x the velocity limit, 1"),
+    PD(z_vel_max_floor_ms, "fw_position.z_vel_max_floor", 0.5,
+       "the z position PID limit base is at least this, m/s"),
+};
+#undef POS_PID
+#undef PD
+TABLE(fw_position_param_table, "fw_position", position_defs, fw_position_params);
+
+/* ---- fw_trajectory ---------------------------------------------------------------------- */
+#define TD(field, key, def, help) CFS_PARAM_D(fw_trajectory_params, field, key, def, help)
+static const cfs_param_def trajectory_defs[] = {
+    CFS_PARAM_E(fw_trajectory_params, shape, "fw_trajectory.shape", FW_TRAJECTORY_HOVER,
+                fw_trajectory_shape_names, "hover, helix, figure_eight or yaw_step"),
+    TD(center_m[0], "fw_trajectory.center_x", 0.0, "centre / hover point x, m"),
+    TD(center_m[1], "fw_trajectory.center_y", 0.0, "centre / hover point y, m"),
+    TD(center_m[2], "fw_trajectory.center_z", 0.5, "centre / hover point z, m"),
+    TD(yaw_deg, "fw_trajectory.yaw", 0.0, "initial yaw setpoint, deg"),
+    TD(period_s, "fw_trajectory.period", 10.0, "helix lap and figure-eight period, s"),
+    TD(helix_radius_m, "fw_trajectory.helix_radius", 0.5, "helix radius, m"),
+    TD(helix_climb_ms, "fw_trajectory.helix_climb_rate", 0.05, "helix climb rate, m/s"),
+    TD(helix_yaw_rate_dps, "fw_trajectory.helix_yaw_rate", 36.0,
+       "constant yaw rate along the helix, deg/s"),
+    TD(eight_amplitude_m[0], "fw_trajectory.eight_amplitude_x", 1.0,
+       "figure-eight x amplitude, m"),
+    TD(eight_amplitude_m[1], "fw_trajectory.eight_amplitude_y", 0.5,
+       "figure-eight y amplitude (lobe half-width), m"),
+    TD(eight_amplitude_m[2], "fw_trajectory.eight_amplitude_z", 0.2,
+       "figure-eight z amplitude: rises by 2 x this at the lobe ends, m"),
+    TD(eight_yaw_amplitude_deg, "fw_trajectory.eight_yaw_amplitude", 45.0,
+       "yaw swing along the figure eight, deg"),
+    TD(step_time_s, "fw_trajectory.step_time", 2.0, "time of the yaw step, s"),
+    TD(step_yaw_deg, "fw_trajectory.step_yaw", 90.0, "size of the yaw step, deg"),
+};
+#undef TD
+TABLE(fw_trajectory_param_table, "fw_trajectory", trajectory_defs, fw_trajectory_params);
+
+void fw_controller_params_default(fw_controller_params *p) {
+  params_fill_defaults(&fw_controller_param_table, p);
+}
+void fw_sensors_params_default(fw_imu_params *p) { params_fill_defaults(&fw_sensors_param_table, p); }
+void fw_motor_params_default(fw_plant_params *p) { params_fill_defaults(&fw_motor_param_table, p); }
+void fw_position_params_default(fw_position_params *p) {
+  params_fill_defaults(&fw_position_param_table, p);
+}
+void fw_trajectory_params_default(fw_trajectory_params *p) {
+  params_fill_defaults(&fw_trajectory_param_table, p);
+}
+
+void fw_params_default(fw_params *p) {
+  fw_controller_params_default(&p->controller);
+  fw_sensors_params_default(&p->sensors);
+  fw_motor_params_default(&p->plant);
+  fw_position_params_default(&p->position);
+  fw_trajectory_params_default(&p->trajectory);
+}
+
+const fw_airframe_params *fw_plant_airframe(const fw_plant_params *p) {
+  return p->airframe == FW_AIRFRAME_CF20 ? &p->cf20 : &p->cf21;
+}

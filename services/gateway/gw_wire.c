@@ -1,0 +1,771 @@
+/* gw_wire: encoding with libcbor's cbor_encode_* into the caller's buffer; decoding token by
+ * token with cbor_stream_decode, so a datagram is never loaded into an item tree: a garbage
+ * count cannot make us allocate, and every element must fit in the bytes that are there. */
+#include "gw_wire.h"
+
+#include <cbor.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <string.h>
+
+static const char *const type_names[GW_MSG_N_TYPES] = {
+    "hello", "welcome", "step", "input", "answer", "nak", "error", "bye"};
+
+const char *gw_wire_type_name(gw_msg_type type) {
+  return type >= 0 && type < GW_MSG_N_TYPES ? type_names[type] : "?";
+}
+
+static void say(char *why, size_t whylen, const char *fmt, ...) {
+  if (!why || whylen == 0) return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(why, whylen, fmt, ap);
+  va_end(ap);
+}
+
+/* ---- the fields of a message ---------------------------------------------------------------
+ * Each key has a bit; a message type requires a set of them (WIRE.md lists the same). */
+enum {
+  F_V,
+  F_TYPE,
+  F_SESSION,
+  F_SEQ,
+  F_TASK,
+  F_TICK,
+  F_INDEX,
+  F_INITIAL,
+  F_TIME_US,
+  F_ROLE,
+  F_DEVICE,
+  F_REASON,
+  F_VEHICLES,
+  F_REALTIME,
+  F_TASKS,
+  F_PARAMS,
+  F_PORTS,
+  F_N_FIELDS
+};
+static const char *const field_keys[F_N_FIELDS] = {
+    "v",    "type",   "session", "seq",      "task",     "tick",  "index",  "initial", "time_us",
+    "role", "device", "reason",  "vehicles", "realtime", "tasks", "params", "ports"};
+
+#define BIT(f) (1u << (f))
+#define COMMON (BIT(F_V) | BIT(F_TYPE) | BIT(F_SESSION))
+static const unsigned required[GW_MSG_N_TYPES] = {
+    [GW_MSG_HELLO] = COMMON | BIT(F_ROLE) | BIT(F_VEHICLES) | BIT(F_REALTIME) | BIT(F_TASKS) |
+                     BIT(F_PARAMS),
+    [GW_MSG_WELCOME] = COMMON | BIT(F_DEVICE),
+    [GW_MSG_STEP] = COMMON | BIT(F_SEQ) | BIT(F_TASK) | BIT(F_TICK) | BIT(F_INDEX) | BIT(F_PORTS),
+    [GW_MSG_INPUT] = COMMON | BIT(F_SEQ) | BIT(F_TASK) | BIT(F_TICK) | BIT(F_INDEX) | BIT(F_PORTS),
+    [GW_MSG_ANSWER] = COMMON | BIT(F_SEQ) | BIT(F_TASK) | BIT(F_TICK) | BIT(F_PORTS),
+    [GW_MSG_NAK] = COMMON | BIT(F_SEQ) | BIT(F_REASON),
+    [GW_MSG_ERROR] = COMMON | BIT(F_REASON),
+    [GW_MSG_BYE] = COMMON,
+};
+/* optional fields a type may carry */
+static const unsigned optional[GW_MSG_N_TYPES] = {
+    [GW_MSG_STEP] = BIT(F_INITIAL),
+    [GW_MSG_ANSWER] = BIT(F_TIME_US),
+    [GW_MSG_ERROR] = BIT(F_SEQ),
+};
+
+/* ---- encoder --------------------------------------------------------------------------------- */
+
+typedef struct {
+  uint8_t *buf;
+  size_t cap, len;
+  bool full;
+} encoder;
+
+static void advance(encoder *e, size_t written) {
+  if (written == 0) e->full = true;
+  else e->len += written;
+}
+static void put_uint(encoder *e, uint64_t v) {
+  if (!e->full) advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
+}
+static void put_double(encoder *e, double v) {
+  if (!e->full) advance(e, cbor_encode_double(v, e->buf + e->len, e->cap - e->len));
+}
+static void put_bool(encoder *e, bool v) {
+  if (!e->full) advance(e, cbor_encode_bool(v, e->buf + e->len, e->cap - e->len));
+}
+static void put_null(encoder *e) {
+  if (!e->full) advance(e, cbor_encode_null(e->buf + e->len, e->cap - e->len));
+}
+static void put_array(encoder *e, size_t n) {
+  if (!e->full) advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
+}
+static void put_map(encoder *e, size_t n) {
+  if (!e->full) advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
+}
+static void put_text(encoder *e, const char *s) {
+  size_t n = strlen(s);
+  if (!e->full) advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
+  if (e->full) return;
+  if (e->cap - e->len < n) {
+    e->full = true;
+    return;
+  }
+  memcpy(e->buf + e->len, s, n);
+  e->len += n;
+}
+static void put_key(encoder *e, int field) { put_text(e, field_keys[field]); }
+
+static void put_ports(encoder *e, const gw_wire_ports *p) {
+  put_array(e, (size_t)p->n);
+  for (int k = 0; k < p->n; k++) {
+    if (!p->present[k]) {
+      put_null(e);
+      continue;
+    }
+    put_array(e, (size_t)p->n_vehicles);
+    for (int v = 0; v < p->n_vehicles; v++) {
+      put_array(e, (size_t)p->n_values[k]);
+      const double *x = p->values[k] + (size_t)v * (size_t)p->n_values[k];
+      for (int i = 0; i < p->n_values[k]; i++) put_double(e, x[i]);
+    }
+  }
+}
+
+static void put_type_list(encoder *e, int n, const char (*types)[GW_WIRE_NAME_LEN]) {
+  put_array(e, (size_t)n);
+  for (int i = 0; i < n; i++) put_text(e, types[i]);
+}
+
+static int check_limits(const gw_wire_msg *m, unsigned fields, char *why, size_t whylen) {
+  if ((fields & BIT(F_SEQ)) && m->seq == 0) {
+    say(why, whylen, "seq 0 is not used (sequence numbers start at 1)");
+    return -1;
+  }
+  if ((fields & BIT(F_TICK)) && (m->tick < 0 || m->index < 0)) {
+    say(why, whylen, "negative tick or index");
+    return -1;
+  }
+  if (fields & BIT(F_PORTS)) {
+    const gw_wire_ports *p = &m->ports;
+    if (p->n < 0 || p->n > GW_WIRE_MAX_PORTS || p->n_vehicles < 0 ||
+        p->n_vehicles > GW_WIRE_MAX_VEHICLES) {
+      say(why, whylen, "%d ports of %d vehicles: limits are %d and %d", p->n, p->n_vehicles,
+          GW_WIRE_MAX_PORTS, GW_WIRE_MAX_VEHICLES);
+      return -1;
+    }
+    for (int k = 0; k < p->n; k++)
+      if (p->present[k] && (p->n_values[k] < 0 || p->n_values[k] > GW_WIRE_MAX_VALUES ||
+                            (!p->values[k] && p->n_values[k] * p->n_vehicles > 0))) {
+        say(why, whylen, "port %d: %d values per sample (limit %d) or no values", k,
+            p->n_values[k], GW_WIRE_MAX_VALUES);
+        return -1;
+      }
+  }
+  if ((fields & BIT(F_TASKS)) && (m->n_tasks < 0 || m->n_tasks > GW_WIRE_MAX_TASKS)) {
+    say(why, whylen, "%d tasks (limit %d)", m->n_tasks, GW_WIRE_MAX_TASKS);
+    return -1;
+  }
+  for (int t = 0; (fields & BIT(F_TASKS)) && t < m->n_tasks; t++)
+    if (m->tasks[t].n_in < 0 || m->tasks[t].n_in > GW_WIRE_MAX_PORTS || m->tasks[t].n_out < 0 ||
+        m->tasks[t].n_out > GW_WIRE_MAX_PORTS) {
+      say(why, whylen, "task %d: too many ports", t);
+      return -1;
+    }
+  if ((fields & BIT(F_PARAMS)) && (m->n_params < 0 || m->n_params > GW_WIRE_MAX_PARAMS)) {
+    say(why, whylen, "%d parameters (limit %d)", m->n_params, GW_WIRE_MAX_PARAMS);
+    return -1;
+  }
+  if ((fields & BIT(F_VEHICLES)) && (m->vehicles < 1 || m->vehicles > GW_WIRE_MAX_VEHICLES)) {
+    say(why, whylen, "%u vehicles (1..%d)", m->vehicles, GW_WIRE_MAX_VEHICLES);
+    return -1;
+  }
+  if ((fields & BIT(F_REALTIME)) && !(m->realtime >= 0 && isfinite(m->realtime))) {
+    say(why, whylen, "real-time factor %g: must be finite and >= 0", m->realtime);
+    return -1;
+  }
+  return 0;
+}
+
+gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, size_t *len,
+                              char *why, size_t whylen) {
+  if (m->type < 0 || m->type >= GW_MSG_N_TYPES) {
+    say(why, whylen, "unknown message type %d", (int)m->type);
+    return GW_WIRE_MALFORMED;
+  }
+  unsigned fields = required[m->type];
+  if (m->type == GW_MSG_STEP && m->initial) fields |= BIT(F_INITIAL);
+  if (m->type == GW_MSG_ANSWER && m->time_us) fields |= BIT(F_TIME_US);
+  if (m->type == GW_MSG_ERROR && m->seq) fields |= BIT(F_SEQ);
+  if (check_limits(m, fields, why, whylen) != 0) return GW_WIRE_MALFORMED;
+  size_t n_fields = 0;
+  for (int f = 0; f < F_N_FIELDS; f++) n_fields += (fields >> f) & 1u;
+  encoder e = {buf, cap < GW_WIRE_MAX_DATAGRAM ? cap : GW_WIRE_MAX_DATAGRAM, 0, false};
+  put_map(&e, n_fields);
+  /* field order: v first (a reader of another version stops there), then as in field_keys */
+  for (int f = 0; f < F_N_FIELDS; f++) {
+    if (!((fields >> f) & 1u)) continue;
+    put_key(&e, f);
+    switch (f) {
+    case F_V: put_uint(&e, GW_WIRE_VERSION); break;
+    case F_TYPE: put_text(&e, type_names[m->type]); break;
+    case F_SESSION: put_uint(&e, m->session); break;
+    case F_SEQ: put_uint(&e, m->seq); break;
+    case F_TASK: put_uint(&e, m->task); break;
+    case F_TICK: put_uint(&e, (uint64_t)m->tick); break;
+    case F_INDEX: put_uint(&e, (uint64_t)m->index); break;
+    case F_INITIAL: put_bool(&e, m->initial != 0); break;
+    case F_TIME_US: put_uint(&e, m->time_us); break;
+    case F_ROLE: put_text(&e, m->role); break;
+    case F_DEVICE:
+    case F_REASON: put_text(&e, m->text); break;
+    case F_VEHICLES: put_uint(&e, m->vehicles); break;
+    case F_REALTIME: put_double(&e, m->realtime); break;
+    case F_TASKS:
+      put_array(&e, (size_t)m->n_tasks);
+      for (int t = 0; t < m->n_tasks; t++) {
+        const gw_wire_task *tk = &m->tasks[t];
+        put_map(&e, 4);
+        put_text(&e, "name");
+        put_text(&e, tk->name);
+        put_text(&e, "rate_hz");
+        put_uint(&e, tk->rate_hz);
+        put_text(&e, "in");
+        put_type_list(&e, tk->n_in, tk->in);
+        put_text(&e, "out");
+        put_type_list(&e, tk->n_out, tk->out);
+      }
+      break;
+    case F_PARAMS:
+      put_map(&e, (size_t)m->n_params);
+      for (int i = 0; i < m->n_params; i++) {
+        put_text(&e, m->params[i].key);
+        put_text(&e, m->params[i].value);
+      }
+      break;
+    case F_PORTS: put_ports(&e, &m->ports); break;
+    }
+  }
+  if (e.full) {
+    say(why, whylen, "%s message does not fit in %zu bytes", type_names[m->type], e.cap);
+    return GW_WIRE_MALFORMED;
+  }
+  *len = e.len;
+  return GW_WIRE_OK;
+}
+
+/* ---- decoder: one token per cbor_stream_decode call ----------------------------------------- */
+
+typedef enum {
+  TK_UINT,
+  TK_NEGINT, /* value is -1 - u */
+  TK_FLOAT,
+  TK_TEXT,
+  TK_BYTES,
+  TK_ARRAY,
+  TK_MAP,
+  TK_TAG,
+  TK_BOOL,
+  TK_NULL,
+  TK_UNDEFINED,
+  TK_INDEFINITE, /* start of an indefinite-length item: not used on this wire */
+  TK_BREAK
+} token_kind;
+
+typedef struct {
+  token_kind kind;
+  uint64_t u; /* integer, collection size or tag */
+  double d;
+  bool b;
+  const uint8_t *str;
+  size_t len;
+} token;
+
+static token *tk(void *c) { return c; }
+static void on_uint(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_UINT, .u = v}; }
+static void on_uint8(void *c, uint8_t v) { on_uint(c, v); }
+static void on_uint16(void *c, uint16_t v) { on_uint(c, v); }
+static void on_uint32(void *c, uint32_t v) { on_uint(c, v); }
+static void on_negint(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_NEGINT, .u = v}; }
+static void on_negint8(void *c, uint8_t v) { on_negint(c, v); }
+static void on_negint16(void *c, uint16_t v) { on_negint(c, v); }
+static void on_negint32(void *c, uint32_t v) { on_negint(c, v); }
+static void on_text(void *c, cbor_data s, size_t n) {
+  *tk(c) = (token){.kind = TK_TEXT, .str = s, .len = n};
+}
+static void on_bytes(void *c, cbor_data s, size_t n) {
+  *tk(c) = (token){.kind = TK_BYTES, .str = s, .len = n};
+}
+static void on_array(void *c, size_t n) { *tk(c) = (token){.kind = TK_ARRAY, .u = n}; }
+static void on_map(void *c, size_t n) { *tk(c) = (token){.kind = TK_MAP, .u = n}; }
+static void on_tag(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_TAG, .u = v}; }
+static void on_double(void *c, double v) { *tk(c) = (token){.kind = TK_FLOAT, .d = v}; }
+static void on_float(void *c, float v) { on_double(c, v); }
+static void on_bool(void *c, bool v) { *tk(c) = (token){.kind = TK_BOOL, .b = v}; }
+static void on_null(void *c) { *tk(c) = (token){.kind = TK_NULL}; }
+static void on_undefined(void *c) { *tk(c) = (token){.kind = TK_UNDEFINED}; }
+static void on_indefinite(void *c) { *tk(c) = (token){.kind = TK_INDEFINITE}; }
+static void on_break(void *c) { *tk(c) = (token){.kind = TK_BREAK}; }
+
+static const struct cbor_callbacks token_callbacks = {
+    .uint8 = on_uint8,
+    .uint16 = on_uint16,
+    .uint32 = on_uint32,
+    .uint64 = on_uint,
+    .negint64 = on_negint,
+    .negint32 = on_negint32,
+    .negint16 = on_negint16,
+    .negint8 = on_negint8,
+    .byte_string_start = on_indefinite,
+    .byte_string = on_bytes,
+    .string = on_text,
+    .string_start = on_indefinite,
+    .indef_array_start = on_indefinite,
+    .array_start = on_array,
+    .indef_map_start = on_indefinite,
+    .map_start = on_map,
+    .tag = on_tag,
+    .float2 = on_float,
+    .float4 = on_float,
+    .float8 = on_double,
+    .undefined = on_undefined,
+    .null = on_null,
+    .boolean = on_bool,
+    .indef_break = on_break,
+};
+
+#define MAX_DEPTH 8
+
+typedef struct {
+  const uint8_t *data;
+  size_t len, pos;
+  char *why;
+  size_t whylen;
+} reader;
+
+static int next(reader *r, token *t) {
+  size_t at = r->pos;
+  if (at >= r->len) {
+    say(r->why, r->whylen, "truncated: %zu bytes end inside the message", r->len);
+    return -1;
+  }
+  t->kind = TK_UNDEFINED;
+  struct cbor_decoder_result res =
+      cbor_stream_decode(r->data + at, r->len - at, &token_callbacks, t);
+  if (res.status == CBOR_DECODER_NEDATA) {
+    say(r->why, r->whylen, "truncated: %zu bytes end inside the item at byte %zu", r->len, at);
+    return -1;
+  }
+  if (res.status != CBOR_DECODER_FINISHED || res.read == 0) {
+    say(r->why, r->whylen, "invalid CBOR at byte %zu", at);
+    return -1;
+  }
+  if (t->kind == TK_INDEFINITE || t->kind == TK_BREAK) {
+    say(r->why, r->whylen, "indefinite-length item at byte %zu (the wire uses definite lengths)",
+        at);
+    return -1;
+  }
+  r->pos += res.read;
+  return 0;
+}
+
+/* Every element takes at least one byte (a map pair two): refuse a count the datagram cannot
+ * hold before looping over it. */
+static int fits(reader *r, uint64_t n, uint64_t bytes_each, const char *what) {
+  if (n > (r->len - r->pos) / bytes_each) {
+    say(r->why, r->whylen, "%s claims %llu elements, only %zu bytes follow", what,
+        (unsigned long long)n, r->len - r->pos);
+    return -1;
+  }
+  return 0;
+}
+
+static int skip(reader *r, int depth) {
+  token t;
+  if (next(r, &t) != 0) return -1;
+  if (depth >= MAX_DEPTH) {
+    say(r->why, r->whylen, "nested deeper than %d levels", MAX_DEPTH);
+    return -1;
+  }
+  if ((t.kind == TK_ARRAY || t.kind == TK_MAP) && fits(r, t.u, t.kind == TK_MAP ? 2 : 1, "an item") != 0)
+    return -1;
+  uint64_t children = t.kind == TK_ARRAY ? t.u : t.kind == TK_MAP ? 2 * t.u : t.kind == TK_TAG;
+  for (uint64_t i = 0; i < children; i++)
+    if (skip(r, depth + 1) != 0) return -1;
+  return 0;
+}
+
+static int expect(reader *r, token *t, token_kind kind, const char *what) {
+  static const char *const kinds[] = {"unsigned integer", "negative integer", "float", "text",
+                                      "byte string", "array", "map", "tag", "bool", "null",
+                                      "undefined", "indefinite item", "break"};
+  size_t at = r->pos;
+  if (next(r, t) != 0) return -1;
+  if (t->kind != kind) {
+    say(r->why, r->whylen, "%s: expected %s, found %s at byte %zu", what, kinds[kind],
+        kinds[t->kind], at);
+    return -1;
+  }
+  return 0;
+}
+
+static int read_uint(reader *r, uint64_t max, uint64_t *out, const char *what) {
+  token t;
+  if (expect(r, &t, TK_UINT, what) != 0) return -1;
+  if (t.u > max) {
+    say(r->why, r->whylen, "%s = %llu: out of range (max %llu)", what, (unsigned long long)t.u,
+        (unsigned long long)max);
+    return -1;
+  }
+  *out = t.u;
+  return 0;
+}
+
+/* Any CBOR number: float of any width or integer (other encoders may shorten floats). */
+static int read_number(reader *r, double *out, const char *what) {
+  size_t at = r->pos;
+  token t;
+  if (next(r, &t) != 0) return -1;
+  if (t.kind == TK_FLOAT) *out = t.d;
+  else if (t.kind == TK_UINT) *out = (double)t.u;
+  else if (t.kind == TK_NEGINT) *out = -1.0 - (double)t.u;
+  else {
+    say(r->why, r->whylen, "%s: expected a number at byte %zu", what, at);
+    return -1;
+  }
+  return 0;
+}
+
+static int read_text(reader *r, char *out, size_t cap, const char *what) {
+  token t;
+  if (expect(r, &t, TK_TEXT, what) != 0) return -1;
+  if (t.len >= cap || memchr(t.str, '\0', t.len)) {
+    say(r->why, r->whylen, "%s: text of %zu bytes (at most %zu, no NUL)", what, t.len, cap - 1);
+    return -1;
+  }
+  memcpy(out, t.str, t.len);
+  out[t.len] = '\0';
+  return 0;
+}
+
+static int read_type_list(reader *r, int *n, char (*types)[GW_WIRE_NAME_LEN], const char *what) {
+  token t;
+  if (expect(r, &t, TK_ARRAY, what) != 0) return -1;
+  if (t.u > GW_WIRE_MAX_PORTS) {
+    say(r->why, r->whylen, "%s: %llu ports (limit %d)", what, (unsigned long long)t.u,
+        GW_WIRE_MAX_PORTS);
+    return -1;
+  }
+  *n = (int)t.u;
+  for (int i = 0; i < *n; i++)
+    if (read_text(r, types[i], GW_WIRE_NAME_LEN, what) != 0) return -1;
+  return 0;
+}
+
+static int read_tasks(reader *r, gw_wire_msg *m) {
+  token t;
+  if (expect(r, &t, TK_ARRAY, "tasks") != 0) return -1;
+  if (t.u > GW_WIRE_MAX_TASKS) {
+    say(r->why, r->whylen, "tasks: %llu tasks (limit %d)", (unsigned long long)t.u,
+        GW_WIRE_MAX_TASKS);
+    return -1;
+  }
+  m->n_tasks = (int)t.u;
+  for (int k = 0; k < m->n_tasks; k++) {
+    gw_wire_task *task = &m->tasks[k];
+    token mt;
+    if (expect(r, &mt, TK_MAP, "task") != 0 || fits(r, mt.u, 2, "task") != 0) return -1;
+    unsigned seen = 0;
+    for (uint64_t i = 0; i < mt.u; i++) {
+      char key[16];
+      if (read_text(r, key, sizeof key, "task key") != 0) return -1;
+      int rc, bit;
+      uint64_t rate = 0;
+      if (strcmp(key, "name") == 0) {
+        bit = 0;
+        rc = read_text(r, task->name, sizeof task->name, "task name");
+      } else if (strcmp(key, "rate_hz") == 0) {
+        bit = 1;
+        rc = read_uint(r, UINT32_MAX, &rate, "task rate_hz");
+        task->rate_hz = (uint32_t)rate;
+      } else if (strcmp(key, "in") == 0) {
+        bit = 2;
+        rc = read_type_list(r, &task->n_in, task->in, "task in");
+      } else if (strcmp(key, "out") == 0) {
+        bit = 3;
+        rc = read_type_list(r, &task->n_out, task->out, "task out");
+      } else {
+        bit = -1;
+        rc = skip(r, 3);
+      }
+      if (rc != 0) return -1;
+      if (bit >= 0 && (seen & (1u << bit))) {
+        say(r->why, r->whylen, "task %d: key '%s' twice", k, key);
+        return -1;
+      }
+      if (bit >= 0) seen |= 1u << bit;
+    }
+    if (seen != 0xfu) {
+      say(r->why, r->whylen, "task %d: needs name, rate_hz, in and out", k);
+      return -1;
+    }
+  }
+  return 0;
+}
+
+static int read_params(reader *r, gw_wire_msg *m) {
+  token t;
+  if (expect(r, &t, TK_MAP, "params") != 0) return -1;
+  if (t.u > GW_WIRE_MAX_PARAMS) {
+    say(r->why, r->whylen, "params: %llu parameters (limit %d)", (unsigned long long)t.u,
+        GW_WIRE_MAX_PARAMS);
+    return -1;
+  }
+  m->n_params = (int)t.u;
+  for (int i = 0; i < m->n_params; i++)
+    if (read_text(r, m->params[i].key, GW_WIRE_KEY_LEN, "parameter key") != 0 ||
+        read_text(r, m->params[i].value, GW_WIRE_VALUE_LEN, "parameter value") != 0)
+      return -1;
+  return 0;
+}
+
+static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_cap) {
+  token t;
+  if (expect(r, &t, TK_ARRAY, "ports") != 0) return -1;
+  if (t.u > GW_WIRE_MAX_PORTS) {
+    say(r->why, r->whylen, "ports: %llu ports (limit %d)", (unsigned long long)t.u,
+        GW_WIRE_MAX_PORTS);
+    return -1;
+  }
+  p->n = (int)t.u;
+  p->n_vehicles = -1; /* set by the first present port; every other must agree */
+  size_t used = 0;
+  for (int k = 0; k < p->n; k++) {
+    token pt;
+    if (next(r, &pt) != 0) return -1;
+    if (pt.kind == TK_NULL) continue;
+    if (pt.kind != TK_ARRAY) {
+      say(r->why, r->whylen, "port %d: expected an array of samples or null", k);
+      return -1;
+    }
+    if (pt.u > GW_WIRE_MAX_VEHICLES || (p->n_vehicles >= 0 && pt.u != (uint64_t)p->n_vehicles)) {
+      say(r->why, r->whylen, "port %d: %llu samples (limit %d; every port has one per vehicle)",
+          k, (unsigned long long)pt.u, GW_WIRE_MAX_VEHICLES);
+      return -1;
+    }
+    p->n_vehicles = (int)pt.u;
+    p->present[k] = 1;
+    p->n_values[k] = -1;
+    p->values[k] = store ? store + used : NULL;
+    for (int v = 0; v < p->n_vehicles; v++) {
+      token st;
+      if (expect(r, &st, TK_ARRAY, "sample") != 0) return -1;
+      if (st.u > GW_WIRE_MAX_VALUES || (p->n_values[k] >= 0 && st.u != (uint64_t)p->n_values[k])) {
+        say(r->why, r->whylen, "port %d vehicle %d: %llu values (limit %d, same for every sample)",
+            k, v, (unsigned long long)st.u, GW_WIRE_MAX_VALUES);
+        return -1;
+      }
+      p->n_values[k] = (int)st.u;
+      if (used + st.u > store_cap) {
+        say(r->why, r->whylen, "ports hold more than %zu values", store_cap);
+        return -1;
+      }
+      for (uint64_t i = 0; i < st.u; i++)
+        if (read_number(r, &store[used++], "sample value") != 0) return -1;
+    }
+    if (p->n_values[k] < 0) p->n_values[k] = 0; /* a port of zero vehicles */
+  }
+  if (p->n_vehicles < 0) p->n_vehicles = 0;
+  return 0;
+}
+
+static int find_field(const token *key) {
+  for (int f = 0; f < F_N_FIELDS; f++)
+    if (strlen(field_keys[f]) == key->len && memcmp(field_keys[f], key->str, key->len) == 0)
+      return f;
+  return -1;
+}
+
+static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t store_cap) {
+  uint64_t u = 0;
+  int rc = 0;
+  token t;
+  switch (f) {
+  case F_TYPE: {
+    char name[16];
+    if (read_text(r, name, sizeof name, "type") != 0) return -1;
+    for (int k = 0; k < GW_MSG_N_TYPES; k++)
+      if (strcmp(name, type_names[k]) == 0) {
+        m->type = (gw_msg_type)k;
+        return 0;
+      }
+    say(r->why, r->whylen, "unknown message type '%s'", name);
+    return -1;
+  }
+  case F_SESSION: rc = read_uint(r, UINT64_MAX, &m->session, "session"); break;
+  case F_SEQ:
+    rc = read_uint(r, UINT64_MAX, &m->seq, "seq");
+    if (rc == 0 && m->seq == 0) {
+      say(r->why, r->whylen, "seq 0 is not used (sequence numbers start at 1)");
+      return -1;
+    }
+    break;
+  case F_TASK:
+    rc = read_uint(r, GW_WIRE_MAX_TASKS - 1, &u, "task");
+    m->task = (uint32_t)u;
+    break;
+  case F_TICK:
+    rc = read_uint(r, INT64_MAX, &u, "tick");
+    m->tick = (int64_t)u;
+    break;
+  case F_INDEX:
+    rc = read_uint(r, INT64_MAX, &u, "index");
+    m->index = (int64_t)u;
+    break;
+  case F_INITIAL:
+    rc = expect(r, &t, TK_BOOL, "initial");
+    m->initial = rc == 0 && t.b;
+    break;
+  case F_TIME_US: rc = read_uint(r, UINT64_MAX, &m->time_us, "time_us"); break;
+  case F_ROLE: rc = read_text(r, m->role, sizeof m->role, "role"); break;
+  case F_DEVICE: rc = read_text(r, m->text, sizeof m->text, "device"); break;
+  case F_REASON: rc = read_text(r, m->text, sizeof m->text, "reason"); break;
+  case F_VEHICLES:
+    rc = read_uint(r, GW_WIRE_MAX_VEHICLES, &u, "vehicles");
+    m->vehicles = (uint32_t)u;
+    if (rc == 0 && u == 0) {
+      say(r->why, r->whylen, "vehicles = 0");
+      return -1;
+    }
+    break;
+  case F_REALTIME:
+    rc = read_number(r, &m->realtime, "realtime");
+    if (rc == 0 && !(m->realtime >= 0 && isfinite(m->realtime))) {
+      say(r->why, r->whylen, "realtime = %g: must be finite and >= 0", m->realtime);
+      return -1;
+    }
+    break;
+  case F_TASKS: rc = read_tasks(r, m); break;
+  case F_PARAMS: rc = read_params(r, m); break;
+  case F_PORTS: rc = read_ports(r, &m->ports, store, store_cap); break;
+  }
+  return rc;
+}
+
+gw_wire_status gw_wire_decode(gw_wire_msg *m, const uint8_t *data, size_t len, double *store,
+                              size_t store_cap, char *why, size_t whylen) {
+  memset(m, 0, sizeof *m);
+  m->type = GW_MSG_N_TYPES;
+  reader r = {data, len, 0, why, whylen};
+  token t;
+  if (len == 0) {
+    say(why, whylen, "empty datagram");
+    return GW_WIRE_MALFORMED;
+  }
+  if (expect(&r, &t, TK_MAP, "message") != 0) return GW_WIRE_MALFORMED;
+  uint64_t n_pairs = t.u;
+  if (n_pairs == 0 || fits(&r, n_pairs, 2, "message") != 0) {
+    if (n_pairs == 0) say(why, whylen, "empty map: no version field");
+    return GW_WIRE_MALFORMED;
+  }
+  unsigned seen = 0;
+  for (uint64_t i = 0; i < n_pairs; i++) {
+    token key;
+    if (expect(&r, &key, TK_TEXT, "message key") != 0) return GW_WIRE_MALFORMED;
+    int f = find_field(&key);
+    if (i == 0) {
+      /* the version comes first, so a message of another version is named as such however
+       * the rest of it is laid out */
+      uint64_t v;
+      if (f != F_V) {
+        say(why, whylen, "the first key is '%.*s', not the version 'v'", (int)key.len, key.str);
+        return GW_WIRE_MALFORMED;
+      }
+      if (read_uint(&r, UINT32_MAX, &v, "v") != 0) return GW_WIRE_MALFORMED;
+      m->version = (uint32_t)v;
+      if (v != GW_WIRE_VERSION) {
+        /* best effort: the type, if it follows as in this version */
+        token k2;
+        reader peek = r;
+        char ignore[8];
+        peek.why = ignore;
+        peek.whylen = sizeof ignore;
+        if (n_pairs > 1 && next(&peek, &k2) == 0 && k2.kind == TK_TEXT && find_field(&k2) == F_TYPE)
+          (void)read_field(&peek, m, F_TYPE, store, store_cap);
+        say(why, whylen, "wire version %llu, this end speaks version %d", (unsigned long long)v,
+            GW_WIRE_VERSION);
+        return GW_WIRE_VERSION_MISMATCH;
+      }
+      seen |= BIT(F_V);
+      continue;
+    }
+    if (f < 0) { /* a key this version does not know: skip it */
+      if (skip(&r, 1) != 0) return GW_WIRE_MALFORMED;
+      continue;
+    }
+    if (seen & BIT(f)) {
+      say(why, whylen, "key '%s' appears twice", field_keys[f]);
+      return GW_WIRE_MALFORMED;
+    }
+    seen |= BIT(f);
+    if (f == F_V || read_field(&r, m, f, store, store_cap) != 0) {
+      if (f == F_V) say(why, whylen, "key 'v' appears twice");
+      return GW_WIRE_MALFORMED;
+    }
+  }
+  if (r.pos != len) {
+    say(why, whylen, "%zu bytes after the message", len - r.pos);
+    return GW_WIRE_MALFORMED;
+  }
+  if (!(seen & BIT(F_TYPE))) {
+    say(why, whylen, "no message type");
+    return GW_WIRE_MALFORMED;
+  }
+  unsigned need = required[m->type], allowed = need | optional[m->type];
+  for (int f = 0; f < F_N_FIELDS; f++) {
+    if ((need & BIT(f)) && !(seen & BIT(f))) {
+      say(why, whylen, "%s message without '%s'", type_names[m->type], field_keys[f]);
+      return GW_WIRE_MALFORMED;
+    }
+    if ((seen & BIT(f)) && !(allowed & BIT(f))) {
+      say(why, whylen, "%s message with '%s', which it does not carry", type_names[m->type],
+          field_keys[f]);
+      return GW_WIRE_MALFORMED;
+    }
+  }
+  return GW_WIRE_OK;
+}
+
+int gw_wire_ports_check(const gw_wire_ports *ports, int n, int n_vehicles, const int *n_values,
+                        const int *present, char *why, size_t whylen) {
+  if (ports->n != n) {
+    say(why, whylen, "%d ports, expected %d", ports->n, n);
+    return -1;
+  }
+  for (int k = 0; k < n; k++) {
+    int want = present ? present[k] : 1;
+    if (ports->present[k] != want) {
+      say(why, whylen, "port %d is %s, expected %s", k, ports->present[k] ? "there" : "null",
+          want ? "samples" : "null");
+      return -1;
+    }
+    if (!want) continue;
+    if (ports->n_vehicles != n_vehicles || ports->n_values[k] != n_values[k]) {
+      say(why, whylen, "port %d: %d samples of %d values, expected %d of %d", k,
+          ports->n_vehicles, ports->n_values[k], n_vehicles, n_values[k]);
+      return -1;
+    }
+  }
+  return 0;
+}
+
+gw_seq_class gw_wire_seq_classify(const gw_wire_seq *s, uint64_t seq) {
+  if (seq == s->last + 1) return GW_SEQ_NEXT;
+  if (seq > s->last) return GW_SEQ_GAP;
+  if (seq == s->last) return GW_SEQ_DUPLICATE;
+  return GW_SEQ_OLD;
+}
+
+uint64_t gw_wire_seq_accept(gw_wire_seq *s, uint64_t seq) {
+  uint64_t skipped = seq > s->last ? seq - s->last - 1 : 0;
+  if (seq > s->last) s->last = seq;
+  return skipped;
+}

@@ -1,0 +1,219 @@
+/* The cf2-firmware chain closed around the Bullet plant in one process, at 1 kHz:
+ *
+ *   for tick k = 1, 2, ...      (state s_{k-1} after k-1 plant steps)
+ *     IMU sample k from s_{k-1} (noise keyed by seed, vehicle 0, sensor, k)
+ *     setpoint = trajectory at t = (k-1) dt
+ *     stabilizer tick k: Mahony (every 4th) -> PIDs (attitude 500 Hz, position 100 Hz, on the
+ *                        true position and velocity) -> mixer -> compensation -> cap -> duty
+ *     plant step: motor lag, ground effect, rotor wrench, Bullet -> s_k
+ *
+ * Checks: hover at 0.5 m holds within 2 cm after 5 s with noise on (CF2.1 and CF2.0 sets); the
+ * same seed gives the identical trajectory and another seed a different one; the built-in 3-D
+ * trajectories with yaw stay stable. */
+#include "fw_test.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "fw_imu.h"
+#include "fw_params.h"
+#include "fw_plant.h"
+#include "fw_stabilizer.h"
+#include "fw_trajectory.h"
+
+#define RAD_TO_DEG (180.0 / 3.14159265358979323846)
+
+typedef struct {
+  long ticks;
+  double (*pos)[3]; /* true position after each tick, m */
+  double *yaw_deg;  /* true yaw after each tick */
+  double *sp_yaw_deg;
+  double (*sp_pos)[3];
+  double max_tilt_deg;
+  int all_finite;
+} loop_trace;
+
+static void trace_free(loop_trace *t) {
+  free(t->pos);
+  free(t->yaw_deg);
+  free(t->sp_yaw_deg);
+  free(t->sp_pos);
+}
+
+/* Runs the loop for duration_s; 0 on success. */
+static int run_loop(const fw_params *p, double duration_s, loop_trace *t) {
+  assert_near(p->plant.rate_hz, p->controller.main_rate_hz, 0); /* one plant step per tick */
+  const double dt = 1.0 / p->controller.main_rate_hz;
+  memset(t, 0, sizeof *t);
+  t->ticks = lround(duration_s / dt);
+  t->pos = malloc((size_t)t->ticks * sizeof *t->pos);
+  t->sp_pos = malloc((size_t)t->ticks * sizeof *t->sp_pos);
+  t->yaw_deg = malloc((size_t)t->ticks * sizeof *t->yaw_deg);
+  t->sp_yaw_deg = malloc((size_t)t->ticks * sizeof *t->sp_yaw_deg);
+  if (!t->pos || !t->sp_pos || !t->yaw_deg || !t->sp_yaw_deg) return -1;
+  t->all_finite = 1;
+
+  fw_trajectory_point start;
+  fw_trajectory_at(&p->trajectory, 0.0, &start);
+  const double start_pos[1][3] = {{start.setpoint.position_m[0], start.setpoint.position_m[1],
+                                   start.setpoint.position_m[2]}};
+  const double start_yaw = start.setpoint.attitude_deg[2];
+  fw_plant_data *plant = fw_plant_create(&p->plant, 1, start_pos, &start_yaw);
+  if (!plant) return -1;
+  fw_imu_state imu;
+  fw_stabilizer_state stab;
+  if (fw_imu_init(&p->sensors, &imu) != 0 || fw_stabilizer_init(p, &stab) != 0) {
+    fw_plant_destroy(plant);
+    return -1;
+  }
+
+  for (long k = 1; k <= t->ticks; k++) {
+    fw_plant_truth truth;
+    if (fw_plant_truth_get(plant, 0, &truth) != 0) break;
+    fw_imu_sample sample;
+    fw_imu_step(&p->sensors, &imu, 0, (uint64_t)k, &truth.imu, &sample);
+    fw_trajectory_point tp;
+    fw_trajectory_at(&p->trajectory, (double)(k - 1) * dt, &tp);
+    fw_stabilizer_input in;
+    in.sensors = sample.filtered;
+    memcpy(in.position_m, truth.position_m, sizeof in.position_m);
+    memcpy(in.velocity_ms, truth.velocity_ms, sizeof in.velocity_ms);
+    in.battery_v = p->plant.motor.battery_v;
+    fw_stabilizer_output out;
+    fw_stabilizer_step(p, &stab, &tp.setpoint, &in, &out);
+    const double duty[1][FW_MOTORS] = {
+        {out.motor_duty[0], out.motor_duty[1], out.motor_duty[2], out.motor_duty[3]}};
+    if (fw_plant_step(&p->plant, plant, duty) != 0) break;
+
+    fw_plant_truth after;
+    if (fw_plant_truth_get(plant, 0, &after) != 0) break;
+    const double *q = after.quat_xyzw;
+    const double cos_tilt = 1.0 - 2.0 * (q[0] * q[0] + q[1] * q[1]);
+    const double tilt = acos(fmax(-1.0, fmin(1.0, cos_tilt))) * RAD_TO_DEG;
+    if (tilt > t->max_tilt_deg) t->max_tilt_deg = tilt;
+    for (int i = 0; i < 3; i++) {
+      t->pos[k - 1][i] = after.position_m[i];
+      t->sp_pos[k - 1][i] = tp.setpoint.position_m[i];
+      t->all_finite &= isfinite(after.position_m[i]) && isfinite(after.velocity_ms[i]);
+    }
+    t->all_finite &= isfinite(tilt);
+    t->yaw_deg[k - 1] = after.rpy_deg[2];
+    t->sp_yaw_deg[k - 1] = tp.setpoint.attitude_deg[2];
+    if (!t->all_finite) break;
+  }
+  fw_plant_destroy(plant);
+  return 0;
+}
+
+static double distance(const double a[3], const double b[3]) {
+  return sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
+}
+
+static double wrap180(double a) {
+  while (a > 180.0)
+    a -= 360.0;
+  while (a < -180.0)
+    a += 360.0;
+  return a;
+}
+
+/* Largest 3-D position error from tick `from` on. */
+static double max_error_from(const loop_trace *t, long from) {
+  double worst = 0.0;
+  for (long k = from; k < t->ticks; k++)
+    worst = fmax(worst, distance(t->pos[k], t->sp_pos[k]));
+  return worst;
+}
+
+static void hover_holds(int airframe) {
+  fw_params p;
+  fw_params_default(&p);
+  p.plant.airframe = airframe;
+  assert_int_equal(p.sensors.noise_enable, 1);
+  assert_near(p.trajectory.center_m[2], 0.5, 0);
+  loop_trace t;
+  assert_int_equal(run_loop(&p, 8.0, &t), 0);
+  assert_true(t.all_finite);
+  const double err = max_error_from(&t, 5000);
+  print_message("hover (airframe %d): max position error after 5 s %.4f m, max tilt %.3f deg\n",
+                airframe, err, t.max_tilt_deg);
+  assert_true(err < 0.02);
+  trace_free(&t);
+}
+
+static void test_hover_cf21(void **state) {
+  (void)state;
+  hover_holds(FW_AIRFRAME_CF21);
+}
+
+static void test_hover_cf20(void **state) {
+  (void)state;
+  hover_holds(FW_AIRFRAME_CF20);
+}
+
+static void test_seed_reproducibility(void **state) {
+  (void)state;
+  fw_params p;
+  fw_params_default(&p);
+  loop_trace a, b, c;
+  assert_int_equal(run_loop(&p, 2.0, &a), 0);
+  assert_int_equal(run_loop(&p, 2.0, &b), 0);
+  p.sensors.seed = 2;
+  assert_int_equal(run_loop(&p, 2.0, &c), 0);
+  assert_int_equal(memcmp(a.pos, b.pos, (size_t)a.ticks * sizeof *a.pos), 0);
+  assert_int_equal(memcmp(a.yaw_deg, b.yaw_deg, (size_t)a.ticks * sizeof *a.yaw_deg), 0);
+  double largest = 0.0;
+  for (long k = 0; k < a.ticks; k++)
+    largest = fmax(largest, distance(a.pos[k], c.pos[k]));
+  print_message("seed 1 vs seed 2: largest position difference %.3g m\n", largest);
+  assert_true(largest > 1e-6);
+  trace_free(&a);
+  trace_free(&b);
+  trace_free(&c);
+}
+
+/* Stable: finite, tilt below 30 deg (the position loop asks for 20 at most), tracking within
+ * 0.5 m throughout; and after the initial transient the yaw follows within yaw_tol_deg. */
+static void trajectory_stays_stable(int shape, double duration_s, double yaw_tol_deg) {
+  fw_params p;
+  fw_params_default(&p);
+  p.trajectory.shape = shape;
+  loop_trace t;
+  assert_int_equal(run_loop(&p, duration_s, &t), 0);
+  assert_true(t.all_finite);
+  double yaw_err = 0.0;
+  for (long k = t.ticks / 2; k < t.ticks; k++)
+    yaw_err = fmax(yaw_err, fabs(wrap180(t.yaw_deg[k] - t.sp_yaw_deg[k])));
+  const double pos_err = max_error_from(&t, 0);
+  print_message("%s: max tilt %.2f deg, max position error %.3f m, yaw error (2nd half) %.2f deg\n",
+                fw_trajectory_shape_names[shape], t.max_tilt_deg, pos_err, yaw_err);
+  assert_true(t.max_tilt_deg < 30.0);
+  assert_true(pos_err < 0.5);
+  assert_true(yaw_err < yaw_tol_deg);
+  trace_free(&t);
+}
+
+static void test_helix_stable(void **state) {
+  (void)state;
+  trajectory_stays_stable(FW_TRAJECTORY_HELIX, 20.0, 15.0);
+}
+
+static void test_figure_eight_stable(void **state) {
+  (void)state;
+  trajectory_stays_stable(FW_TRAJECTORY_FIGURE_EIGHT, 20.0, 15.0);
+}
+
+static void test_yaw_step_stable(void **state) {
+  (void)state;
+  /* 90 deg at 2 s; the second half (3..6 s) must have settled */
+  trajectory_stays_stable(FW_TRAJECTORY_YAW_STEP, 6.0, 5.0);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_hover_cf21),          cmocka_unit_test(test_hover_cf20),
+      cmocka_unit_test(test_seed_reproducibility), cmocka_unit_test(test_helix_stable),
+      cmocka_unit_test(test_figure_eight_stable),  cmocka_unit_test(test_yaw_step_stable),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
