@@ -31,8 +31,8 @@ void fw_attitude_angle_update(const fw_controller_params *p, fw_attitude_state *
                               const double desired_deg[3], const double attitude_deg[3],
                               double rate_desired_dps[3]) {
   for (int i = 0; i < 3; i++)
-    rate_desired_dps[i] = fw_pid_update(&p->attitude[i], &s->angle[i], desired_deg[i],
-                                        attitude_deg[i], i == FW_YAW);
+    rate_desired_dps[i] =
+        fw_pid_update(&p->attitude[i], &s->angle[i], desired_deg[i], attitude_deg[i], i == FW_YAW);
 }
 
 void fw_attitude_rate_update(const fw_controller_params *p, fw_attitude_state *s,

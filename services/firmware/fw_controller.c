@@ -102,8 +102,7 @@ void fw_controller_step(const fw_params *p, fw_controller_state *s, const fw_set
       s->rate_desired_dps[FW_ROLL] = sp->attitude_rate_dps[FW_ROLL];
     if (sp->mode.pitch == FW_MODE_VELOCITY)
       s->rate_desired_dps[FW_PITCH] = sp->attitude_rate_dps[FW_PITCH];
-    fw_attitude_rate_update(cp, &s->attitude, s->rate_desired_dps, sensors->gyro_dps,
-                            &s->control);
+    fw_attitude_rate_update(cp, &s->attitude, s->rate_desired_dps, sensors->gyro_dps, &s->control);
   }
 
   s->control.thrust = s->actuator_thrust;

@@ -25,9 +25,9 @@
 typedef struct {
   fw_attitude_state attitude;
   fw_position_state position;
-  double attitude_desired_deg[3]; /* roll, legacy pitch, yaw setpoints of the angle PIDs */
-  double rate_desired_dps[3];     /* setpoints of the rate PIDs */
-  double actuator_thrust;         /* held thrust command, 0..65535 */
+  double attitude_desired_deg[3];  /* roll, legacy pitch, yaw setpoints of the angle PIDs */
+  double rate_desired_dps[3];      /* setpoints of the rate PIDs */
+  double actuator_thrust;          /* held thrust command, 0..65535 */
   fw_position_output position_out; /* the last position/velocity step, for logs */
   fw_setpoint_modes last_modes;
   fw_control control; /* held between attitude ticks */

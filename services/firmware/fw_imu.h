@@ -18,10 +18,10 @@
 #include "fw_types.h"
 
 typedef struct {
-  double sample_rate_hz; /* IMU sample rate (gyro data-ready clocks the system), Hz */
-  double gravity_ms2;    /* one g, m/s^2: converts specific force to g */
-  long noise_enable;     /* 1: white noise and bias random walk on; 0: off */
-  long seed;             /* the noise streams' seed */
+  double sample_rate_hz;              /* IMU sample rate (gyro data-ready clocks the system), Hz */
+  double gravity_ms2;                 /* one g, m/s^2: converts specific force to g */
+  long noise_enable;                  /* 1: white noise and bias random walk on; 0: off */
+  long seed;                          /* the noise streams' seed */
   double gyro_noise_density_dps_rthz; /* white rate noise, deg/s/sqrt(Hz) */
   double gyro_bias_rw_dps_rts;        /* bias random walk, deg/s per sqrt(s) */
   double gyro_bias_initial_dps[3];    /* residual bias at start, deg/s */
@@ -43,7 +43,7 @@ typedef struct {
 
 /* What the vehicle really does, in the body frame. */
 typedef struct {
-  double omega_body_rads[3];        /* angular velocity, rad/s */
+  double omega_body_rads[3];         /* angular velocity, rad/s */
   double specific_force_body_ms2[3]; /* non-gravitational acceleration, m/s^2 */
 } fw_imu_truth;
 

@@ -17,7 +17,9 @@ int fw_lpf2p_design(double sample_hz, double cutoff_hz, fw_lpf2p_coeffs *c) {
   return 0;
 }
 
-void fw_lpf2p_clear(fw_lpf2p_state *s) { s->d1 = s->d2 = 0.0; }
+void fw_lpf2p_clear(fw_lpf2p_state *s) {
+  s->d1 = s->d2 = 0.0;
+}
 
 void fw_lpf2p_preload(const fw_lpf2p_coeffs *c, fw_lpf2p_state *s, double x) {
   /* in steady state w = x / (1 + a1 + a2) = x / (b0 + b1 + b2), since the DC gain is 1 */

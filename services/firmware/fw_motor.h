@@ -24,9 +24,9 @@
 typedef struct {
   double thrust_c0, thrust_c1, thrust_c2, thrust_c3; /* f = c0 + c1 V + c2 V^2 + c3 V^3: N, N/V,
                                                         N/V^2, N/V^3 */
-  double thrust_min_n;          /* compensation dead zone, N per motor */
-  double thrust_max_n;          /* thrust of a 65535 command, N per motor */
-  double battery_v;             /* plant battery voltage, V */
+  double thrust_min_n;                               /* compensation dead zone, N per motor */
+  double thrust_max_n;                               /* thrust of a 65535 command, N per motor */
+  double battery_v;                                  /* plant battery voltage, V */
   double battery_filter_gain;   /* firmware's battery filter gain per 1 kHz tick, 1 */
   double battery_filter_init_v; /* its initial value, V */
   double battery_min_v;         /* below this filtered voltage the compensation outputs 0, V */

@@ -31,11 +31,12 @@ static void params_fill_defaults(const cfs_param_table *t, void *params) {
 #define PID_CORE(ST, F, KEY, W, E, O, KP, KI, KD, KFF, ILIM, FEN, FCUT)                            \
   CFS_PARAM_D(ST, F.kp, KEY "_kp", KP, W " proportional gain, " O " per " E),                      \
       CFS_PARAM_D(ST, F.ki, KEY "_ki", KI, W " integral gain, " O " per (" E " s)"),               \
-      CFS_PARAM_D(ST, F.kd, KEY "_kd", KD, W " derivative gain (on the measurement), " O " per (" E \
-                                                                                   "/s)"),         \
-      CFS_PARAM_D(ST, F.kff, KEY "_kff", KFF, W " feed-forward gain on the setpoint, " O " per " E),  \
+      CFS_PARAM_D(ST, F.kd, KEY "_kd", KD,                                                         \
+                  W " derivative gain (on the measurement), " O " per (" E "/s)"),                 \
+      CFS_PARAM_D(ST, F.kff, KEY "_kff", KFF,                                                      \
+                  W " feed-forward gain on the setpoint, " O " per " E),                           \
       CFS_PARAM_D(ST, F.i_limit, KEY "_i_limit", ILIM,                                             \
-                  W " clamp of the integral state, " E " s (0 = none)"),                          \
+                  W " clamp of the integral state, " E " s (0 = none)"),                           \
       CFS_PARAM_I(ST, F.d_filter_enable, KEY "_d_filter", FEN,                                     \
                   W " lpf2p filter on the derivative: 1 on, 0 off"),                               \
       CFS_PARAM_D(ST, F.d_filter_cutoff_hz, KEY "_d_filter_cutoff", FCUT,                          \
@@ -47,8 +48,8 @@ static void params_fill_defaults(const cfs_param_table *t, void *params) {
 
 /* ---- fw_controller ---------------------------------------------------------------------- */
 #define CD(field, key, def, help) CFS_PARAM_D(fw_controller_params, field, key, def, help)
-#define CTL_PID(i, name, E, O, KP, KI, KD, ILIM, FCUT)                                           \
-  PID_FULL(fw_controller_params, i, "fw_controller." name, name " PID", E, O, KP, KI, KD, 0.0,  \
+#define CTL_PID(i, name, E, O, KP, KI, KD, ILIM, FCUT)                                             \
+  PID_FULL(fw_controller_params, i, "fw_controller." name, name " PID", E, O, KP, KI, KD, 0.0,     \
            ILIM, 0.0, 0, FCUT)
 static const cfs_param_def controller_defs[] = {
     CD(main_rate_hz, "fw_controller.main_rate_hz", 1000.0,
@@ -147,8 +148,8 @@ static const cfs_param_def motor_defs[] = {
     MD(ground_effect.max_gain, "fw_motor.ground_effect_max_gain", 1.5,
        "cap of the ground-effect thrust ratio 1/(1 - (R/4h)^2), 1; 1 disables it"),
     MD(ground_effect.ground_height_m, "fw_motor.ground_height", 0.0, "world z of the ground, m"),
-    CFS_PARAM_E(fw_plant_params, airframe, "fw_motor.airframe", FW_AIRFRAME_CF21,
-                airframe_choices, "mass and inertia set of the rigid body: cf21 or cf20"),
+    CFS_PARAM_E(fw_plant_params, airframe, "fw_motor.airframe", FW_AIRFRAME_CF21, airframe_choices,
+                "mass and inertia set of the rigid body: cf21 or cf20"),
     MD(cf21.mass_kg, "fw_motor.cf21_mass", 0.029, "CF2.1 mass (firmware CF_MASS), kg"),
     MD(cf21.inertia_kgm2[0], "fw_motor.cf21_ixx", 1.70421e-5,
        "CF2.1 roll inertia (CF2.0 value scaled by mass), kg m^2"),
@@ -167,8 +168,8 @@ TABLE(fw_motor_param_table, "fw_motor", motor_defs, fw_plant_params);
 
 /* ---- fw_position ------------------------------------------------------------------------ */
 #define PD(field, key, def, help) CFS_PARAM_D(fw_position_params, field, key, def, help)
-#define POS_PID(i, name, E, O, KP, KI)                                                           \
-  PID_CORE(fw_position_params, i, "fw_position." name, name " PID", E, O, KP, KI, 0.0, 0.0,     \
+#define POS_PID(i, name, E, O, KP, KI)                                                             \
+  PID_CORE(fw_position_params, i, "fw_position." name, name " PID", E, O, KP, KI, 0.0, 0.0,        \
            5000.0, 1, 20.0)
 static const cfs_param_def position_defs[] = {
     PD(rate_hz, "fw_position.rate_hz", 100.0,
@@ -215,8 +216,7 @@ static const cfs_param_def trajectory_defs[] = {
     TD(helix_climb_ms, "fw_trajectory.helix_climb_rate", 0.05, "helix climb rate, m/s"),
     TD(helix_yaw_rate_dps, "fw_trajectory.helix_yaw_rate", 36.0,
        "constant yaw rate along the helix, deg/s"),
-    TD(eight_amplitude_m[0], "fw_trajectory.eight_amplitude_x", 1.0,
-       "figure-eight x amplitude, m"),
+    TD(eight_amplitude_m[0], "fw_trajectory.eight_amplitude_x", 1.0, "figure-eight x amplitude, m"),
     TD(eight_amplitude_m[1], "fw_trajectory.eight_amplitude_y", 0.5,
        "figure-eight y amplitude (lobe half-width), m"),
     TD(eight_amplitude_m[2], "fw_trajectory.eight_amplitude_z", 0.2,
@@ -232,8 +232,12 @@ TABLE(fw_trajectory_param_table, "fw_trajectory", trajectory_defs, fw_trajectory
 void fw_controller_params_default(fw_controller_params *p) {
   params_fill_defaults(&fw_controller_param_table, p);
 }
-void fw_sensors_params_default(fw_imu_params *p) { params_fill_defaults(&fw_sensors_param_table, p); }
-void fw_motor_params_default(fw_plant_params *p) { params_fill_defaults(&fw_motor_param_table, p); }
+void fw_sensors_params_default(fw_imu_params *p) {
+  params_fill_defaults(&fw_sensors_param_table, p);
+}
+void fw_motor_params_default(fw_plant_params *p) {
+  params_fill_defaults(&fw_motor_param_table, p);
+}
 void fw_position_params_default(fw_position_params *p) {
   params_fill_defaults(&fw_position_param_table, p);
 }

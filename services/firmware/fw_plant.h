@@ -17,18 +17,18 @@
 typedef struct {
   bullet_world *world;
   int n_vehicles;
-  int *body;                  /* Bullet body index of each vehicle */
-  fw_motor_state *motors;     /* per vehicle */
+  int *body;                     /* Bullet body index of each vehicle */
+  fw_motor_state *motors;        /* per vehicle */
   double (*specific_force_b)[3]; /* m/s^2, of the wrench applied in the last step */
 } fw_plant_data;
 
 typedef struct {
-  double position_m[3];     /* world */
-  double velocity_ms[3];    /* world */
-  double quat_xyzw[4];      /* body to world */
-  double rpy_deg[3];        /* roll, legacy pitch (+ = nose up), yaw */
+  double position_m[3];  /* world */
+  double velocity_ms[3]; /* world */
+  double quat_xyzw[4];   /* body to world */
+  double rpy_deg[3];     /* roll, legacy pitch (+ = nose up), yaw */
   double omega_world_rads[3];
-  fw_imu_truth imu;         /* body rate and specific force for fw_imu */
+  fw_imu_truth imu; /* body rate and specific force for fw_imu */
   double motor_thrust_n[FW_MOTORS];
 } fw_plant_truth;
 

@@ -5,7 +5,9 @@
 #define FW_DEG_TO_RAD (3.14159265358979323846 / 180.0)
 #define FW_UINT16_MAX 65535.0
 
-static double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+static double clamp(double v, double lo, double hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 void fw_position_init(const fw_position_params *p, fw_position_state *s) {
   const double dt = 1.0 / p->rate_hz;
@@ -36,9 +38,8 @@ void fw_position_update(const fw_position_params *p, fw_position_state *s, const
                         const fw_state *state, fw_position_output *out) {
   const fw_pid_gains gx = with_limit(&p->pos[FW_X], p->vel_max_ms[FW_X] * p->vel_max_overhead);
   const fw_pid_gains gy = with_limit(&p->pos[FW_Y], p->vel_max_ms[FW_Y] * p->vel_max_overhead);
-  const fw_pid_gains gz =
-      with_limit(&p->pos[FW_Z], fmax(p->vel_max_ms[FW_Z], p->z_vel_max_floor_ms) *
-                                    p->vel_max_overhead);
+  const fw_pid_gains gz = with_limit(
+      &p->pos[FW_Z], fmax(p->vel_max_ms[FW_Z], p->z_vel_max_floor_ms) * p->vel_max_overhead);
   const fw_pid_gains gvx = with_limit(&p->vel[FW_X], p->pitch_limit_deg * p->rp_limit_overhead);
   const fw_pid_gains gvy = with_limit(&p->vel[FW_Y], p->roll_limit_deg * p->rp_limit_overhead);
   /* integer halving of UINT16_MAX first, as the firmware's UINT16_MAX / 2 / thrustScale */
@@ -47,8 +48,10 @@ void fw_position_update(const fw_position_params *p, fw_position_state *s, const
   const double yaw = state->attitude_deg[FW_YAW] * FW_DEG_TO_RAD;
   const double c = cos(yaw), sn = sin(yaw);
   const double *sp_pos = sp->position_m, *st_pos = state->position_m;
-  const double sp_body_x = sp_pos[0] * c + sp_pos[1] * sn, sp_body_y = -sp_pos[0] * sn + sp_pos[1] * c;
-  const double st_body_x = st_pos[0] * c + st_pos[1] * sn, st_body_y = -st_pos[0] * sn + st_pos[1] * c;
+  const double sp_body_x = sp_pos[0] * c + sp_pos[1] * sn,
+               sp_body_y = -sp_pos[0] * sn + sp_pos[1] * c;
+  const double st_body_x = st_pos[0] * c + st_pos[1] * sn,
+               st_body_y = -st_pos[0] * sn + st_pos[1] * c;
 
   /* position step -> velocity setpoint */
   double *v_sp = out->velocity_sp_ms;

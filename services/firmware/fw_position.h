@@ -20,18 +20,18 @@
 enum { FW_X = 0, FW_Y = 1, FW_Z = 2 };
 
 typedef struct {
-  double rate_hz;        /* position/velocity loop rate, Hz; dt = 1 / rate_hz */
-  fw_pid_gains pos[3];   /* x, y, z position PIDs, m -> m/s (output_limit is derived) */
-  fw_pid_gains vel[3];   /* vx, vy -> deg; vz -> thrust / thrust_scale (output_limit derived) */
-  double thrust_base;    /* hover feed-forward, 0..65535 command */
-  double thrust_min;     /* lowest thrust command the velocity loop gives, 0..65535 */
-  double thrust_scale;   /* vz PID output to thrust command, command per output unit */
-  double roll_limit_deg; /* clamp of the roll demand, deg */
-  double pitch_limit_deg;     /* clamp of the pitch demand, deg */
-  double rp_limit_overhead;   /* vx/vy PID output limit = overhead x limit, 1 */
-  double vel_max_ms[3];       /* position PID output limits before overhead, m/s */
-  double vel_max_overhead;    /* position PID output limit factor, 1 */
-  double z_vel_max_floor_ms;  /* the z limit is at least this before overhead, m/s */
+  double rate_hz;            /* position/velocity loop rate, Hz; dt = 1 / rate_hz */
+  fw_pid_gains pos[3];       /* x, y, z position PIDs, m -> m/s (output_limit is derived) */
+  fw_pid_gains vel[3];       /* vx, vy -> deg; vz -> thrust / thrust_scale (output_limit derived) */
+  double thrust_base;        /* hover feed-forward, 0..65535 command */
+  double thrust_min;         /* lowest thrust command the velocity loop gives, 0..65535 */
+  double thrust_scale;       /* vz PID output to thrust command, command per output unit */
+  double roll_limit_deg;     /* clamp of the roll demand, deg */
+  double pitch_limit_deg;    /* clamp of the pitch demand, deg */
+  double rp_limit_overhead;  /* vx/vy PID output limit = overhead x limit, 1 */
+  double vel_max_ms[3];      /* position PID output limits before overhead, m/s */
+  double vel_max_overhead;   /* position PID output limit factor, 1 */
+  double z_vel_max_floor_ms; /* the z limit is at least this before overhead, m/s */
 } fw_position_params;
 
 typedef struct {

@@ -13,7 +13,9 @@ static uint64_t splitmix64_mix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-static uint64_t absorb(uint64_t h, uint64_t field) { return splitmix64_mix(h + field + FW_RNG_GOLDEN); }
+static uint64_t absorb(uint64_t h, uint64_t field) {
+  return splitmix64_mix(h + field + FW_RNG_GOLDEN);
+}
 
 uint64_t fw_rng_bits(const fw_rng_key *key, uint32_t index) {
   uint64_t h = absorb(0, key->seed);

@@ -35,8 +35,8 @@ typedef struct {
 } fw_stabilizer_input;
 
 typedef struct {
-  uint64_t tick;   /* the step just run */
-  fw_state state;  /* estimate used */
+  uint64_t tick;  /* the step just run */
+  fw_state state; /* estimate used */
   fw_control control;
   int32_t motor_uncapped[FW_MOTORS]; /* power distribution */
   int32_t motor_req[FW_MOTORS];      /* after battery compensation (motor.m1req..) */

@@ -20,17 +20,17 @@ typedef enum {
 } fw_trajectory_shape;
 
 typedef struct {
-  int shape;                  /* fw_trajectory_shape */
-  double center_m[3];         /* hover point, helix axis at t = 0, figure-eight centre; m */
-  double yaw_deg;             /* initial yaw, deg */
-  double period_s;            /* helix lap and figure-eight period, s */
-  double helix_radius_m;      /* m */
-  double helix_climb_ms;      /* helix climb rate, m/s */
-  double helix_yaw_rate_dps;  /* constant yaw rate along the helix, deg/s */
-  double eight_amplitude_m[3]; /* figure eight x, y, z amplitudes, m */
+  int shape;                      /* fw_trajectory_shape */
+  double center_m[3];             /* hover point, helix axis at t = 0, figure-eight centre; m */
+  double yaw_deg;                 /* initial yaw, deg */
+  double period_s;                /* helix lap and figure-eight period, s */
+  double helix_radius_m;          /* m */
+  double helix_climb_ms;          /* helix climb rate, m/s */
+  double helix_yaw_rate_dps;      /* constant yaw rate along the helix, deg/s */
+  double eight_amplitude_m[3];    /* figure eight x, y, z amplitudes, m */
   double eight_yaw_amplitude_deg; /* yaw swing along the figure eight, deg */
-  double step_time_s;         /* when the yaw step happens, s */
-  double step_yaw_deg;        /* its size, deg */
+  double step_time_s;             /* when the yaw step happens, s */
+  double step_yaw_deg;            /* its size, deg */
 } fw_trajectory_params;
 
 typedef struct {

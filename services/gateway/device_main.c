@@ -53,10 +53,10 @@ typedef struct {
   const cfs_service *svc;
   gw_udp_addr listen;
   int fd;
-  int check_params;   /* 1: --scenario given, hellos are checked against own_params */
-  gw_wire_msg *own;   /* the device's own parameters (check mode) */
+  int check_params; /* 1: --scenario given, hellos are checked against own_params */
+  gw_wire_msg *own; /* the device's own parameters (check mode) */
   fault_plan faults;
-  long sessions_max;  /* exit after this many sessions ended by bye (0: never) */
+  long sessions_max; /* exit after this many sessions ended by bye (0: never) */
   long sessions_done;
   /* the session */
   int active;
@@ -125,12 +125,16 @@ static void complain(device *d, gw_msg_type type, uint64_t session, uint64_t seq
   reset_out(d, type, session);
   d->out.seq = seq;
   snprintf(d->out.text, sizeof d->out.text, fmt, reason);
-  if (type == GW_MSG_NAK) d->n.naks++;
-  else d->n.errors++;
+  if (type == GW_MSG_NAK)
+    d->n.naks++;
+  else
+    d->n.errors++;
   if (encode_out(d) == 0) send_to(d, d->tx, d->tx_len, to);
 }
 
-static int every(unsigned n, uint64_t count) { return n > 0 && count % n == 0; }
+static int every(unsigned n, uint64_t count) {
+  return n > 0 && count % n == 0;
+}
 
 /* Sends an answer to the peer, with the faults of the plan. */
 static void send_answer(device *d, const uint8_t *data, size_t len, int task) {
@@ -178,8 +182,8 @@ static void print_counts(const device *d, const device_counts *n, const char *wh
           ME " (%s, %s) %s: %" PRIu64 " requests, %" PRIu64 " steps, %" PRIu64 " inputs, %" PRIu64
              " answers; duplicate %" PRIu64 " (answered from the cache), out-of-order %" PRIu64
              ", lost %" PRIu64 ", malformed %" PRIu64 ", version %" PRIu64 ", foreign %" PRIu64
-             ", naks %" PRIu64 ", errors %" PRIu64 ", overruns %" PRIu64 ", faults injected %" PRIu64
-             "\n",
+             ", naks %" PRIu64 ", errors %" PRIu64 ", overruns %" PRIu64
+             ", faults injected %" PRIu64 "\n",
           d->role, d->listen.text, what, n->requests, n->steps, n->inputs, n->answers,
           n->duplicates, n->out_of_order, n->lost, n->malformed, n->version, n->foreign, n->naks,
           n->errors, n->overruns, d->faults.injected);
@@ -189,7 +193,8 @@ static void print_counts(const device *d, const device_counts *n, const char *wh
 static void add_counts(device_counts *to, const device_counts *from) {
   const uint64_t *f = (const uint64_t *)from;
   uint64_t *t = (uint64_t *)to;
-  for (size_t i = 0; i < sizeof *from / sizeof(uint64_t); i++) t[i] += f[i];
+  for (size_t i = 0; i < sizeof *from / sizeof(uint64_t); i++)
+    t[i] += f[i];
 }
 
 static void close_model(device *d) {
@@ -297,8 +302,7 @@ static void on_hello(device *d, const gw_wire_msg *m, const struct sockaddr_in *
 /* The message's samples into the task's input buffers, or -1 with why. */
 static int take_inputs(device *d, const gw_wire_msg *m, char *why, size_t whylen) {
   const gw_task_shape *s = &d->shape[m->task];
-  if (gw_wire_ports_check(&m->ports, s->n_in, d->n_vehicles, s->in_values, NULL, why, whylen) !=
-      0)
+  if (gw_wire_ports_check(&m->ports, s->n_in, d->n_vehicles, s->in_values, NULL, why, whylen) != 0)
     return -1;
   for (int i = 0; i < s->n_in; i++)
     gw_samples_unpack(s->in_type[i], m->ports.values[i], d->n_vehicles, d->in_buf[m->task][i]);
@@ -306,8 +310,8 @@ static int take_inputs(device *d, const gw_wire_msg *m, char *why, size_t whylen
 }
 
 /* Runs one step (or initial) of task k and encodes its answer into d->tx. */
-static int run_step(device *d, int k, const cfs_step_ctx *ctx, int initial, uint64_t seq,
-                    char *why, size_t whylen) {
+static int run_step(device *d, int k, const cfs_step_ctx *ctx, int initial, uint64_t seq, char *why,
+                    size_t whylen) {
   const cfs_task *t = &d->p.tasks[k];
   const gw_task_shape *s = &d->shape[k];
   void *outs[CFS_MAX_TASK_PORTS] = {0};
@@ -355,7 +359,8 @@ static void on_step(device *d, const gw_wire_msg *m, const struct sockaddr_in *f
   }
   char why[GW_WIRE_TEXT_LEN] = "";
   if (cls == GW_SEQ_GAP && d->realtime <= 0) {
-    snprintf(why, sizeof why, "request %" PRIu64 " but %" PRIu64 " never came (lockstep sends one at a time)",
+    snprintf(why, sizeof why,
+             "request %" PRIu64 " but %" PRIu64 " never came (lockstep sends one at a time)",
              m->seq, d->requests.last + 1);
   } else if (!c) {
     snprintf(why, sizeof why, "task %u: this %s has %d tasks", m->task, d->role, d->p.n_tasks);
@@ -381,12 +386,18 @@ static void on_step(device *d, const gw_wire_msg *m, const struct sockaddr_in *f
 
 static void on_input(device *d, const gw_wire_msg *m, const struct sockaddr_in *from) {
   switch (gw_wire_seq_classify(&d->requests, m->seq)) {
-  case GW_SEQ_DUPLICATE: d->n.duplicates++; return;
-  case GW_SEQ_OLD: d->n.out_of_order++; return; /* newer inputs are there already */
-  default: break;
+  case GW_SEQ_DUPLICATE:
+    d->n.duplicates++;
+    return;
+  case GW_SEQ_OLD:
+    d->n.out_of_order++;
+    return; /* newer inputs are there already */
+  default:
+    break;
   }
   char why[GW_WIRE_TEXT_LEN] = "";
-  if (d->realtime <= 0) snprintf(why, sizeof why, "input message in a lockstep session");
+  if (d->realtime <= 0)
+    snprintf(why, sizeof why, "input message in a lockstep session");
   else if (m->task >= (uint32_t)d->p.n_tasks)
     snprintf(why, sizeof why, "task %u: this %s has %d tasks", m->task, d->role, d->p.n_tasks);
   if (why[0] || take_inputs(d, m, why, sizeof why) != 0) {
@@ -401,7 +412,8 @@ static void on_input(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   d->input_tick[m->task] = m->tick;
   if (d->t0 == 0) { /* the device's clock starts with the first inputs */
     d->t0 = now;
-    for (int k = 0; k < d->p.n_tasks; k++) d->next_due[k] = now;
+    for (int k = 0; k < d->p.n_tasks; k++)
+      d->next_due[k] = now;
   }
 }
 
@@ -414,8 +426,8 @@ static double run_due(device *d) {
   for (int k = 0; k < d->p.n_tasks; k++) {
     double period = 1.0 / (d->p.tasks[k].rate_hz * d->realtime);
     if (now >= d->next_due[k] && d->have_input[k]) {
-      cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++,
-                          1.0 / d->p.tasks[k].rate_hz, d->n_vehicles};
+      cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++, 1.0 / d->p.tasks[k].rate_hz,
+                          d->n_vehicles};
       char why[GW_WIRE_TEXT_LEN];
       if (run_step(d, k, &ctx, 0, ++d->answer_seq, why, sizeof why) != 0) {
         complain(d, GW_MSG_ERROR, d->session, 0, &d->peer, "%s", why);
@@ -443,18 +455,21 @@ static int same_peer(const device *d, const struct sockaddr_in *from) {
 
 static void on_datagram(device *d, long n, const struct sockaddr_in *from) {
   char why[GW_WIRE_TEXT_LEN];
-  gw_wire_status st = n > 0 ? gw_wire_decode(&d->msg, d->rx, (size_t)n, d->store, d->store_cap,
-                                             why, sizeof why)
-                            : GW_WIRE_MALFORMED;
+  gw_wire_status st =
+      n > 0 ? gw_wire_decode(&d->msg, d->rx, (size_t)n, d->store, d->store_cap, why, sizeof why)
+            : GW_WIRE_MALFORMED;
   if (n <= 0) snprintf(why, sizeof why, "an empty or oversized datagram");
   if (st != GW_WIRE_OK) {
-    if (st == GW_WIRE_VERSION_MISMATCH) d->n.version++;
-    else d->n.malformed++;
+    if (st == GW_WIRE_VERSION_MISMATCH)
+      d->n.version++;
+    else
+      d->n.malformed++;
     /* from the session's gateway: ask for it again; from anyone else: say what was wrong */
     if (same_peer(d, from))
       complain(d, GW_MSG_NAK, d->session, d->requests.last + 1, from, "unreadable datagram: %s",
                why);
-    else complain(d, GW_MSG_ERROR, 0, 0, from, "unreadable datagram: %s", why);
+    else
+      complain(d, GW_MSG_ERROR, 0, 0, from, "unreadable datagram: %s", why);
     return;
   }
   const gw_wire_msg *m = &d->msg;
@@ -471,13 +486,18 @@ static void on_datagram(device *d, long n, const struct sockaddr_in *from) {
   }
   d->peer = *from; /* the gateway may have moved to another port */
   switch (m->type) {
-  case GW_MSG_STEP: on_step(d, m, from); break;
-  case GW_MSG_INPUT: on_input(d, m, from); break;
+  case GW_MSG_STEP:
+    on_step(d, m, from);
+    break;
+  case GW_MSG_INPUT:
+    on_input(d, m, from);
+    break;
   case GW_MSG_BYE:
     end_session(d, "ended by the gateway");
     d->sessions_done++;
     break;
-  default: d->n.malformed++; /* a device-to-gateway message sent to the device */
+  default:
+    d->n.malformed++; /* a device-to-gateway message sent to the device */
   }
 }
 
@@ -497,16 +517,18 @@ static int parse_faults(const char *spec, fault_plan *f, char *err, size_t errle
       return -1;
     }
     *eq = '\0';
-    unsigned *slot = strcmp(item, "drop") == 0      ? &f->drop
-                     : strcmp(item, "dup") == 0     ? &f->dup
-                     : strcmp(item, "corrupt") == 0 ? &f->corrupt
-                     : strcmp(item, "delay") == 0   ? &f->delay
-                     : strcmp(item, "stale") == 0   ? &f->stale
+    unsigned *slot = strcmp(item, "drop") == 0       ? &f->drop
+                     : strcmp(item, "dup") == 0      ? &f->dup
+                     : strcmp(item, "corrupt") == 0  ? &f->corrupt
+                     : strcmp(item, "delay") == 0    ? &f->delay
+                     : strcmp(item, "stale") == 0    ? &f->stale
                      : strcmp(item, "delay_ms") == 0 ? &f->delay_ms
                                                      : NULL;
     if (!slot) {
-      snprintf(err, errlen, "--faults: unknown fault '%s' (drop, dup, corrupt, delay, stale, "
-               "delay_ms)", item);
+      snprintf(err, errlen,
+               "--faults: unknown fault '%s' (drop, dup, corrupt, delay, stale, "
+               "delay_ms)",
+               item);
       return -1;
     }
     *slot = (unsigned)v;
@@ -532,21 +554,28 @@ int main(int argc, char **argv) {
   const char *sets[64];
   int n_sets = 0, c;
   long sessions = 0;
-  static const struct option opts[] = {{"role", required_argument, 0, 'r'},
-                                       {"listen", required_argument, 0, 'l'},
-                                       {"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"sessions", required_argument, 0, 'n'},
-                                       {"faults", required_argument, 0, 'f'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
+  static const struct option opts[] = {
+      {"role", required_argument, 0, 'r'},     {"listen", required_argument, 0, 'l'},
+      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
+      {"sessions", required_argument, 0, 'n'}, {"faults", required_argument, 0, 'f'},
+      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
-    case 'r': role = optarg; break;
-    case 'l': listen_at = optarg; break;
-    case 's': scenario = optarg; break;
-    case 'f': faults = optarg; break;
-    case 'n': sessions = strtol(optarg, NULL, 10); break;
+    case 'r':
+      role = optarg;
+      break;
+    case 'l':
+      listen_at = optarg;
+      break;
+    case 's':
+      scenario = optarg;
+      break;
+    case 'f':
+      faults = optarg;
+      break;
+    case 'n':
+      sessions = strtol(optarg, NULL, 10);
+      break;
     case 'S':
       if (n_sets == 64) {
         fprintf(stderr, ME ": too many --set options\n");
@@ -554,8 +583,12 @@ int main(int argc, char **argv) {
       }
       sets[n_sets++] = optarg;
       break;
-    case 'h': usage(); return CFS_EXIT_OK;
-    default: usage(); return CFS_EXIT_USAGE;
+    case 'h':
+      usage();
+      return CFS_EXIT_OK;
+    default:
+      usage();
+      return CFS_EXIT_USAGE;
     }
   }
   if (!role || !listen_at || optind != argc || (n_sets && !scenario) || sessions < 0) {
@@ -582,7 +615,8 @@ int main(int argc, char **argv) {
     cfs_scenario sc;
     if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) goto fail;
     int ok = 1;
-    for (int i = 0; ok && i < n_sets; i++) ok = cfs_scenario_set(&sc, sets[i], err, sizeof err) == 0;
+    for (int i = 0; ok && i < n_sets; i++)
+      ok = cfs_scenario_set(&sc, sets[i], err, sizeof err) == 0;
     d->own = calloc(1, sizeof *d->own);
     if (ok && !d->own) snprintf(err, sizeof err, "out of memory");
     ok = ok && d->own && gw_service_params(d->svc, &sc, d->own, err, sizeof err) == 0;

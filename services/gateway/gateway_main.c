@@ -77,8 +77,8 @@ typedef struct {
 static uint64_t new_session_id(void) {
   struct timespec ts;
   clock_gettime(CLOCK_REALTIME, &ts);
-  uint64_t x = ((uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec) ^
-               ((uint64_t)getpid() << 40);
+  uint64_t x =
+      ((uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec) ^ ((uint64_t)getpid() << 40);
   x ^= x >> 33; /* mix, so sessions started close together differ in many bits */
   x *= 0xff51afd7ed558ccdull;
   x ^= x >> 33;
@@ -93,12 +93,12 @@ static int send_tx(gateway *g) {
 
 /* What receive() got. */
 typedef enum {
-  RX_NONE,     /* nothing within the wait */
-  RX_MSG,      /* a message of this session, in g->reply */
-  RX_BAD,      /* a garbled datagram or one of another version: counted */
-  RX_FOREIGN,  /* a message of another session: counted */
-  RX_REFUSED,  /* the device's port is closed (ICMP port unreachable) */
-  RX_ERROR     /* a socket error: errno */
+  RX_NONE,    /* nothing within the wait */
+  RX_MSG,     /* a message of this session, in g->reply */
+  RX_BAD,     /* a garbled datagram or one of another version: counted */
+  RX_FOREIGN, /* a message of another session: counted */
+  RX_REFUSED, /* the device's port is closed (ICMP port unreachable) */
+  RX_ERROR    /* a socket error: errno */
 } rx_result;
 
 /* Reads one datagram, waiting up to wait_s, into g->reply. */
@@ -115,8 +115,10 @@ static rx_result receive(gateway *g, double wait_s) {
   gw_wire_status st =
       gw_wire_decode(&g->reply, g->rx, (size_t)n, g->rx_store, g->store_cap, why, sizeof why);
   if (st != GW_WIRE_OK) {
-    if (st == GW_WIRE_VERSION_MISMATCH) g->n.version++;
-    else g->n.malformed++;
+    if (st == GW_WIRE_VERSION_MISMATCH)
+      g->n.version++;
+    else
+      g->n.malformed++;
     snprintf(g->last_problem, sizeof g->last_problem, "%s", why);
     return RX_BAD;
   }
@@ -131,8 +133,8 @@ static rx_result receive(gateway *g, double wait_s) {
 
 /* Sends g->tx and waits for the answer to it (a welcome for the hello, the answer to request
  * `seq`), asking again on a timeout, a NAK or a garbled datagram. */
-static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s,
-                    const char *what, char *err, size_t errlen) {
+static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s, const char *what,
+                    char *err, size_t errlen) {
   double t = cfs_now_s(), deadline = t + timeout_s, interval = RESEND_FIRST_S;
   double resend_at = t + interval;
   int refused = 0, resent = 0;
@@ -146,10 +148,16 @@ static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s
       const gw_wire_msg *r = &g->reply;
       switch (receive(g, wait)) {
       case RX_NONE:
-      case RX_FOREIGN: continue;
-      case RX_REFUSED: refused = 1; continue;
-      case RX_ERROR: goto socket_error;
-      case RX_BAD: again = 1; break; /* a garbled answer is no answer: ask again at once */
+      case RX_FOREIGN:
+        continue;
+      case RX_REFUSED:
+        refused = 1;
+        continue;
+      case RX_ERROR:
+        goto socket_error;
+      case RX_BAD:
+        again = 1;
+        break; /* a garbled answer is no answer: ask again at once */
       case RX_MSG:
         if (r->type == GW_MSG_ERROR) {
           snprintf(err, errlen, "device %s refused %s: %s", g->device.text, what, r->text);
@@ -160,6 +168,9 @@ static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s
           snprintf(g->last_problem, sizeof g->last_problem, "device NAK: %s", r->text);
           if (r->seq != seq) continue;
           again = 1;
+        } else if (r->type == GW_MSG_WELCOME && want != GW_MSG_WELCOME) {
+          g->n.duplicates++; /* the welcome to a hello that was sent again */
+          continue;
         } else if (r->type != want) {
           g->n.malformed++;
           snprintf(g->last_problem, sizeof g->last_problem, "unexpected %s message",
@@ -167,8 +178,10 @@ static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s
           continue;
         } else if (want == GW_MSG_ANSWER && r->seq != seq) {
           /* an answer to an earlier request: a copy, or one that took a longer way */
-          if (gw_wire_seq_classify(&g->answered, r->seq) == GW_SEQ_DUPLICATE) g->n.duplicates++;
-          else g->n.out_of_order++;
+          if (gw_wire_seq_classify(&g->answered, r->seq) == GW_SEQ_DUPLICATE)
+            g->n.duplicates++;
+          else
+            g->n.out_of_order++;
           continue;
         } else {
           if (resent) g->n.late++;
@@ -198,8 +211,8 @@ socket_error:
 static int encode_msg(gateway *g, char *err, size_t errlen) {
   char why[GW_WIRE_TEXT_LEN];
   if (gw_wire_encode(&g->msg, g->tx, sizeof g->tx, &g->tx_len, why, sizeof why) != GW_WIRE_OK) {
-    snprintf(err, errlen, "gateway: cannot encode a %s for %s: %s",
-             gw_wire_type_name(g->msg.type), g->device.text, why);
+    snprintf(err, errlen, "gateway: cannot encode a %s for %s: %s", gw_wire_type_name(g->msg.type),
+             g->device.text, why);
     return -1;
   }
   return 0;
@@ -245,8 +258,8 @@ static int lockstep_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
   if (encode_msg(g, err, errlen) != 0) return -1;
   g->n.requests++;
   char what[160];
-  snprintf(what, sizeof what, "task '%s'%s at tick %" PRId64 " (seq %" PRIu64 ")",
-           g->task_name[k], initial ? " (initial)" : "", ctx->tick, g->msg.seq);
+  snprintf(what, sizeof what, "task '%s'%s at tick %" PRId64 " (seq %" PRIu64 ")", g->task_name[k],
+           initial ? " (initial)" : "", ctx->tick, g->msg.seq);
   if (exchange(g, GW_MSG_ANSWER, g->msg.seq, g->answer_timeout_s, what, err, errlen) != 0)
     return -1;
   const gw_wire_msg *r = &g->reply;
@@ -260,7 +273,8 @@ static int lockstep_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
     return -1;
   }
   for (int o = 0; o < s->n_out; o++)
-    if (r->ports.present[o]) gw_samples_unpack(s->out_type[o], r->ports.values[o], g->n_vehicles, out[o]);
+    if (r->ports.present[o])
+      gw_samples_unpack(s->out_type[o], r->ports.values[o], g->n_vehicles, out[o]);
   g->n.answers++;
   return 0;
 }
@@ -285,6 +299,10 @@ static int drain(gateway *g, int64_t tick, double wait_s, char *err, size_t errl
       g->n.naks++; /* real time does not ask again: newer inputs follow anyway */
       continue;
     }
+    if (r->type == GW_MSG_WELCOME) {
+      g->n.duplicates++; /* the welcome to a hello that was sent again */
+      continue;
+    }
     char why[GW_WIRE_TEXT_LEN];
     if (r->type != GW_MSG_ANSWER || r->task >= (uint32_t)g->n_tasks ||
         gw_wire_ports_check(&r->ports, g->shape[r->task].n_out, g->n_vehicles,
@@ -293,9 +311,14 @@ static int drain(gateway *g, int64_t tick, double wait_s, char *err, size_t errl
       continue;
     }
     switch (gw_wire_seq_classify(&g->answered, r->seq)) {
-    case GW_SEQ_DUPLICATE: g->n.duplicates++; continue;
-    case GW_SEQ_OLD: g->n.out_of_order++; continue;
-    default: g->n.lost += gw_wire_seq_accept(&g->answered, r->seq);
+    case GW_SEQ_DUPLICATE:
+      g->n.duplicates++;
+      continue;
+    case GW_SEQ_OLD:
+      g->n.out_of_order++;
+      continue;
+    default:
+      g->n.lost += gw_wire_seq_accept(&g->answered, r->seq);
     }
     gw_latest *l = &g->latest[r->task];
     const gw_task_shape *s = &g->shape[r->task];
@@ -341,8 +364,10 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
   double deadline = now + g->answer_timeout_s;
   while (!l->have) {
     if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "device %s sent no answer to task '%s' within %.1f s of its first "
-               "inputs (real time)", g->device.text, g->task_name[k], g->answer_timeout_s);
+      snprintf(err, errlen,
+               "device %s sent no answer to task '%s' within %.1f s of its first "
+               "inputs (real time)",
+               g->device.text, g->task_name[k], g->answer_timeout_s);
       return -1;
     }
     if (drain(g, ctx->tick, RESEND_FIRST_S, err, errlen) != 0) return -1;
@@ -361,9 +386,10 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
     now = cfs_now_s();
   }
   if (now - l->arrival_wall > g->answer_timeout_s) {
-    snprintf(err, errlen, "device %s stopped answering task '%s': the latest answer is %.1f s "
-             "old (real time; tick %" PRId64 ")", g->device.text, g->task_name[k],
-             now - l->arrival_wall, ctx->tick);
+    snprintf(err, errlen,
+             "device %s stopped answering task '%s': the latest answer is %.1f s "
+             "old (real time; tick %" PRId64 ")",
+             g->device.text, g->task_name[k], now - l->arrival_wall, ctx->tick);
     return -1;
   }
   /* how old the inputs behind the published outputs are, in steps of this task */
@@ -389,14 +415,14 @@ static int gateway_step(void *self, int k, const cfs_step_ctx *ctx, const void *
 }
 
 /* cfs_task steps have no task argument: one small function per task slot passes it on. */
-#define GW_TASK_SLOT(k)                                                                           \
-  static int step_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,                 \
-                      void *const *out, char *err, size_t errlen) {                               \
-    return gateway_step(self, k, ctx, in, out, 0, err, errlen);                                   \
-  }                                                                                               \
-  static int initial_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,              \
-                         void *const *out, char *err, size_t errlen) {                            \
-    return gateway_step(self, k, ctx, in, out, 1, err, errlen);                                   \
+#define GW_TASK_SLOT(k)                                                                            \
+  static int step_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,                  \
+                      void *const *out, char *err, size_t errlen) {                                \
+    return gateway_step(self, k, ctx, in, out, 0, err, errlen);                                    \
+  }                                                                                                \
+  static int initial_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,               \
+                         void *const *out, char *err, size_t errlen) {                             \
+    return gateway_step(self, k, ctx, in, out, 1, err, errlen);                                    \
   }
 GW_TASK_SLOT(0)
 GW_TASK_SLOT(1)
@@ -404,8 +430,7 @@ GW_TASK_SLOT(2)
 GW_TASK_SLOT(3)
 _Static_assert(CFS_MAX_TASKS == 4, "one GW_TASK_SLOT per task slot");
 static const cfs_step_fn slot_step[CFS_MAX_TASKS] = {step_0, step_1, step_2, step_3};
-static const cfs_step_fn slot_initial[CFS_MAX_TASKS] = {initial_0, initial_1, initial_2,
-                                                        initial_3};
+static const cfs_step_fn slot_initial[CFS_MAX_TASKS] = {initial_0, initial_1, initial_2, initial_3};
 
 /* The participant the gateway registers: the service's tasks, forwarding steps. Also fills
  * g->msg with the hello. */
@@ -450,8 +475,8 @@ static int build(gateway *g, const cfs_service *svc, const cfs_scenario *sc,
   if (!g->tx_values || !g->rx_store) return cfs_service_oom(err, errlen);
   for (int k = 0; k < g->n_tasks; k++)
     for (int o = 0; o < g->shape[k].n_out; o++) {
-      g->latest[k].values[o] = calloc((size_t)g->shape[k].out_values[o] * (size_t)g->n_vehicles,
-                                      sizeof(double));
+      g->latest[k].values[o] =
+          calloc((size_t)g->shape[k].out_values[o] * (size_t)g->n_vehicles, sizeof(double));
       if (!g->latest[k].values[o]) return cfs_service_oom(err, errlen);
     }
   new_msg(g, GW_MSG_HELLO);
@@ -470,7 +495,8 @@ static void gateway_free(gateway *g) {
   free(g->tx_values);
   free(g->rx_store);
   for (int k = 0; k < CFS_MAX_TASKS; k++)
-    for (int o = 0; o < CFS_MAX_TASK_PORTS; o++) free(g->latest[k].values[o]);
+    for (int o = 0; o < CFS_MAX_TASK_PORTS; o++)
+      free(g->latest[k].values[o]);
   free(g);
 }
 
@@ -478,22 +504,22 @@ static void print_counts(const gateway *g, const char *name) {
   const gw_counts *n = &g->n;
   if (g->realtime > 0) {
     fprintf(stderr,
-            ME " (%s -> %s, real time x%g): %" PRIu64 " inputs sent, %" PRIu64
-               " answers (%" PRIu64 " lost); stale outputs (inputs > 2 steps old) %" PRIu64
+            ME " (%s -> %s, real time x%g): %" PRIu64 " inputs sent, %" PRIu64 " answers (%" PRIu64
+               " lost); stale outputs (inputs > 2 steps old) %" PRIu64
                ", input age mean %.2f max %" PRIu64 " steps; malformed %" PRIu64
                ", version %" PRIu64 ", foreign %" PRIu64 ", duplicate %" PRIu64
                ", out-of-order %" PRIu64 ", naks %" PRIu64 "; behind the wall clock at most "
                "%.1f ms\n",
             name, g->device.text, g->realtime, n->inputs, n->answers, n->lost, n->stale,
             n->age_n ? n->age_sum_steps / (double)n->age_n : 0.0, n->age_max_steps, n->malformed,
-            n->version, n->foreign, n->duplicates, n->out_of_order, n->naks,
-            1e3 * n->behind_max_s);
+            n->version, n->foreign, n->duplicates, n->out_of_order, n->naks, 1e3 * n->behind_max_s);
     return;
   }
   fprintf(stderr,
-          ME " (%s -> %s, lockstep): %" PRIu64 " requests, %" PRIu64 " answered; retransmitted %" PRIu64
-             ", late %" PRIu64 ", malformed %" PRIu64 ", version %" PRIu64 ", foreign %" PRIu64
-             ", duplicate %" PRIu64 ", out-of-order %" PRIu64 ", naks %" PRIu64 "\n",
+          ME " (%s -> %s, lockstep): %" PRIu64 " requests, %" PRIu64
+             " answered; retransmitted %" PRIu64 ", late %" PRIu64 ", malformed %" PRIu64
+             ", version %" PRIu64 ", foreign %" PRIu64 ", duplicate %" PRIu64
+             ", out-of-order %" PRIu64 ", naks %" PRIu64 "\n",
           name, g->device.text, n->requests, n->answers, n->retransmits, n->late, n->malformed,
           n->version, n->foreign, n->duplicates, n->out_of_order, n->naks);
 }
@@ -520,10 +546,18 @@ int main(int argc, char **argv) {
                                        {0, 0, 0, 0}};
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
-    case 's': scenario = optarg; break;
-    case 'n': name = optarg; break;
-    case 'r': role = optarg; break;
-    case 'd': device = optarg; break;
+    case 's':
+      scenario = optarg;
+      break;
+    case 'n':
+      name = optarg;
+      break;
+    case 'r':
+      role = optarg;
+      break;
+    case 'd':
+      device = optarg;
+      break;
     case 'S':
       if (n_sets == 64) {
         fprintf(stderr, ME ": too many --set options\n");
@@ -531,8 +565,12 @@ int main(int argc, char **argv) {
       }
       sets[n_sets++] = optarg;
       break;
-    case 'h': usage(); return CFS_EXIT_OK;
-    default: usage(); return CFS_EXIT_USAGE;
+    case 'h':
+      usage();
+      return CFS_EXIT_OK;
+    default:
+      usage();
+      return CFS_EXIT_USAGE;
     }
   }
   if (!scenario || !role || optind != argc) {
@@ -541,8 +579,10 @@ int main(int argc, char **argv) {
   }
   const cfs_service *svc = cfs_service_find(role);
   if (!svc) {
-    fprintf(stderr, ME ": no service has the role '%s' (physics, controller, sensors, estimator, "
-                    "odemodel, trajectory)\n", role);
+    fprintf(stderr,
+            ME ": no service has the role '%s' (physics, controller, sensors, estimator, "
+               "odemodel, trajectory)\n",
+            role);
     return CFS_EXIT_USAGE;
   }
   char err[1024];

@@ -6,7 +6,8 @@
 
 int gw_sample_values(const cfs_type_info *t) {
   int n = 0;
-  for (int f = 0; f < t->n_fields; f++) n += t->fields[f].count;
+  for (int f = 0; f < t->n_fields; f++)
+    n += t->fields[f].count;
   return n;
 }
 
@@ -34,7 +35,8 @@ void gw_samples_unpack(const cfs_type_info *t, const double *values, int n_vehic
 static const cfs_type_info *port_type(const cfs_task *t, const cfs_port *port, char *err,
                                       size_t errlen) {
   const cfs_type_info *ti = cfs_type_find(port->type);
-  if (!ti) snprintf(err, errlen, "task '%s': unknown type '%s'", t->name, port->type);
+  if (!ti)
+    snprintf(err, errlen, "task '%s': unknown type '%s'", t->name, port->type);
   else if (gw_sample_values(ti) > GW_WIRE_MAX_VALUES) {
     snprintf(err, errlen, "task '%s': type '%s' has more than %d values", t->name, port->type,
              GW_WIRE_MAX_VALUES);
@@ -76,26 +78,28 @@ void gw_task_describe(const cfs_participant *p, gw_wire_msg *hello) {
     w->rate_hz = t->rate_hz;
     w->n_in = t->n_in;
     w->n_out = t->n_out;
-    for (int i = 0; i < t->n_in; i++) snprintf(w->in[i], sizeof w->in[i], "%s", t->in[i].type);
+    for (int i = 0; i < t->n_in; i++)
+      snprintf(w->in[i], sizeof w->in[i], "%s", t->in[i].type);
     for (int o = 0; o < t->n_out; o++)
       snprintf(w->out[o], sizeof w->out[o], "%s", t->out[o].type);
   }
 }
 
-int gw_task_compare(const cfs_participant *p, const gw_wire_msg *hello, char *why,
-                    size_t whylen) {
+int gw_task_compare(const cfs_participant *p, const gw_wire_msg *hello, char *why, size_t whylen) {
   if (hello->n_tasks != p->n_tasks) {
-    snprintf(why, whylen, "the run's %s has %d tasks, this device's %d", p->role,
-             hello->n_tasks, p->n_tasks);
+    snprintf(why, whylen, "the run's %s has %d tasks, this device's %d", p->role, hello->n_tasks,
+             p->n_tasks);
     return -1;
   }
   for (int k = 0; k < p->n_tasks; k++) {
     const cfs_task *t = &p->tasks[k];
     const gw_wire_task *w = &hello->tasks[k];
-    int same = strcmp(w->name, t->name) == 0 && w->rate_hz == t->rate_hz &&
-               w->n_in == t->n_in && w->n_out == t->n_out;
-    for (int i = 0; same && i < t->n_in; i++) same = strcmp(w->in[i], t->in[i].type) == 0;
-    for (int o = 0; same && o < t->n_out; o++) same = strcmp(w->out[o], t->out[o].type) == 0;
+    int same = strcmp(w->name, t->name) == 0 && w->rate_hz == t->rate_hz && w->n_in == t->n_in &&
+               w->n_out == t->n_out;
+    for (int i = 0; same && i < t->n_in; i++)
+      same = strcmp(w->in[i], t->in[i].type) == 0;
+    for (int o = 0; same && o < t->n_out; o++)
+      same = strcmp(w->out[o], t->out[o].type) == 0;
     if (!same) {
       snprintf(why, whylen,
                "task %d: the run has '%s' at %u Hz with %d inputs and %d outputs, this device "
@@ -124,8 +128,8 @@ static int add_params(const cfs_param_table *t, const void *values, int run_tabl
   return 0;
 }
 
-int gw_service_params(const cfs_service *svc, const cfs_scenario *sc, gw_wire_msg *hello,
-                      char *err, size_t errlen) {
+int gw_service_params(const cfs_service *svc, const cfs_scenario *sc, gw_wire_msg *hello, char *err,
+                      size_t errlen) {
   hello->n_params = 0;
   /* run parameters as every service sees them (trajectory.rows resolved into run.rows) */
   cfs_run_params run;

@@ -82,8 +82,8 @@ long gw_udp_recv(int fd, uint8_t *buf, size_t cap, double timeout_s, struct sock
   if (ready == 0) return 0;
   socklen_t fl = sizeof *from;
   /* MSG_TRUNC: the datagram's real length, so one larger than cap is seen, not cut */
-  ssize_t n = recvfrom(fd, buf, cap, MSG_TRUNC | MSG_DONTWAIT, (struct sockaddr *)from,
-                       from ? &fl : NULL);
+  ssize_t n =
+      recvfrom(fd, buf, cap, MSG_TRUNC | MSG_DONTWAIT, (struct sockaddr *)from, from ? &fl : NULL);
   if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
   if ((size_t)n > cap) return GW_UDP_UNREADABLE;
   if (n == 0) return GW_UDP_UNREADABLE; /* an empty datagram carries no message either */

@@ -27,8 +27,9 @@ int gw_udp_bind(const gw_udp_addr *local, char *err, size_t errlen);
 int gw_udp_send(int fd, const uint8_t *data, size_t len, const struct sockaddr_in *to);
 
 /* Waits up to timeout_s (0: only what is already there) for one datagram. Returns its length
- * (> 0), 0 on timeout, GW_UDP_UNREADABLE for a datagram that cannot be a message (empty, or larger than cap; dropped), or -1 with
- * errno (ECONNREFUSED: the peer's port is closed). from may be NULL. */
+ * (> 0), 0 on timeout, GW_UDP_UNREADABLE for a datagram that cannot be a message (empty, or larger
+ * than cap; dropped), or -1 with errno (ECONNREFUSED: the peer's port is closed). from may be NULL.
+ */
 #define GW_UDP_UNREADABLE (-2)
 long gw_udp_recv(int fd, uint8_t *buf, size_t cap, double timeout_s, struct sockaddr_in *from);
 

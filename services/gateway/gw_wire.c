@@ -10,8 +10,8 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *const type_names[GW_MSG_N_TYPES] = {
-    "hello", "welcome", "step", "input", "answer", "nak", "error", "bye"};
+static const char *const type_names[GW_MSG_N_TYPES] = {"hello",  "welcome", "step",  "input",
+                                                       "answer", "nak",     "error", "bye"};
 
 const char *gw_wire_type_name(gw_msg_type type) {
   return type >= 0 && type < GW_MSG_N_TYPES ? type_names[type] : "?";
@@ -54,8 +54,8 @@ static const char *const field_keys[F_N_FIELDS] = {
 #define BIT(f) (1u << (f))
 #define COMMON (BIT(F_V) | BIT(F_TYPE) | BIT(F_SESSION))
 static const unsigned required[GW_MSG_N_TYPES] = {
-    [GW_MSG_HELLO] = COMMON | BIT(F_ROLE) | BIT(F_VEHICLES) | BIT(F_REALTIME) | BIT(F_TASKS) |
-                     BIT(F_PARAMS),
+    [GW_MSG_HELLO] =
+        COMMON | BIT(F_ROLE) | BIT(F_VEHICLES) | BIT(F_REALTIME) | BIT(F_TASKS) | BIT(F_PARAMS),
     [GW_MSG_WELCOME] = COMMON | BIT(F_DEVICE),
     [GW_MSG_STEP] = COMMON | BIT(F_SEQ) | BIT(F_TASK) | BIT(F_TICK) | BIT(F_INDEX) | BIT(F_PORTS),
     [GW_MSG_INPUT] = COMMON | BIT(F_SEQ) | BIT(F_TASK) | BIT(F_TICK) | BIT(F_INDEX) | BIT(F_PORTS),
@@ -80,8 +80,10 @@ typedef struct {
 } encoder;
 
 static void advance(encoder *e, size_t written) {
-  if (written == 0) e->full = true;
-  else e->len += written;
+  if (written == 0)
+    e->full = true;
+  else
+    e->len += written;
 }
 static void put_uint(encoder *e, uint64_t v) {
   if (!e->full) advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
@@ -112,7 +114,9 @@ static void put_text(encoder *e, const char *s) {
   memcpy(e->buf + e->len, s, n);
   e->len += n;
 }
-static void put_key(encoder *e, int field) { put_text(e, field_keys[field]); }
+static void put_key(encoder *e, int field) {
+  put_text(e, field_keys[field]);
+}
 
 static void put_ports(encoder *e, const gw_wire_ports *p) {
   put_array(e, (size_t)p->n);
@@ -125,14 +129,16 @@ static void put_ports(encoder *e, const gw_wire_ports *p) {
     for (int v = 0; v < p->n_vehicles; v++) {
       put_array(e, (size_t)p->n_values[k]);
       const double *x = p->values[k] + (size_t)v * (size_t)p->n_values[k];
-      for (int i = 0; i < p->n_values[k]; i++) put_double(e, x[i]);
+      for (int i = 0; i < p->n_values[k]; i++)
+        put_double(e, x[i]);
     }
   }
 }
 
 static void put_type_list(encoder *e, int n, const char (*types)[GW_WIRE_NAME_LEN]) {
   put_array(e, (size_t)n);
-  for (int i = 0; i < n; i++) put_text(e, types[i]);
+  for (int i = 0; i < n; i++)
+    put_text(e, types[i]);
 }
 
 static int check_limits(const gw_wire_msg *m, unsigned fields, char *why, size_t whylen) {
@@ -155,8 +161,8 @@ static int check_limits(const gw_wire_msg *m, unsigned fields, char *why, size_t
     for (int k = 0; k < p->n; k++)
       if (p->present[k] && (p->n_values[k] < 0 || p->n_values[k] > GW_WIRE_MAX_VALUES ||
                             (!p->values[k] && p->n_values[k] * p->n_vehicles > 0))) {
-        say(why, whylen, "port %d: %d values per sample (limit %d) or no values", k,
-            p->n_values[k], GW_WIRE_MAX_VALUES);
+        say(why, whylen, "port %d: %d values per sample (limit %d) or no values", k, p->n_values[k],
+            GW_WIRE_MAX_VALUES);
         return -1;
       }
   }
@@ -197,7 +203,8 @@ gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, si
   if (m->type == GW_MSG_ERROR && m->seq) fields |= BIT(F_SEQ);
   if (check_limits(m, fields, why, whylen) != 0) return GW_WIRE_MALFORMED;
   size_t n_fields = 0;
-  for (int f = 0; f < F_N_FIELDS; f++) n_fields += (fields >> f) & 1u;
+  for (int f = 0; f < F_N_FIELDS; f++)
+    n_fields += (fields >> f) & 1u;
   encoder e = {buf, cap < GW_WIRE_MAX_DATAGRAM ? cap : GW_WIRE_MAX_DATAGRAM, 0, false};
   put_map(&e, n_fields);
   /* field order: v first (a reader of another version stops there), then as in field_keys */
@@ -205,20 +212,46 @@ gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, si
     if (!((fields >> f) & 1u)) continue;
     put_key(&e, f);
     switch (f) {
-    case F_V: put_uint(&e, GW_WIRE_VERSION); break;
-    case F_TYPE: put_text(&e, type_names[m->type]); break;
-    case F_SESSION: put_uint(&e, m->session); break;
-    case F_SEQ: put_uint(&e, m->seq); break;
-    case F_TASK: put_uint(&e, m->task); break;
-    case F_TICK: put_uint(&e, (uint64_t)m->tick); break;
-    case F_INDEX: put_uint(&e, (uint64_t)m->index); break;
-    case F_INITIAL: put_bool(&e, m->initial != 0); break;
-    case F_TIME_US: put_uint(&e, m->time_us); break;
-    case F_ROLE: put_text(&e, m->role); break;
+    case F_V:
+      put_uint(&e, GW_WIRE_VERSION);
+      break;
+    case F_TYPE:
+      put_text(&e, type_names[m->type]);
+      break;
+    case F_SESSION:
+      put_uint(&e, m->session);
+      break;
+    case F_SEQ:
+      put_uint(&e, m->seq);
+      break;
+    case F_TASK:
+      put_uint(&e, m->task);
+      break;
+    case F_TICK:
+      put_uint(&e, (uint64_t)m->tick);
+      break;
+    case F_INDEX:
+      put_uint(&e, (uint64_t)m->index);
+      break;
+    case F_INITIAL:
+      put_bool(&e, m->initial != 0);
+      break;
+    case F_TIME_US:
+      put_uint(&e, m->time_us);
+      break;
+    case F_ROLE:
+      put_text(&e, m->role);
+      break;
     case F_DEVICE:
-    case F_REASON: put_text(&e, m->text); break;
-    case F_VEHICLES: put_uint(&e, m->vehicles); break;
-    case F_REALTIME: put_double(&e, m->realtime); break;
+    case F_REASON:
+      put_text(&e, m->text);
+      break;
+    case F_VEHICLES:
+      put_uint(&e, m->vehicles);
+      break;
+    case F_REALTIME:
+      put_double(&e, m->realtime);
+      break;
     case F_TASKS:
       put_array(&e, (size_t)m->n_tasks);
       for (int t = 0; t < m->n_tasks; t++) {
@@ -241,7 +274,9 @@ gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, si
         put_text(&e, m->params[i].value);
       }
       break;
-    case F_PORTS: put_ports(&e, &m->ports); break;
+    case F_PORTS:
+      put_ports(&e, &m->ports);
+      break;
     }
   }
   if (e.full) {
@@ -279,31 +314,69 @@ typedef struct {
   size_t len;
 } token;
 
-static token *tk(void *c) { return c; }
-static void on_uint(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_UINT, .u = v}; }
-static void on_uint8(void *c, uint8_t v) { on_uint(c, v); }
-static void on_uint16(void *c, uint16_t v) { on_uint(c, v); }
-static void on_uint32(void *c, uint32_t v) { on_uint(c, v); }
-static void on_negint(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_NEGINT, .u = v}; }
-static void on_negint8(void *c, uint8_t v) { on_negint(c, v); }
-static void on_negint16(void *c, uint16_t v) { on_negint(c, v); }
-static void on_negint32(void *c, uint32_t v) { on_negint(c, v); }
+static token *tk(void *c) {
+  return c;
+}
+static void on_uint(void *c, uint64_t v) {
+  *tk(c) = (token){.kind = TK_UINT, .u = v};
+}
+static void on_uint8(void *c, uint8_t v) {
+  on_uint(c, v);
+}
+static void on_uint16(void *c, uint16_t v) {
+  on_uint(c, v);
+}
+static void on_uint32(void *c, uint32_t v) {
+  on_uint(c, v);
+}
+static void on_negint(void *c, uint64_t v) {
+  *tk(c) = (token){.kind = TK_NEGINT, .u = v};
+}
+static void on_negint8(void *c, uint8_t v) {
+  on_negint(c, v);
+}
+static void on_negint16(void *c, uint16_t v) {
+  on_negint(c, v);
+}
+static void on_negint32(void *c, uint32_t v) {
+  on_negint(c, v);
+}
 static void on_text(void *c, cbor_data s, size_t n) {
   *tk(c) = (token){.kind = TK_TEXT, .str = s, .len = n};
 }
 static void on_bytes(void *c, cbor_data s, size_t n) {
   *tk(c) = (token){.kind = TK_BYTES, .str = s, .len = n};
 }
-static void on_array(void *c, size_t n) { *tk(c) = (token){.kind = TK_ARRAY, .u = n}; }
-static void on_map(void *c, size_t n) { *tk(c) = (token){.kind = TK_MAP, .u = n}; }
-static void on_tag(void *c, uint64_t v) { *tk(c) = (token){.kind = TK_TAG, .u = v}; }
-static void on_double(void *c, double v) { *tk(c) = (token){.kind = TK_FLOAT, .d = v}; }
-static void on_float(void *c, float v) { on_double(c, v); }
-static void on_bool(void *c, bool v) { *tk(c) = (token){.kind = TK_BOOL, .b = v}; }
-static void on_null(void *c) { *tk(c) = (token){.kind = TK_NULL}; }
-static void on_undefined(void *c) { *tk(c) = (token){.kind = TK_UNDEFINED}; }
-static void on_indefinite(void *c) { *tk(c) = (token){.kind = TK_INDEFINITE}; }
-static void on_break(void *c) { *tk(c) = (token){.kind = TK_BREAK}; }
+static void on_array(void *c, size_t n) {
+  *tk(c) = (token){.kind = TK_ARRAY, .u = n};
+}
+static void on_map(void *c, size_t n) {
+  *tk(c) = (token){.kind = TK_MAP, .u = n};
+}
+static void on_tag(void *c, uint64_t v) {
+  *tk(c) = (token){.kind = TK_TAG, .u = v};
+}
+static void on_double(void *c, double v) {
+  *tk(c) = (token){.kind = TK_FLOAT, .d = v};
+}
+static void on_float(void *c, float v) {
+  on_double(c, v);
+}
+static void on_bool(void *c, bool v) {
+  *tk(c) = (token){.kind = TK_BOOL, .b = v};
+}
+static void on_null(void *c) {
+  *tk(c) = (token){.kind = TK_NULL};
+}
+static void on_undefined(void *c) {
+  *tk(c) = (token){.kind = TK_UNDEFINED};
+}
+static void on_indefinite(void *c) {
+  *tk(c) = (token){.kind = TK_INDEFINITE};
+}
+static void on_break(void *c) {
+  *tk(c) = (token){.kind = TK_BREAK};
+}
 
 static const struct cbor_callbacks token_callbacks = {
     .uint8 = on_uint8,
@@ -371,7 +444,8 @@ static int next(reader *r, token *t) {
  * hold before looping over it. */
 static int fits(reader *r, uint64_t n, uint64_t bytes_each, const char *what) {
   if (n > (r->len - r->pos) / bytes_each) {
-    say(r->why, r->whylen, "%s claims %llu elements, only %zu bytes follow", what,
+    say(r->why, r->whylen,
+        "truncated or false count: %s claims %llu elements, only %zu bytes follow", what,
         (unsigned long long)n, r->len - r->pos);
     return -1;
   }
@@ -385,7 +459,8 @@ static int skip(reader *r, int depth) {
     say(r->why, r->whylen, "nested deeper than %d levels", MAX_DEPTH);
     return -1;
   }
-  if ((t.kind == TK_ARRAY || t.kind == TK_MAP) && fits(r, t.u, t.kind == TK_MAP ? 2 : 1, "an item") != 0)
+  if ((t.kind == TK_ARRAY || t.kind == TK_MAP) &&
+      fits(r, t.u, t.kind == TK_MAP ? 2 : 1, "an item") != 0)
     return -1;
   uint64_t children = t.kind == TK_ARRAY ? t.u : t.kind == TK_MAP ? 2 * t.u : t.kind == TK_TAG;
   for (uint64_t i = 0; i < children; i++)
@@ -394,9 +469,19 @@ static int skip(reader *r, int depth) {
 }
 
 static int expect(reader *r, token *t, token_kind kind, const char *what) {
-  static const char *const kinds[] = {"unsigned integer", "negative integer", "float", "text",
-                                      "byte string", "array", "map", "tag", "bool", "null",
-                                      "undefined", "indefinite item", "break"};
+  static const char *const kinds[] = {"unsigned integer",
+                                      "negative integer",
+                                      "float",
+                                      "text",
+                                      "byte string",
+                                      "array",
+                                      "map",
+                                      "tag",
+                                      "bool",
+                                      "null",
+                                      "undefined",
+                                      "indefinite item",
+                                      "break"};
   size_t at = r->pos;
   if (next(r, t) != 0) return -1;
   if (t->kind != kind) {
@@ -424,9 +509,12 @@ static int read_number(reader *r, double *out, const char *what) {
   size_t at = r->pos;
   token t;
   if (next(r, &t) != 0) return -1;
-  if (t.kind == TK_FLOAT) *out = t.d;
-  else if (t.kind == TK_UINT) *out = (double)t.u;
-  else if (t.kind == TK_NEGINT) *out = -1.0 - (double)t.u;
+  if (t.kind == TK_FLOAT)
+    *out = t.d;
+  else if (t.kind == TK_UINT)
+    *out = (double)t.u;
+  else if (t.kind == TK_NEGINT)
+    *out = -1.0 - (double)t.u;
   else {
     say(r->why, r->whylen, "%s: expected a number at byte %zu", what, at);
     return -1;
@@ -547,8 +635,8 @@ static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_c
       return -1;
     }
     if (pt.u > GW_WIRE_MAX_VEHICLES || (p->n_vehicles >= 0 && pt.u != (uint64_t)p->n_vehicles)) {
-      say(r->why, r->whylen, "port %d: %llu samples (limit %d; every port has one per vehicle)",
-          k, (unsigned long long)pt.u, GW_WIRE_MAX_VEHICLES);
+      say(r->why, r->whylen, "port %d: %llu samples (limit %d; every port has one per vehicle)", k,
+          (unsigned long long)pt.u, GW_WIRE_MAX_VEHICLES);
       return -1;
     }
     p->n_vehicles = (int)pt.u;
@@ -600,7 +688,9 @@ static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t st
     say(r->why, r->whylen, "unknown message type '%s'", name);
     return -1;
   }
-  case F_SESSION: rc = read_uint(r, UINT64_MAX, &m->session, "session"); break;
+  case F_SESSION:
+    rc = read_uint(r, UINT64_MAX, &m->session, "session");
+    break;
   case F_SEQ:
     rc = read_uint(r, UINT64_MAX, &m->seq, "seq");
     if (rc == 0 && m->seq == 0) {
@@ -624,10 +714,18 @@ static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t st
     rc = expect(r, &t, TK_BOOL, "initial");
     m->initial = rc == 0 && t.b;
     break;
-  case F_TIME_US: rc = read_uint(r, UINT64_MAX, &m->time_us, "time_us"); break;
-  case F_ROLE: rc = read_text(r, m->role, sizeof m->role, "role"); break;
-  case F_DEVICE: rc = read_text(r, m->text, sizeof m->text, "device"); break;
-  case F_REASON: rc = read_text(r, m->text, sizeof m->text, "reason"); break;
+  case F_TIME_US:
+    rc = read_uint(r, UINT64_MAX, &m->time_us, "time_us");
+    break;
+  case F_ROLE:
+    rc = read_text(r, m->role, sizeof m->role, "role");
+    break;
+  case F_DEVICE:
+    rc = read_text(r, m->text, sizeof m->text, "device");
+    break;
+  case F_REASON:
+    rc = read_text(r, m->text, sizeof m->text, "reason");
+    break;
   case F_VEHICLES:
     rc = read_uint(r, GW_WIRE_MAX_VEHICLES, &u, "vehicles");
     m->vehicles = (uint32_t)u;
@@ -643,9 +741,15 @@ static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t st
       return -1;
     }
     break;
-  case F_TASKS: rc = read_tasks(r, m); break;
-  case F_PARAMS: rc = read_params(r, m); break;
-  case F_PORTS: rc = read_ports(r, &m->ports, store, store_cap); break;
+  case F_TASKS:
+    rc = read_tasks(r, m);
+    break;
+  case F_PARAMS:
+    rc = read_params(r, m);
+    break;
+  case F_PORTS:
+    rc = read_ports(r, &m->ports, store, store_cap);
+    break;
   }
   return rc;
 }
@@ -749,8 +853,8 @@ int gw_wire_ports_check(const gw_wire_ports *ports, int n, int n_vehicles, const
     }
     if (!want) continue;
     if (ports->n_vehicles != n_vehicles || ports->n_values[k] != n_values[k]) {
-      say(why, whylen, "port %d: %d samples of %d values, expected %d of %d", k,
-          ports->n_vehicles, ports->n_values[k], n_vehicles, n_values[k]);
+      say(why, whylen, "port %d: %d samples of %d values, expected %d of %d", k, ports->n_vehicles,
+          ports->n_values[k], n_vehicles, n_values[k]);
       return -1;
     }
   }

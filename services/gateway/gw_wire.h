@@ -70,20 +70,20 @@ typedef struct {
   int64_t index;    /* step number of the task: tick / period */
   int initial;      /* step: run the task's `initial` (tick-0 outputs that lead a period) */
   uint64_t time_us; /* answer, real time: device clock at sending, us since its first input */
-  char role[GW_WIRE_NAME_LEN];   /* hello */
-  char text[GW_WIRE_TEXT_LEN];   /* welcome: the device's self-description; nak, error: reason */
-  uint32_t vehicles;             /* hello */
-  double realtime;               /* hello: 0 lockstep; F > 0 real time at F x wall clock */
-  int n_tasks;                   /* hello */
+  char role[GW_WIRE_NAME_LEN]; /* hello */
+  char text[GW_WIRE_TEXT_LEN]; /* welcome: the device's self-description; nak, error: reason */
+  uint32_t vehicles;           /* hello */
+  double realtime;             /* hello: 0 lockstep; F > 0 real time at F x wall clock */
+  int n_tasks;                 /* hello */
   gw_wire_task tasks[GW_WIRE_MAX_TASKS];
-  int n_params;                  /* hello: every parameter the service reads, resolved */
+  int n_params; /* hello: every parameter the service reads, resolved */
   gw_wire_param params[GW_WIRE_MAX_PARAMS];
-  gw_wire_ports ports;           /* step, input: the task's inputs; answer: its outputs */
+  gw_wire_ports ports; /* step, input: the task's inputs; answer: its outputs */
 } gw_wire_msg;
 
 typedef enum {
   GW_WIRE_OK = 0,
-  GW_WIRE_MALFORMED = -1, /* not a message: bad CBOR, wrong shape, missing or bad field */
+  GW_WIRE_MALFORMED = -1,       /* not a message: bad CBOR, wrong shape, missing or bad field */
   GW_WIRE_VERSION_MISMATCH = -2 /* a message, but of another version */
 } gw_wire_status;
 

@@ -55,6 +55,9 @@ typedef struct {
   int64_t end_tick, window, horizon;
   double t_start;
   cfs_start_info start;
+  int suspect;          /* member whose liveliness lapsed (-1 none, -2 unknown) */
+  double suspect_since; /* when */
+  uint32_t suspect_alive; /* alive writers at that moment */
 } master;
 
 static volatile sig_atomic_t interrupted;
@@ -186,24 +189,31 @@ static int drain_progress(master *M) {
 }
 
 /* A lost writer on the registration or progress topic is a dead participant. */
+/* A lost writer on the registration topic is a dead participant. Under heavy load a lease can
+ * lapse for a live process too, so a loss is confirmed: it aborts only if the writer has not
+ * come back within one more lease (a killed process never does; detection stays under 1 s). */
 static int check_liveliness(master *M, int64_t tick) {
-  dds_entity_t readers[2] = {M->r_reg, M->r_prog};
-  for (int k = 0; k < 2; k++) {
-    dds_liveliness_changed_status_t st;
-    if (dds_get_liveliness_changed_status(readers[k], &st) != 0 || st.not_alive_count_change == 0)
-      continue;
-    /* not_alive_count changed: find whose writer it was */
-    for (int i = 0; i < M->lineup.n; i++) {
-      member *m = &M->m[i];
-      if (st.last_publication_handle == m->reg_handle ||
-          st.last_publication_handle == m->prog_handle)
-        return fail(M, M->lineup.e[i].name, tick,
-                    "participant '%s' (pid %d) is gone (liveliness lost)", M->lineup.e[i].name,
-                    m->pid);
-    }
-    return fail(M, "", tick, "a participant is gone (liveliness lost)");
+  dds_liveliness_changed_status_t st;
+  if (dds_get_liveliness_changed_status(M->r_reg, &st) != 0) return 0;
+  double now = cfs_now_s();
+  if (st.not_alive_count_change > 0 && M->suspect < 0) {
+    M->suspect = -2; /* someone, until the handle says who */
+    for (int i = 0; i < M->lineup.n; i++)
+      if (st.last_publication_handle == M->m[i].reg_handle) M->suspect = i;
+    M->suspect_since = now;
+    M->suspect_alive = st.alive_count;
   }
-  return 0;
+  if (M->suspect == -1) return 0;
+  if (st.alive_count > M->suspect_alive) { /* it came back: the lease lapsed, nothing died */
+    M->suspect = -1;
+    return 0;
+  }
+  if (now - M->suspect_since < M->run.lease_s) return 0;
+  if (M->suspect >= 0)
+    return fail(M, M->lineup.e[M->suspect].name, tick,
+                "participant '%s' (pid %d) is gone (liveliness lost)",
+                M->lineup.e[M->suspect].name, M->m[M->suspect].pid);
+  return fail(M, "", tick, "a participant is gone (liveliness lost)");
 }
 
 static int wait_any(master *M, double timeout_s) {
@@ -500,6 +510,7 @@ int main(int argc, char **argv) {
   dds_waitset_attach(M.ws, M.r_reg, 2);
   dds_waitset_attach(M.ws, M.r_prog, 3);
   M.horizon = -1;
+  M.suspect = -1;
 
   rc = phase_register(&M);
   if (!rc) rc = plan(&M);

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fw_ground_effect.h"
 #include "fw_imu.h"
 #include "fw_params.h"
 #include "fw_plant.h"
@@ -55,8 +56,8 @@ static int run_loop(const fw_params *p, double duration_s, loop_trace *t) {
 
   fw_trajectory_point start;
   fw_trajectory_at(&p->trajectory, 0.0, &start);
-  const double start_pos[1][3] = {{start.setpoint.position_m[0], start.setpoint.position_m[1],
-                                   start.setpoint.position_m[2]}};
+  const double start_pos[1][3] = {
+      {start.setpoint.position_m[0], start.setpoint.position_m[1], start.setpoint.position_m[2]}};
   const double start_yaw = start.setpoint.attitude_deg[2];
   fw_plant_data *plant = fw_plant_create(&p->plant, 1, start_pos, &start_yaw);
   if (!plant) return -1;
@@ -172,9 +173,11 @@ static void test_seed_reproducibility(void **state) {
   trace_free(&c);
 }
 
-/* Stable: finite, tilt below 30 deg (the position loop asks for 20 at most), tracking within
- * 0.5 m throughout; and after the initial transient the yaw follows within yaw_tol_deg. */
-static void trajectory_stays_stable(int shape, double duration_s, double yaw_tol_deg) {
+/* Stable: finite, tilt below 30 deg (the position loop asks for 20 at most), position error
+ * within pos_tol_m throughout, and in the second half the yaw within yaw_tol_deg. A P-only
+ * position loop (kp 2 /s) lags by about |v| / 2, which sets the position tolerances. */
+static void trajectory_stays_stable(int shape, double duration_s, double pos_tol_m,
+                                    double yaw_tol_deg) {
   fw_params p;
   fw_params_default(&p);
   p.trajectory.shape = shape;
@@ -188,32 +191,91 @@ static void trajectory_stays_stable(int shape, double duration_s, double yaw_tol
   print_message("%s: max tilt %.2f deg, max position error %.3f m, yaw error (2nd half) %.2f deg\n",
                 fw_trajectory_shape_names[shape], t.max_tilt_deg, pos_err, yaw_err);
   assert_true(t.max_tilt_deg < 30.0);
-  assert_true(pos_err < 0.5);
+  assert_true(pos_err < pos_tol_m);
   assert_true(yaw_err < yaw_tol_deg);
   trace_free(&t);
 }
 
 static void test_helix_stable(void **state) {
   (void)state;
-  trajectory_stays_stable(FW_TRAJECTORY_HELIX, 20.0, 15.0);
+  /* 0.31 m/s along the circle: lag about 0.16 m */
+  trajectory_stays_stable(FW_TRAJECTORY_HELIX, 20.0, 0.3, 15.0);
 }
 
 static void test_figure_eight_stable(void **state) {
   (void)state;
-  trajectory_stays_stable(FW_TRAJECTORY_FIGURE_EIGHT, 20.0, 15.0);
+  /* up to 0.89 m/s at the crossing: lag about 0.45 m */
+  trajectory_stays_stable(FW_TRAJECTORY_FIGURE_EIGHT, 20.0, 0.6, 15.0);
 }
 
 static void test_yaw_step_stable(void **state) {
   (void)state;
-  /* 90 deg at 2 s; the second half (3..6 s) must have settled */
-  trajectory_stays_stable(FW_TRAJECTORY_YAW_STEP, 6.0, 5.0);
+  /* 90 deg at 2 s; a hover otherwise. The second half (3..6 s) must have settled */
+  trajectory_stays_stable(FW_TRAJECTORY_YAW_STEP, 6.0, 0.1, 5.0);
+}
+
+/* The plant alone: at hover thrust it stays put and its accelerometer truth is 1 g; in ground
+ * effect at h = R the lift is 16/15 of it, an upward 1/15 g; a roll differential accelerates
+ * about body x at torque / Ixx. */
+static void test_plant_equilibrium_and_ground_effect(void **state) {
+  (void)state;
+  fw_params p;
+  fw_params_default(&p);
+  p.plant.motor.pwm_bits = 0;
+  const fw_airframe_params *af = fw_plant_airframe(&p.plant);
+  const double g = p.plant.gravity_ms2, hover_n = af->mass_kg * g / 4.0;
+  const double hover_duty =
+      fw_motor_voltage_for_thrust(&p.plant.motor, hover_n) / p.plant.motor.battery_v;
+  const double start[1][3] = {{0.3, -0.2, 1.0}};
+  fw_plant_data *plant = fw_plant_create(&p.plant, 1, start, NULL);
+  assert_non_null(plant);
+  const double duty[1][4] = {{hover_duty, hover_duty, hover_duty, hover_duty}};
+  for (int i = 0; i < 1000; i++)
+    assert_int_equal(fw_plant_step(&p.plant, plant, duty), 0);
+  fw_plant_truth t;
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  /* the ground-effect gain at 1 m is 1 + 3.2e-5: 1 s of it moves the body by about 0.16 mm */
+  assert_near(t.position_m[2], 1.0, 3e-4);
+  assert_near(t.position_m[0], 0.3, 1e-12);
+  assert_near(t.imu.specific_force_body_ms2[2], g, 1e-3);
+  assert_near(t.motor_thrust_n[2], hover_n, 1e-12);
+
+  /* at h = R the lift is 16/15 of the weight: v after one 1 ms step = g/15 x 1e-3 */
+  const double low[3] = {0.0, 0.0, p.plant.ground_effect.rotor_radius_m};
+  assert_int_equal(fw_plant_reset_vehicle(&p.plant, plant, 0, low, 0.0), 0);
+  assert_int_equal(fw_plant_step(&p.plant, plant, duty), 0);
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  assert_near(t.velocity_ms[2], g / 15.0 * 1e-3, 1e-9);
+  assert_near(t.imu.specific_force_body_ms2[2], g * 16.0 / 15.0, 1e-9);
+
+  /* roll: M3/M4 at +df, M1/M2 at -df with no lag: tau_x = 4 d df */
+  p.plant.motor.lag_time_constant_s = 0.0;
+  const double up =
+      fw_motor_voltage_for_thrust(&p.plant.motor, hover_n + 0.001) / p.plant.motor.battery_v;
+  const double down =
+      fw_motor_voltage_for_thrust(&p.plant.motor, hover_n - 0.001) / p.plant.motor.battery_v;
+  const double roll_duty[1][4] = {{down, down, up, up}};
+  const double high[3] = {0, 0, 1.0};
+  assert_int_equal(fw_plant_reset_vehicle(&p.plant, plant, 0, high, 30.0), 0);
+  assert_int_equal(fw_plant_step(&p.plant, plant, roll_duty), 0);
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  /* the arm moments carry the ground-effect gain too (1 + 3.2e-5 at 1 m) */
+  const double alpha = fw_ground_effect_gain(&p.plant.ground_effect, 1.0) * 4.0 * 0.046 /
+                       sqrt(2.0) * 0.001 / af->inertia_kgm2[0];
+  assert_near(t.imu.omega_body_rads[0], alpha * 1e-3, 1e-6 * alpha * 1e-3);
+  assert_near(t.rpy_deg[2], 30.0, 1e-3);
+  fw_plant_destroy(plant);
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_hover_cf21),          cmocka_unit_test(test_hover_cf20),
-      cmocka_unit_test(test_seed_reproducibility), cmocka_unit_test(test_helix_stable),
-      cmocka_unit_test(test_figure_eight_stable),  cmocka_unit_test(test_yaw_step_stable),
+      cmocka_unit_test(test_plant_equilibrium_and_ground_effect),
+      cmocka_unit_test(test_hover_cf21),
+      cmocka_unit_test(test_hover_cf20),
+      cmocka_unit_test(test_seed_reproducibility),
+      cmocka_unit_test(test_helix_stable),
+      cmocka_unit_test(test_figure_eight_stable),
+      cmocka_unit_test(test_yaw_step_stable),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

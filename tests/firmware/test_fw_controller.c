@@ -361,8 +361,8 @@ static void test_stabilizer_tick_order(void **state) {
   assert_near(s.battery_filtered_v, 3.9 + 0.3 * pow(0.99, 4), 1e-12);
   /* compensation of each mixed command with that voltage, then the cap */
   for (int i = 0; i < 4; i++) {
-    assert_int_equal(out.motor_req[i],
-                     fw_motor_compensate(&p.plant.motor, out.motor_uncapped[i], s.battery_filtered_v));
+    assert_int_equal(out.motor_req[i], fw_motor_compensate(&p.plant.motor, out.motor_uncapped[i],
+                                                           s.battery_filtered_v));
     assert_near(out.motor_duty[i], out.motor_ratio[i] / 65535.0, 0);
   }
   /* rolling right is opposed: M1/M2 (right side) raised */

@@ -5,16 +5,17 @@
 #include "fw_lpf2p.h"
 
 typedef struct {
-  double fs, fc, b0, a1, a2, group_delay_ms;
+  double fs, fc, b0, a1, a2, group_delay_ms, delay_tol_ms;
 } lpf_row;
 
-/* cf2-firmware.md 2.3, rounded there to 6 decimals; the delays to 0.1 ms */
+/* cf2-firmware.md 2.3, coefficients rounded there to 6 decimals; the delays to the last digit
+ * given ("2.8", "15", "10"), so the tolerance is half that digit */
 static const lpf_row table[] = {
-    {1000, 80, 0.046132, -1.307285, 0.491812, 2.8}, /* gyro */
-    {1000, 30, 0.007820, -1.734726, 0.766007, 7.5}, /* accelerometer */
-    {500, 30, 0.027860, -1.475480, 0.586920, 7.4},  /* rate-PID D filter */
-    {500, 15, 0.007820, -1.734726, 0.766007, 15.0}, /* attitude-PID D filter */
-    {100, 20, 0.206572, -0.369527, 0.195816, 10.0}, /* position/velocity D filter */
+    {1000, 80, 0.046132, -1.307285, 0.491812, 2.8, 0.05}, /* gyro */
+    {1000, 30, 0.007820, -1.734726, 0.766007, 7.5, 0.05}, /* accelerometer */
+    {500, 30, 0.027860, -1.475480, 0.586920, 7.4, 0.05},  /* rate-PID D filter */
+    {500, 15, 0.007820, -1.734726, 0.766007, 15.0, 0.5},  /* attitude-PID D filter */
+    {100, 20, 0.206572, -0.369527, 0.195816, 10.0, 0.5},  /* position/velocity D filter */
 };
 
 static void test_coefficients_match_document(void **state) {
@@ -31,8 +32,9 @@ static void test_coefficients_match_document(void **state) {
     assert_near(c.b0 + c.b1 + c.b2, 1.0 + c.a1 + c.a2, 1e-15);
     /* low-frequency group delay of b0 (1 + z^-1)^2 / (1 + a1 z^-1 + a2 z^-2), in samples:
      * 1 - (a1 + 2 a2) / (1 + a1 + a2) */
-    const double delay_ms = (1.0 - (c.a1 + 2.0 * c.a2) / (1.0 + c.a1 + c.a2)) * 1000.0 / table[i].fs;
-    assert_near(delay_ms, table[i].group_delay_ms, 0.051);
+    const double delay_ms =
+        (1.0 - (c.a1 + 2.0 * c.a2) / (1.0 + c.a1 + c.a2)) * 1000.0 / table[i].fs;
+    assert_near(delay_ms, table[i].group_delay_ms, table[i].delay_tol_ms);
   }
 }
 

@@ -63,23 +63,36 @@ static void test_accelerometer_feedback_step(void **state) {
   assert_near(s.q_wxyz[3], 0.0, 0);
 }
 
+/* Error x = true - estimated tilt, small angles: x' = -(Kp x + Ki int x) with Kp = two_kp / 2 =
+ * 0.4 /s and Ki = two_ki / 2 = 0.001 /s^2, so x'' + 0.4 x' + 0.001 x = 0, x(0) = x0,
+ * x'(0) = -0.4 x0: a fast mode (tau 2.5 s) and a slow integral mode (tau 400 s) that leaves a
+ * small overshoot of about 0.6 % of the step. */
+static double tilt_error_deg(double x0, double t) {
+  const double kp = 0.4, ki = 0.001, root = sqrt(kp * kp - 4.0 * ki);
+  const double r1 = (-kp + root) / 2.0, r2 = (-kp - root) / 2.0; /* -0.0025, -0.3975 */
+  const double a = x0 * (-kp - r2) / (r1 - r2), b = x0 - a;
+  return a * exp(r1 * t) + b * exp(r2 * t);
+}
+
 static void test_tilt_time_constant(void **state) {
   (void)state;
   const fw_mahony_params p = defaults();
   fw_mahony_state s;
   fw_mahony_reset(&s);
-  /* held 10 deg nose up (legacy +10): Kp = 0.4 gives tau = 2.5 s for small angles */
+  /* held 10 deg nose up (legacy +10) */
   const double th = -10.0 * PI / 180.0, gyro[3] = {0, 0, 0};
   const double acc[3] = {-sin(th), 0, cos(th)};
   double rpy[3];
   for (int i = 0; i < 625; i++) /* 2.5 s */
     fw_mahony_update(&p, &s, gyro, acc, DT);
   fw_mahony_attitude_deg(&s, rpy);
-  assert_near(rpy[1], 10.0 * (1.0 - exp(-1.0)), 0.1);
-  for (int i = 0; i < 5000; i++) /* 20 s more */
+  assert_near(rpy[1], 10.0 - tilt_error_deg(10.0, 2.5), 0.05); /* 6.34 */
+  assert_near(rpy[1], 10.0 * (1.0 - exp(-1.0)), 0.05);         /* about one time constant */
+  for (int i = 0; i < 5000; i++)                               /* 20 s more */
     fw_mahony_update(&p, &s, gyro, acc, DT);
   fw_mahony_attitude_deg(&s, rpy);
-  assert_near(rpy[1], 10.0, 0.01);
+  assert_near(rpy[1], 10.0 - tilt_error_deg(10.0, 22.5), 0.01); /* 10.06: the integral overshoot */
+  assert_true(rpy[1] > 10.03);
 }
 
 static void test_yaw_integration_and_wrap(void **state) {

@@ -11,8 +11,8 @@ enum { M1, M2, M3, M4 };
 
 /* One 500 Hz attitude + rate update from a fresh controller; returns the mixed motors. */
 static void attitude_to_motors(const double desired_deg[3], const double attitude_deg[3],
-                               const double gyro_dps[3], const double *rate_override,
-                               double thrust, fw_control *control, int32_t motors[4]) {
+                               const double gyro_dps[3], const double *rate_override, double thrust,
+                               fw_control *control, int32_t motors[4]) {
   fw_controller_params p;
   fw_controller_params_default(&p);
   fw_attitude_state s;

@@ -6,9 +6,9 @@
 
 #include "fw_params.h"
 
-static const cfs_param_table *const tables[] = {
-    &fw_controller_param_table, &fw_sensors_param_table, &fw_motor_param_table,
-    &fw_position_param_table, &fw_trajectory_param_table};
+static const cfs_param_table *const tables[] = {&fw_controller_param_table, &fw_sensors_param_table,
+                                                &fw_motor_param_table, &fw_position_param_table,
+                                                &fw_trajectory_param_table};
 static const char *const sections[] = {"fw_controller", "fw_sensors", "fw_motor", "fw_position",
                                        "fw_trajectory"};
 
@@ -88,24 +88,21 @@ static void test_scenario_overrides(void **state) {
   fw_plant_params p;
   fw_motor_params_default(&p);
   char err[128];
-  assert_int_equal(cfs_params_set(&fw_motor_param_table, &p, "fw_motor.airframe", "cf20", err,
-                                  sizeof err),
-                   0);
+  assert_int_equal(
+      cfs_params_set(&fw_motor_param_table, &p, "fw_motor.airframe", "cf20", err, sizeof err), 0);
   assert_int_equal(p.airframe, FW_AIRFRAME_CF20);
   const fw_airframe_params *af = fw_plant_airframe(&p);
   assert_near(af->mass_kg, 0.0282, 0);
   assert_near(af->inertia_kgm2[2], 2.9262e-5, 0);
-  assert_int_equal(cfs_params_set(&fw_motor_param_table, &p, "fw_motor.cf20_mass", "0.031", err,
-                                  sizeof err),
-                   0);
+  assert_int_equal(
+      cfs_params_set(&fw_motor_param_table, &p, "fw_motor.cf20_mass", "0.031", err, sizeof err), 0);
   assert_near(fw_plant_airframe(&p)->mass_kg, 0.031, 0);
-  assert_int_equal(cfs_params_set(&fw_motor_param_table, &p, "fw_motor.airframe", "cf3", err,
-                                  sizeof err),
-                   -1);
+  assert_int_equal(
+      cfs_params_set(&fw_motor_param_table, &p, "fw_motor.airframe", "cf3", err, sizeof err), -1);
   fw_controller_params c;
   fw_controller_params_default(&c);
-  assert_int_equal(cfs_params_set(&fw_controller_param_table, &c, "fw_controller.rate_yaw_kp",
-                                  "99", err, sizeof err),
+  assert_int_equal(cfs_params_set(&fw_controller_param_table, &c, "fw_controller.rate_yaw_kp", "99",
+                                  err, sizeof err),
                    0);
   assert_near(c.rate[2].kp, 99.0, 0);
   fw_trajectory_params t;

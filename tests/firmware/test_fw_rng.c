@@ -96,10 +96,10 @@ static void test_gaussian_statistics(void **state) {
     within_one_sigma += fabs(z) < 1.0;
   }
   const double mean = sum / N_DRAWS, var = sum_sq / N_DRAWS - mean * mean;
-  assert_near(mean, 0.0, 4.0 / sqrt(N_DRAWS));                /* 0.0089 */
-  assert_near(sqrt(var), 1.0, 4.0 / sqrt(2.0 * N_DRAWS));    /* 0.0063 */
+  assert_near(mean, 0.0, 4.0 / sqrt(N_DRAWS));                   /* 0.0089 */
+  assert_near(sqrt(var), 1.0, 4.0 / sqrt(2.0 * N_DRAWS));        /* 0.0063 */
   assert_near(sum_4 / N_DRAWS, 3.0, 4.0 * sqrt(96.0 / N_DRAWS)); /* kurtosis 3, var(z^4) = 96 */
-  const double p = 0.682689492;                               /* P(|z| < 1) */
+  const double p = 0.682689492;                                  /* P(|z| < 1) */
   assert_near((double)within_one_sigma / N_DRAWS, p, 4.0 * sqrt(p * (1 - p) / N_DRAWS));
 }
 
@@ -120,11 +120,21 @@ static double correlation(fw_rng_key (*make_a)(uint64_t), fw_rng_key (*make_b)(u
          sqrt((saa / n - sa / n * sa / n) * (sbb / n - sb / n * sb / n));
 }
 
-static fw_rng_key gyro_v0(uint64_t t) { return (fw_rng_key){3, 0, FW_RNG_STREAM_GYRO, t}; }
-static fw_rng_key accel_v0(uint64_t t) { return (fw_rng_key){3, 0, FW_RNG_STREAM_ACCEL, t}; }
-static fw_rng_key gyro_v1(uint64_t t) { return (fw_rng_key){3, 1, FW_RNG_STREAM_GYRO, t}; }
-static fw_rng_key gyro_next_tick(uint64_t t) { return (fw_rng_key){3, 0, FW_RNG_STREAM_GYRO, t + 1}; }
-static fw_rng_key gyro_seed4(uint64_t t) { return (fw_rng_key){4, 0, FW_RNG_STREAM_GYRO, t}; }
+static fw_rng_key gyro_v0(uint64_t t) {
+  return (fw_rng_key){3, 0, FW_RNG_STREAM_GYRO, t};
+}
+static fw_rng_key accel_v0(uint64_t t) {
+  return (fw_rng_key){3, 0, FW_RNG_STREAM_ACCEL, t};
+}
+static fw_rng_key gyro_v1(uint64_t t) {
+  return (fw_rng_key){3, 1, FW_RNG_STREAM_GYRO, t};
+}
+static fw_rng_key gyro_next_tick(uint64_t t) {
+  return (fw_rng_key){3, 0, FW_RNG_STREAM_GYRO, t + 1};
+}
+static fw_rng_key gyro_seed4(uint64_t t) {
+  return (fw_rng_key){4, 0, FW_RNG_STREAM_GYRO, t};
+}
 
 static void test_streams_are_uncorrelated(void **state) {
   (void)state;

@@ -36,3 +36,6 @@ cfsim_paper_object_test(ode_lemniscate_authors_log paper/lemniscate
 cfsim_integration_test(fused_equals_distributed test_fused.sh 400)
 cfsim_integration_test(runtime_kill9 test_kill9.sh 60)
 cfsim_integration_test(runtime_refusals test_refusals.sh 90)
+
+# Issue 7: multi-host over network namespaces (unicast LAN configuration), and docker/.
+cfsim_integration_test(multihost_namespaces test_multihost.sh 240)

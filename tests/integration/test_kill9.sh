@@ -9,11 +9,9 @@
 RUN="$WORK/run"
 track_pid_file "$RUN/pids"
 # 2,000,000 rows of 240 Hz: hours of simulated time, so the run is surely still going at the
-# kill. Lease 0.5 s rather than the default 0.25 s: on this shared 2-core machine a starved but
-# live process can miss a 0.25 s lease and be declared gone; 0.5 s still detects a kill well
-# within the 1 s asked for.
-start launcher "$BIN/cfsim-launch" test/chain --isolate --out "$RUN" --set run.rows=2000000 \
-  --set run.lease_s=0.5
+# kill. The default lease (0.25 s) and the time-master's confirmation of a loss (one more
+# lease, so a starved but live process is not declared gone) must catch it within 1 s.
+start launcher "$BIN/cfsim-launch" test/chain --isolate --out "$RUN" --set run.rows=2000000
 # timemaster, chain_a..chain_d, recorder
 wait_lines "$RUN/pids" 6 10000 || fail_show "no complete $RUN/pids within 10 s"
 wait_growing "$RUN/run.cbor" 10000 || fail_show "the run is not progressing (run.cbor does not grow)"

@@ -13,6 +13,10 @@
 . "$(dirname "$0")/lib.sh"
 
 SCENARIO=paper/lemniscate
+# Lease 0.5 s rather than the default 0.25 s (as test_kill9.sh): on this shared 2-core machine a
+# starved but live process can miss a 0.25 s lease. The lease changes no result (the log is
+# still compared with loopback) and still detects a lost host well within the 2 s asked for.
+LEASE=(--set run.lease_s=0.5)
 HOSTS=(a b c d)
 NS_BR="cfsim-br-$$"
 declare -A NS ADDR
@@ -74,7 +78,7 @@ run_hosts() {
     trace="$2"
     shift 2
   fi
-  "$BIN/cfsim-launch" "$SCENARIO" --out "$dir" --hosts "$WORK/hosts" --print "$@" \
+  "$BIN/cfsim-launch" "$SCENARIO" --out "$dir" --hosts "$WORK/hosts" --print "${LEASE[@]}" "$@" \
     >"$dir.commands" || fail "cfsim-launch --hosts --print failed"
   if [ -n "$trace" ]; then
     sed -i "s|</Domain>|  <Tracing><Category>trace</Category><OutputFile>$trace/\${CYCLONEDDS_PID}.log</OutputFile></Tracing>\n  </Domain>|" \
@@ -99,12 +103,33 @@ run_hosts() {
   [ "${#RUN_PIDS[@]}" -eq 7 ] || fail "expected 7 processes, the launcher printed ${#RUN_PIDS[@]}"
 }
 
-# wait_run MS: every process of the run ends within MS ms; prints the slowest's time.
+# wait_run MS [T0]: every process of the run ends within MS ms; with T0 (now_ms), sets GONE_MS
+# to "name=ms ..." (when each was first seen gone, after T0).
+GONE_MS=""
 wait_run() {
-  local i
-  for i in "${!RUN_PIDS[@]}"; do
-    wait_gone "${RUN_PIDS[$i]}" "$1" || fail_show "${RUN_NAMES[$i]} still running after $1 ms"
+  local deadline=$(($(now_ms) + $1)) i left
+  local -A gone=()
+  GONE_MS=""
+  while :; do
+    left=0
+    for i in "${!RUN_PIDS[@]}"; do
+      [ -n "${gone[$i]:-}" ] && continue
+      if kill -0 "${RUN_PIDS[$i]}" 2>/dev/null; then
+        left=$((left + 1))
+      else
+        gone[$i]=$(($(now_ms) - ${2:-0}))
+      fi
+    done
+    [ "$left" -eq 0 ] && break
+    if [ "$(now_ms)" -ge "$deadline" ]; then
+      for i in "${!RUN_PIDS[@]}"; do
+        [ -n "${gone[$i]:-}" ] || echo "still running after $1 ms: ${RUN_NAMES[$i]} (pid ${RUN_PIDS[$i]})" >&2
+      done
+      fail_show "processes of the run did not end within $1 ms"
+    fi
+    sleep 0.02
   done
+  for i in "${!RUN_PIDS[@]}"; do GONE_MS+="${RUN_NAMES[$i]}=${gone[$i]} "; done
 }
 
 # exit status of every process of the run: "name=rc ..."
@@ -159,8 +184,8 @@ cmp "$WORK/mh/run.cbor" "$WORK/loop/run.cbor" || fail "multi-host log differs fr
 echo "multi-host == loopback: byte-identical run.cbor ($(stat -c %s "$WORK/mh/run.cbor") bytes); multi-host run ${mh_ms} ms, $sent_lossless packets on the links"
 
 # --- 2. 10% loss on every host's link. Cyclone's trace (added to the launcher's per-host
-# configurations for this run only) logs "rexmit#N" for every N samples a writer resends in
-# answer to a reader's NACK: their sum is the retransmit count.
+# configurations for this run only) logs "rexmit#N" whenever a writer answers a reader's NACK
+# with N messages (the lost samples again, or a gap): their sum is the retransmit count.
 nft_links 'numgen random mod 10 == 0 counter name "dropped" drop'
 mkdir -p "$WORK/trace"
 t0=$(now_ms)
@@ -177,7 +202,8 @@ rexmit=$(cat "$WORK"/trace/*.log | grep -o ' rexmit#[0-9]*' | awk -F'#' '{ n += 
 [ "$dropped" -gt 0 ] || fail "nftables dropped no packet"
 [ "$rexmit" -gt 0 ] || fail "packets were dropped but Cyclone's trace shows no retransmit"
 echo "10% loss: byte-identical to loopback; nftables dropped $dropped of $sent packets" \
-  "($sent_lossless without loss); Cyclone retransmitted $rexmit samples (trace rexmit#); run ${loss_ms} ms traced"
+  "($sent_lossless without loss); Cyclone resent $rexmit messages in answer to NACKs" \
+  "(sum of rexmit#N in its trace); run ${loss_ms} ms, traced"
 nft_links accept
 
 # --- 3. cut host c's link mid-run (paced to wall clock, so the run is surely still going)
@@ -199,10 +225,10 @@ case "$reason" in
     grep -qF "(liveliness lost)" <<<"$reason" || fail_show "reason is not a lost participant: $reason" ;;
   *) fail_show "the abort does not name a participant of host c: $reason" ;;
 esac
-wait_run 10000
-gone_ms=$(($(now_ms) - t0))
+wait_run 10000 "$t0"
 exits="$(run_exits)"
-echo "every process exited ${gone_ms} ms after the cut: $exits"
+echo "every process exited; ms after the cut: $GONE_MS"
+echo "exit codes: $exits"
 case "$exits" in timemaster=3\ *) ;; *) fail_show "time-master exit is not 3 (aborted): $exits" ;; esac
 for name in trajectory physics controller sensors estimator recorder; do
   grep -qE "(^| )$name=0 " <<<"$exits" && fail_show "$name exited 0 from an aborted run"
