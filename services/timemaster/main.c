@@ -95,8 +95,9 @@ static int fail(master *M, const char *participant, int64_t tick, const char *fm
   if (tick >= 0) fprintf(stderr, ME ": run aborted at tick %" PRId64 ": %s\n", tick, reason);
   else fprintf(stderr, ME ": run aborted: %s\n", reason);
   write_summary(M, "aborted", reason, M->horizon);
-  /* give the Abort a moment to reach everyone before our writers disappear */
-  if (M->w_abort > 0) dds_sleepfor(DDS_MSECS(200));
+  /* the Abort must reach everyone before our writers disappear (bounded: a dead reader never
+   * acknowledges) */
+  if (M->w_abort > 0) dds_wait_for_acks(M->w_abort, DDS_MSECS(500));
   return CFS_EXIT_ABORTED;
 }
 
@@ -505,10 +506,10 @@ int main(int argc, char **argv) {
   dds_entity_t rc_prog = dds_create_readcondition(M.r_prog, DDS_ANY_STATE);
   dds_waitset_attach(M.ws, rc_reg, 0);
   dds_waitset_attach(M.ws, rc_prog, 1);
+  /* liveliness is watched on the registration writers (one per participant); the status is
+   * read in check_liveliness, which also resets the trigger */
   dds_set_status_mask(M.r_reg, DDS_LIVELINESS_CHANGED_STATUS);
-  dds_set_status_mask(M.r_prog, DDS_LIVELINESS_CHANGED_STATUS);
   dds_waitset_attach(M.ws, M.r_reg, 2);
-  dds_waitset_attach(M.ws, M.r_prog, 3);
   M.horizon = -1;
   M.suspect = -1;
 
