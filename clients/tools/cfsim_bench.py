@@ -79,15 +79,23 @@ def main():
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                                   "..", "..", "build", "bin"))
     ap.add_argument("--quick", action="store_true", help="skip swarm/64")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median is kept)")
     a = ap.parse_args()
     src = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
     work = tempfile.mkdtemp(prefix="cfsim-bench.")
-    result = {"machine": machine(), "runs": {}}
+    result = {"machine": machine(), "load_average_start": os.getloadavg()[0], "runs": {}}
 
     def record(label, scenario, *args):
-        summary, procs = run(a.bin, os.path.join(work, label.replace("/", "-")), scenario, *args)
+        # the median of a few runs: single runs on a shared machine scatter widely
+        runs = []
+        for k in range(a.repeat):
+            out = os.path.join(work, label.replace("/", "-").replace(" ", "_") + f".{k}")
+            runs.append(run(a.bin, out, scenario, *args))
+        runs.sort(key=lambda r: r[0]["real_time_factor"])
+        summary, procs = runs[len(runs) // 2]
         result["runs"][label] = {
-            "scenario": scenario, "args": list(args), "mode": summary["mode"],
+            "scenario": scenario, "args": list(args), "mode": summary["mode"], "repeats": a.repeat,
+            "rtf_all": [r[0]["real_time_factor"] for r in runs],
             "window_ticks": summary["window_ticks"], "sim_time_s": summary["sim_time_s"],
             "wall_time_s": summary["wall_time_s"], "real_time_factor": summary["real_time_factor"],
             "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
@@ -99,6 +107,8 @@ def main():
     record("lemniscate distributed window 1", "paper/lemniscate", "--window", "1")
     dflt = record("lemniscate distributed default window", "paper/lemniscate")
     record("lemniscate fused", "paper/lemniscate", "--fused")
+    record("lemniscate fused, no log", "paper/lemniscate", "--fused", "--set", "run.record=0")
+    record("lemniscate distributed, no log", "paper/lemniscate", "--set", "run.record=0")
     for n in (4, 16) + (() if a.quick else (64,)):
         record(f"swarm/{n} distributed", f"swarm/{n}")
 
@@ -117,7 +127,8 @@ def main():
         json.dump(result, f, indent=2)
 
     m = result["machine"]
-    print(f"machine: {m['cores']} cores, {m['cpu']}, Linux {m['kernel']}")
+    print(f"machine: {m['cores']} cores, {m['cpu']}, Linux {m['kernel']}, load average "
+          f"{os.getloadavg()[0]:.1f} at the end")
     print(f"{'run':42s} {'RTF':>9s} {'wall s':>8s}")
     for label, r in result["runs"].items():
         print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f}")
