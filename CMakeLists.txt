@@ -49,7 +49,7 @@ endif()
 # Order matters: libraries first, then services and clients that link them, then tests.
 foreach(dir
     services/runtime
-    services/physics services/controller services/sensors services/estimator
+    services/physics services/firmware services/controller services/sensors services/estimator
     services/odemodel services/timemaster services/gateway
     clients/trajectory clients/recorder clients/launcher clients/tools)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
