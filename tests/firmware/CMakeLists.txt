@@ -1,8 +1,4 @@
 # cmocka unit tests of the cf2-firmware profile's model parts, and a single-process closed loop.
-# The top-level list does not name services/firmware yet; add it from here until it does.
-if(NOT TARGET cfsim_firmware_model)
-  add_subdirectory(${CMAKE_SOURCE_DIR}/services/firmware ${CMAKE_BINARY_DIR}/services/firmware)
-endif()
 
 set(FIRMWARE_TESTS
     test_fw_lpf2p:cfsim_firmware_model
