@@ -2,7 +2,7 @@
 add_library(cfsim_trajectory_model STATIC trajectory.c)
 target_include_directories(cfsim_trajectory_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                          ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_trajectory_model PUBLIC cfsim_paper_pid m)
+target_link_libraries(cfsim_trajectory_model PUBLIC cfsim_paper_pid cfsim_param m)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_trajectory_service STATIC trajectory_service.c)

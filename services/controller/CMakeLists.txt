@@ -7,7 +7,7 @@ add_library(cfsim_controller_model STATIC controller_params.c attitude_controlle
                                           power_distribution.c)
 target_include_directories(cfsim_controller_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                          ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_controller_model PUBLIC cfsim_paper_pid)
+target_link_libraries(cfsim_controller_model PUBLIC cfsim_paper_pid cfsim_param)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_controller_service STATIC controller_service.c)

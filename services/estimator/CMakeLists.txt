@@ -2,7 +2,7 @@
 add_library(cfsim_estimator_model STATIC mahony.c)
 target_include_directories(cfsim_estimator_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                         ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_estimator_model PUBLIC m)
+target_link_libraries(cfsim_estimator_model PUBLIC cfsim_param m)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_estimator_service STATIC estimator_service.c)

@@ -5,7 +5,7 @@ add_library(cfsim_firmware_model STATIC
     fw_attitude.c fw_position.c fw_controller.c fw_stabilizer.c fw_trajectory.c fw_params.c)
 target_include_directories(cfsim_firmware_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                        ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_firmware_model PUBLIC cfsim_attitude_math m)
+target_link_libraries(cfsim_firmware_model PUBLIC cfsim_attitude_math cfsim_param m)
 
 # The rigid body: the firmware motors and ground effect on the physics service's Bullet world.
 add_library(cfsim_firmware_plant STATIC fw_plant.c)

@@ -3,26 +3,6 @@
 #include <string.h>
 
 /* Fills a params struct from its table's defaults (the lead folds this into the runtime). */
-static void params_fill_defaults(const cfs_param_table *t, void *params) {
-  memset(params, 0, t->struct_size);
-  for (size_t i = 0; i < t->n_defs; i++) {
-    const cfs_param_def *d = &t->defs[i];
-    char *field = (char *)params + d->offset;
-    if (d->type == CFS_PARAM_DOUBLE) {
-      memcpy(field, &d->def, sizeof(double));
-    } else if (d->type == CFS_PARAM_INT) {
-      const long v = (long)d->def;
-      memcpy(field, &v, sizeof v);
-    } else if (d->type == CFS_PARAM_ENUM) {
-      const int v = (int)d->def;
-      memcpy(field, &v, sizeof v);
-    } else {
-      strncpy(field, d->def_str ? d->def_str : "", CFS_PARAM_STRLEN - 1);
-      field[CFS_PARAM_STRLEN - 1] = '\0';
-    }
-  }
-}
-
 #define TABLE(name, section, defs, type)                                                           \
   const cfs_param_table name = {section, defs, sizeof defs / sizeof defs[0], sizeof(type)}
 
@@ -230,19 +210,19 @@ static const cfs_param_def trajectory_defs[] = {
 TABLE(fw_trajectory_param_table, "fw_trajectory", trajectory_defs, fw_trajectory_params);
 
 void fw_controller_params_default(fw_controller_params *p) {
-  params_fill_defaults(&fw_controller_param_table, p);
+  cfs_params_default(&fw_controller_param_table, p);
 }
 void fw_sensors_params_default(fw_imu_params *p) {
-  params_fill_defaults(&fw_sensors_param_table, p);
+  cfs_params_default(&fw_sensors_param_table, p);
 }
 void fw_motor_params_default(fw_plant_params *p) {
-  params_fill_defaults(&fw_motor_param_table, p);
+  cfs_params_default(&fw_motor_param_table, p);
 }
 void fw_position_params_default(fw_position_params *p) {
-  params_fill_defaults(&fw_position_param_table, p);
+  cfs_params_default(&fw_position_param_table, p);
 }
 void fw_trajectory_params_default(fw_trajectory_params *p) {
-  params_fill_defaults(&fw_trajectory_param_table, p);
+  cfs_params_default(&fw_trajectory_param_table, p);
 }
 
 void fw_params_default(fw_params *p) {

@@ -4,7 +4,7 @@
 add_library(cfsim_odemodel_model STATIC kooi_ode.c)
 target_include_directories(cfsim_odemodel_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                        ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_odemodel_model PUBLIC m)
+target_link_libraries(cfsim_odemodel_model PUBLIC cfsim_param m)
 
 # --- DDS service executable (cfsim-odemodel): the lead appends it below this line ---
 add_library(cfsim_odemodel_service STATIC odemodel_service.c)

@@ -45,29 +45,8 @@ const cfs_param_table kooi_ode_param_table = {
     sizeof(kooi_ode_params)};
 
 /* Fill a params struct from a table's defaults (the lead folds this into the runtime later). */
-static void params_fill_defaults(const cfs_param_table *table, void *params) {
-  char *base = params;
-  for (size_t i = 0; i < table->n_defs; i++) {
-    const cfs_param_def *d = &table->defs[i];
-    switch (d->type) {
-    case CFS_PARAM_DOUBLE:
-      *(double *)(base + d->offset) = d->def;
-      break;
-    case CFS_PARAM_INT:
-      *(long *)(base + d->offset) = (long)d->def;
-      break;
-    case CFS_PARAM_ENUM:
-      *(int *)(base + d->offset) = (int)d->def;
-      break;
-    case CFS_PARAM_STRING:
-      /* kooi_ode has no string parameters */
-      break;
-    }
-  }
-}
-
 void kooi_ode_params_default(kooi_ode_params *p) {
-  params_fill_defaults(&kooi_ode_param_table, p);
+  cfs_params_default(&kooi_ode_param_table, p);
 }
 
 double kooi_ode_force_to_pwm(const kooi_ode_params *p, double force_n) {

@@ -6,7 +6,7 @@ target_link_libraries(cfsim_attitude_math PUBLIC m)
 add_library(cfsim_physics_model STATIC rotor.c physics_model.c bullet_world.cpp)
 target_include_directories(cfsim_physics_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                       ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math PkgConfig::BULLET m)
+target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math cfsim_param PkgConfig::BULLET m)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_physics_service STATIC physics_service.c)

@@ -47,28 +47,9 @@ static const cfs_param_def physics_defs[] = {
 const cfs_param_table physics_param_table = {
     "physics", physics_defs, sizeof physics_defs / sizeof physics_defs[0], sizeof(physics_params)};
 
-static void params_fill_defaults(const cfs_param_table *t, void *params) {
-  for (size_t i = 0; i < t->n_defs; i++) {
-    const cfs_param_def *d = &t->defs[i];
-    char *field = (char *)params + d->offset;
-    if (d->type == CFS_PARAM_DOUBLE) {
-      memcpy(field, &d->def, sizeof(double));
-    } else if (d->type == CFS_PARAM_INT) {
-      const long v = (long)d->def;
-      memcpy(field, &v, sizeof v);
-    } else if (d->type == CFS_PARAM_ENUM) {
-      const int v = (int)d->def;
-      memcpy(field, &v, sizeof v);
-    } else {
-      strncpy(field, d->def_str ? d->def_str : "", CFS_PARAM_STRLEN - 1);
-      field[CFS_PARAM_STRLEN - 1] = '\0';
-    }
-  }
-}
-
 void physics_params_default(physics_params *p) {
   memset(p, 0, sizeof *p);
-  params_fill_defaults(&physics_param_table, p);
+  cfs_params_default(&physics_param_table, p);
 }
 
 void physics_inertia(const physics_params *p, double inertia[3]) {

@@ -1,7 +1,11 @@
 # cfsim_core: DDS-free shared code (parameters, scenarios, schedule arithmetic, CBOR log).
 # cfsim_runtime: the DDS participant lifecycle every service links.
 # cfsim_registry: every parameter table, for whole-scenario checks (launcher, time-master).
-set(CORE_SOURCES cfs_param.c cfs_scenario.c cfs_sched.c cfs_run.c)
+# cfsim_param: the parameter-table helpers alone (no dependencies), for the model libraries.
+add_library(cfsim_param STATIC cfs_param.c)
+target_include_directories(cfsim_param PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+set(CORE_SOURCES cfs_scenario.c cfs_sched.c cfs_run.c)
 foreach(src cfs_log.c cfs_export.c)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT CFSIM_SKIP_${src})
     list(APPEND CORE_SOURCES ${src})
@@ -9,7 +13,7 @@ foreach(src cfs_log.c cfs_export.c)
 endforeach()
 add_library(cfsim_core STATIC ${CORE_SOURCES})
 target_include_directories(cfsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(cfsim_core PUBLIC PkgConfig::CBOR PkgConfig::YAML m)
+target_link_libraries(cfsim_core PUBLIC cfsim_param PkgConfig::CBOR PkgConfig::YAML m)
 
 add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c cfs_runlog.c cfs_fused.c
   ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)

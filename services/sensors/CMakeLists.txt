@@ -2,7 +2,7 @@
 add_library(cfsim_sensors_model STATIC sensors_params.c accelerometer.c gyro.c)
 target_include_directories(cfsim_sensors_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                       ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_sensors_model PUBLIC cfsim_attitude_math m)
+target_link_libraries(cfsim_sensors_model PUBLIC cfsim_attitude_math cfsim_param m)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_sensors_service STATIC sensors_service.c)
