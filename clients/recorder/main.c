@@ -91,7 +91,11 @@ int main(int argc, char **argv) {
     switch (c) {
     case 's': scenario = optarg; break;
     case 'S':
-      if (n_sets < 64) sets[n_sets++] = optarg;
+      if (n_sets == 64) {
+        fprintf(stderr, ME ": too many --set options (at most 64)\n");
+        return CFS_EXIT_USAGE;
+      }
+      sets[n_sets++] = optarg;
       break;
     case 'n': name = optarg; break;
     case 'l': log_path = optarg; break;
