@@ -6,6 +6,7 @@ target_link_libraries(cfsim_trajectory_model PUBLIC cfsim_paper_pid cfsim_param 
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_trajectory_service STATIC trajectory_service.c)
-target_link_libraries(cfsim_trajectory_service PUBLIC cfsim_trajectory_model cfsim_runtime)
+target_link_libraries(cfsim_trajectory_service PUBLIC cfsim_trajectory_model cfsim_firmware_model
+                      cfsim_runtime)
 add_executable(cfsim-trajectory main.c)
 target_link_libraries(cfsim-trajectory PRIVATE cfsim_trajectory_service)

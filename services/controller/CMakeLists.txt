@@ -11,6 +11,6 @@ target_link_libraries(cfsim_controller_model PUBLIC cfsim_paper_pid cfsim_param)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_controller_service STATIC controller_service.c)
-target_link_libraries(cfsim_controller_service PUBLIC cfsim_controller_model cfsim_runtime)
+target_link_libraries(cfsim_controller_service PUBLIC cfsim_controller_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-controller main.c)
 target_link_libraries(cfsim-controller PRIVATE cfsim_controller_service)

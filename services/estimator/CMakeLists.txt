@@ -6,6 +6,6 @@ target_link_libraries(cfsim_estimator_model PUBLIC cfsim_param m)
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_estimator_service STATIC estimator_service.c)
-target_link_libraries(cfsim_estimator_service PUBLIC cfsim_estimator_model cfsim_runtime)
+target_link_libraries(cfsim_estimator_service PUBLIC cfsim_estimator_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-estimator main.c)
 target_link_libraries(cfsim-estimator PRIVATE cfsim_estimator_service)

@@ -10,6 +10,6 @@ target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math cfsim_param
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_physics_service STATIC physics_service.c)
-target_link_libraries(cfsim_physics_service PUBLIC cfsim_physics_model cfsim_runtime)
+target_link_libraries(cfsim_physics_service PUBLIC cfsim_physics_model cfsim_firmware_plant cfsim_runtime)
 add_executable(cfsim-physics main.c)
 target_link_libraries(cfsim-physics PRIVATE cfsim_physics_service)

@@ -6,6 +6,7 @@
 #include "cfs_scenario.h"
 
 static const char *const object_choices[] = {"whitebox", "ode", "none", NULL};
+static const char *const profile_choices[] = {"paper2022", "cf2firmware", NULL};
 static const char *const exec_choices[] = {"listener", "waitset", NULL};
 static const char *const bad_input_choices[] = {"abort", "drop", NULL};
 
@@ -13,6 +14,9 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_E(cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
                 "engine-specific object: whitebox (physics, controller, sensors, estimator), "
                 "ode (odemodel) or none"),
+    CFS_PARAM_E(cfs_run_params, profile, "profile", CFS_PROFILE_PAPER2022, profile_choices,
+                "models of the white-box services and the trajectory client: paper2022 (the "
+                "paper's) or cf2firmware (the Crazyflie firmware's, 1 kHz, services/firmware)"),
     CFS_PARAM_I(cfs_run_params, seed, "run.seed", 1, "random seed"),
     CFS_PARAM_I(cfs_run_params, rows, "run.rows", 240,
                 "run length in rows of run.row_rate_hz (trajectory.rows overrides)"),

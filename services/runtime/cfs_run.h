@@ -12,6 +12,10 @@ enum { CFS_EXIT_OK = 0, CFS_EXIT_ERROR = 1, CFS_EXIT_USAGE = 2, CFS_EXIT_ABORTED
 
 typedef enum { CFS_OBJECT_WHITEBOX, CFS_OBJECT_ODE, CFS_OBJECT_NONE } cfs_object;
 
+/* Which models the white-box services and the trajectory client run: the paper's
+ * (paper-2022.md) or the Crazyflie firmware's (services/firmware, cf2-firmware.md). */
+typedef enum { CFS_PROFILE_PAPER2022, CFS_PROFILE_CF2FIRMWARE } cfs_profile;
+
 /* listener: step inside DDS's data callbacks (fewer thread wake-ups); waitset: a blocking loop. */
 typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
 
@@ -22,6 +26,7 @@ typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 
 typedef struct {
   int object;                 /* cfs_object: which engine-specific participants run */
+  int profile;                /* cfs_profile: which models those participants run */
   long seed;                  /* random seed handed to every participant */
   long rows;                  /* run length in rows of row_rate_hz (trajectory.rows wins) */
   long row_rate_hz;           /* rate of the exported rows */

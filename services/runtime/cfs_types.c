@@ -17,8 +17,9 @@ static const cfs_field_desc state_fields[] = {
 static const cfs_field_desc imu_fields[] = {F(cfsim_Imu, acc_ms2, -1e4, 1e4),
                                             F(cfsim_Imu, gyro_rads, -1e4, 1e4)};
 static const cfs_field_desc attitude_fields[] = {F(cfsim_Attitude, rpy_deg, -360, 360)};
-/* attitude set points within +-90 deg, thrust within the PWM range */
-static const cfs_field_desc setpoint_fields[] = {F(cfsim_Setpoint, rpy_deg, -90, 90),
+/* attitude set points within +-180 deg (an absolute yaw set point, cf2firmware), thrust within
+ * the PWM range */
+static const cfs_field_desc setpoint_fields[] = {F(cfsim_Setpoint, rpy_deg, -180, 180),
                                                  F(cfsim_Setpoint, thrust_pwm, 0, 65535),
                                                  F(cfsim_Setpoint, target_pos_m, -1e4, 1e4)};
 static const cfs_field_desc motors_fields[] = {F(cfsim_Motors, pwm, 0, 65535)};

@@ -6,6 +6,6 @@ target_link_libraries(cfsim_sensors_model PUBLIC cfsim_attitude_math cfsim_param
 
 # The DDS participant: a thin adapter over the model, and its one-line executable.
 add_library(cfsim_sensors_service STATIC sensors_service.c)
-target_link_libraries(cfsim_sensors_service PUBLIC cfsim_sensors_model cfsim_runtime)
+target_link_libraries(cfsim_sensors_service PUBLIC cfsim_sensors_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-sensors main.c)
 target_link_libraries(cfsim-sensors PRIVATE cfsim_sensors_service)

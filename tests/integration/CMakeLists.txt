@@ -39,3 +39,6 @@ cfsim_integration_test(runtime_refusals test_refusals.sh 90)
 
 # Issue 7: multi-host over network namespaces (unicast LAN configuration), and docker/.
 cfsim_integration_test(multihost_namespaces test_multihost.sh 240)
+
+# Issue 8: the cf2-firmware profile as lockstep processes, every firmware/* scenario.
+cfsim_integration_test(firmware_profile test_firmware.sh 120)
