@@ -560,10 +560,10 @@ static int copy_run_dir(const host_plan *hp, const char *dir, const char *scn, c
                         size_t errlen) {
   for (int k = 0; k < hp->n; k++) {
     const run_host *h = &hp->h[k];
-    char target[700];
+    char target[700], mkdir_cmd[800] = "mkdir -p ";
     snprintf(target, sizeof target, "%s:%s/", h->address, dir);
-    char *mk[] = {"ssh", "-n",        "-o", "BatchMode=yes", (char *)h->address, "mkdir",
-                  "-p",  (char *)dir, NULL};
+    shell_word(mkdir_cmd, sizeof mkdir_cmd, dir);
+    char *mk[] = {"ssh", "-n", "-o", "BatchMode=yes", (char *)h->address, mkdir_cmd, NULL};
     char *cp[] = {"scp", "-q", "-o", "BatchMode=yes", (char *)scn, (char *)h->config, target, NULL};
     if (run_to_end(mk) != 0 || run_to_end(cp) != 0) {
       snprintf(err, errlen, "cannot copy the run directory to host %s (%s) over ssh", h->name,

@@ -39,6 +39,7 @@ cfsim_integration_test(runtime_refusals test_refusals.sh 90)
 
 # Issue 7: multi-host over network namespaces (unicast LAN configuration), and docker/.
 cfsim_integration_test(multihost_namespaces test_multihost.sh 240)
+cfsim_integration_test(docker_compose test_docker.sh 120)
 
 # Issue 8: the cf2-firmware profile as lockstep processes, every firmware/* scenario.
 cfsim_integration_test(firmware_profile test_firmware.sh 120)

@@ -5,58 +5,24 @@
 #   a: timemaster, trajectory   b: physics   c: controller, sensors, estimator   d: recorder
 # 1. the multi-host log is byte-identical to a loopback run of the same resolved scenario;
 # 2. with nftables dropping 10% of the packets every host sends on its link: still identical;
-#    prints how many packets were dropped, hence recovered by DDS retransmission;
+#    prints the packets dropped (nft counters) and the retransmits (Cyclone's trace);
 # 3. host c's link cut mid-run: the time-master aborts within 2 s naming a participant of c,
-#    and every process exits (by PID), none hangs.
+#    and every process exits (by PID), none hangs;
+# 4. the launcher's ssh path, with a stand-in for ssh: the same log.
 # Everything stays inside the namespaces (private addresses, no route out); the namespaces are
 # removed on exit, also on failure. Skips only where the kernel refuses network namespaces.
 . "$(dirname "$0")/lib.sh"
+. "$(dirname "$0")/netns.sh"
 
 SCENARIO=paper/lemniscate
-# Lease 0.5 s rather than the default 0.25 s (as test_kill9.sh): on this shared 2-core machine a
-# starved but live process can miss a 0.25 s lease. The lease changes no result (the log is
-# still compared with loopback) and still detects a lost host well within the 2 s asked for.
-LEASE=(--set run.lease_s=0.5)
+# The runs that compare logs use a 1 s lease: under heavy load (ctest -j2 on this shared 2-core
+# machine) a starved but live process can miss the default 0.25 s one, and the lease changes
+# no result (the log is still compared with a loopback run). The cut case keeps the default,
+# since it measures how fast a lost host is noticed.
+SLOW_LEASE=(--set run.lease_s=1)
 HOSTS=(a b c d)
-NS_BR="cfsim-br-$$"
-declare -A NS ADDR
-for i in 0 1 2 3; do
-  h="${HOSTS[$i]}"
-  NS[$h]="cfsim-$h-$$"
-  ADDR[$h]="10.231.0.$((i + 1))"
-done
-CREATED=()
-
-remove_namespaces() {
-  local ns
-  for ns in "${CREATED[@]:-}"; do [ -n "$ns" ] && ip netns del "$ns" 2>/dev/null || true; done
-}
-trap 'stop_started; remove_namespaces; rm -rf "$WORK"' EXIT
-
-command -v ip >/dev/null || fail "no 'ip' (iproute2; ./cfsim installs it)"
 command -v nft >/dev/null || fail "no 'nft' (nftables; ./cfsim installs it): cannot run the packet-loss case"
-
-# --- the network: bridge namespace with br0, one veth link per host namespace
-if ! ip netns add "$NS_BR" 2>"$WORK/netns.err"; then
-  echo "SKIP: the kernel refuses network namespaces: $(cat "$WORK/netns.err")"
-  exit 0
-fi
-CREATED+=("$NS_BR")
-ip -n "$NS_BR" link set lo up
-ip -n "$NS_BR" link add br0 type bridge || fail "cannot create a bridge in $NS_BR"
-ip -n "$NS_BR" link set br0 up
-for h in "${HOSTS[@]}"; do
-  ns="${NS[$h]}"
-  ip netns add "$ns" || fail "cannot create network namespace $ns"
-  CREATED+=("$ns")
-  # both ends are created inside namespaces: nothing appears in the test's own namespace
-  ip -n "$NS_BR" link add "port-$h" type veth peer name eth0 netns "$ns" || fail "veth for $h"
-  ip -n "$NS_BR" link set "port-$h" master br0 up
-  ip -n "$ns" link set lo up
-  ip -n "$ns" addr add "${ADDR[$h]}/24" dev eth0
-  ip -n "$ns" link set eth0 up
-done
-echo "network: bridge namespace $NS_BR, hosts ${HOSTS[*]} at 10.231.0.1-4/24"
+netns_hosts "${HOSTS[@]}"
 
 cat >"$WORK/hosts" <<EOF
 # name address participants
@@ -68,9 +34,7 @@ EOF
 
 # run_hosts DIR [--trace TDIR] [--set k=v]...: write DIR's per-host configurations with the
 # launcher (with --trace: plus Cyclone tracing into TDIR), start every printed command in its
-# host's namespace. Sets RUN_NAMES/RUN_PIDS (same order).
-RUN_NAMES=()
-RUN_PIDS=()
+# host's namespace.
 run_hosts() {
   local dir="$1" host="" line name trace=""
   shift
@@ -78,14 +42,13 @@ run_hosts() {
     trace="$2"
     shift 2
   fi
-  "$BIN/cfsim-launch" "$SCENARIO" --out "$dir" --hosts "$WORK/hosts" --print "${LEASE[@]}" "$@" \
+  "$BIN/cfsim-launch" "$SCENARIO" --out "$dir" --hosts "$WORK/hosts" --print "$@" \
     >"$dir.commands" || fail "cfsim-launch --hosts --print failed"
   if [ -n "$trace" ]; then
     sed -i "s|</Domain>|  <Tracing><Category>trace</Category><OutputFile>$trace/\${CYCLONEDDS_PID}.log</OutputFile></Tracing>\n  </Domain>|" \
       "$dir"/cyclonedds-*.xml
   fi
-  RUN_NAMES=()
-  RUN_PIDS=()
+  netns_new_run
   while IFS= read -r line; do
     case "$line" in
       "# host "*) read -r _ _ host _ <<<"$line" ;;
@@ -94,49 +57,11 @@ run_hosts() {
         [ -n "${NS[$host]:-}" ] || fail "command for unknown host '$host': $line"
         name="$(sed -n 's/.* --name \([^ ]*\).*/\1/p' <<<"$line")"
         name="${name:-timemaster}"
-        start "$(basename "$dir")_$name" ip netns exec "${NS[$host]}" bash -c "$line"
-        RUN_NAMES+=("$name")
-        RUN_PIDS+=("$!")
+        netns_start "$(basename "$dir")" "$name" "$host" "$line"
         ;;
     esac
   done <"$dir.commands"
   [ "${#RUN_PIDS[@]}" -eq 7 ] || fail "expected 7 processes, the launcher printed ${#RUN_PIDS[@]}"
-}
-
-# wait_run MS [T0]: every process of the run ends within MS ms; with T0 (now_ms), sets GONE_MS
-# to "name=ms ..." (when each was first seen gone, after T0).
-GONE_MS=""
-wait_run() {
-  local deadline=$(($(now_ms) + $1)) i left
-  local -A gone=()
-  GONE_MS=""
-  while :; do
-    left=0
-    for i in "${!RUN_PIDS[@]}"; do
-      [ -n "${gone[$i]:-}" ] && continue
-      if kill -0 "${RUN_PIDS[$i]}" 2>/dev/null; then
-        left=$((left + 1))
-      else
-        gone[$i]=$(($(now_ms) - ${2:-0}))
-      fi
-    done
-    [ "$left" -eq 0 ] && break
-    if [ "$(now_ms)" -ge "$deadline" ]; then
-      for i in "${!RUN_PIDS[@]}"; do
-        [ -n "${gone[$i]:-}" ] || echo "still running after $1 ms: ${RUN_NAMES[$i]} (pid ${RUN_PIDS[$i]})" >&2
-      done
-      fail_show "processes of the run did not end within $1 ms"
-    fi
-    sleep 0.02
-  done
-  for i in "${!RUN_PIDS[@]}"; do GONE_MS+="${RUN_NAMES[$i]}=${gone[$i]} "; done
-}
-
-# exit status of every process of the run: "name=rc ..."
-run_exits() {
-  local i out=""
-  for i in "${!RUN_PIDS[@]}"; do out+="${RUN_NAMES[$i]}=$(exit_of "${RUN_PIDS[$i]}") "; done
-  echo "$out"
 }
 
 # nft_links RULE: on every host, count the packets sent on its link (eth0) and pass them to
@@ -171,7 +96,7 @@ nft_total() {
 # --- 1. multi-host == loopback
 nft_links accept
 t0=$(now_ms)
-run_hosts "$WORK/mh"
+run_hosts "$WORK/mh" "${SLOW_LEASE[@]}"
 wait_run 120000
 exits="$(run_exits)"
 [ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
@@ -189,7 +114,7 @@ echo "multi-host == loopback: byte-identical run.cbor ($(stat -c %s "$WORK/mh/ru
 nft_links 'numgen random mod 10 == 0 counter name "dropped" drop'
 mkdir -p "$WORK/trace"
 t0=$(now_ms)
-run_hosts "$WORK/loss" --trace "$WORK/trace"
+run_hosts "$WORK/loss" --trace "$WORK/trace" "${SLOW_LEASE[@]}"
 wait_run 240000
 exits="$(run_exits)"
 [ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
@@ -211,7 +136,7 @@ run_hosts "$WORK/cut" --set run.realtime=1
 wait_growing "$WORK/cut/run.cbor" 15000 || fail_show "the run is not progressing (run.cbor does not grow)"
 [ ! -e "$WORK/cut/summary.json" ] || fail_show "the run ended before the cut"
 t0=$(now_ms)
-ip -n "$NS_BR" link set port-c down
+ip -n "$NS_BR" link set "${PORT[c]}" down
 until grep -qF '"exit": "aborted"' "$WORK/cut/summary.json" 2>/dev/null; do
   [ $(($(now_ms) - t0)) -lt 5000 ] || fail_show "no abort in summary.json 5 s after cutting host c"
   sleep 0.02
@@ -229,8 +154,40 @@ wait_run 10000 "$t0"
 exits="$(run_exits)"
 echo "every process exited; ms after the cut: $GONE_MS"
 echo "exit codes: $exits"
+for name in "${RUN_NAMES[@]}"; do echo "  $name: $(tail -n 1 "$WORK/cut_$name.log")"; done
 case "$exits" in timemaster=3\ *) ;; *) fail_show "time-master exit is not 3 (aborted): $exits" ;; esac
 for name in trajectory physics controller sensors estimator recorder; do
   grep -qE "(^| )$name=0 " <<<"$exits" && fail_show "$name exited 0 from an aborted run"
 done
+ip -n "$NS_BR" link set "${PORT[c]}" up # host c back for the next case
+
+# --- 4. the launcher's own ssh path (without --print), with a stand-in for ssh and scp: "ssh
+# [options] ADDRESS COMMAND" runs COMMAND in the namespace of the host with that address, scp
+# has nothing to copy (one file system). Real ssh (keys, -tt, SIGHUP) stays untested here.
+mkdir -p "$WORK/shim"
+{
+  echo '#!/usr/bin/env bash'
+  echo "echo \"ssh \$*\" >>'$WORK/ssh.log'"
+  echo 'while [ "${1:0:1}" = - ]; do [ "$1" = -o ] && shift; shift; done # options: ignored'
+  echo 'case "$1" in'
+  for h in "${HOSTS[@]}"; do echo "  ${ADDR[$h]}) ns=${NS[$h]} ;;"; done
+  echo '  *) echo "ssh stand-in: unknown host $1" >&2; exit 255 ;;'
+  echo 'esac'
+  echo 'shift; exec ip netns exec "$ns" bash -c "$*"'
+} >"$WORK/shim/ssh"
+printf '#!/bin/sh\necho "scp $*" >>"%s/ssh.log"\n' "$WORK" >"$WORK/shim/scp"
+chmod +x "$WORK/shim/ssh" "$WORK/shim/scp"
+track_pid_file "$WORK/ssh/pids"
+t0=$(now_ms)
+start ssh_launcher env PATH="$WORK/shim:$PATH" "$BIN/cfsim-launch" "$SCENARIO" --out "$WORK/ssh" \
+  --hosts "$WORK/hosts" "${SLOW_LEASE[@]}"
+wait_gone "$PID_ssh_launcher" 60000 || fail_show "the launcher (ssh path) still runs after 60 s"
+rc=$(exit_of "$PID_ssh_launcher")
+[ "$rc" -eq 0 ] || fail_show "the launcher (ssh path) exited $rc"
+none_alive "$WORK/ssh/pids"
+cmp "$WORK/ssh/run.cbor" "$WORK/loop/run.cbor" || fail "the ssh-path run's log differs from loopback"
+starts=$(grep -c "^ssh -n -tt -o BatchMode=yes 10.231.0.[1-4] cd $WORK/ssh && CYCLONEDDS_URI=" "$WORK/ssh.log" || true)
+[ "$starts" -eq 7 ] || fail_show "expected 7 process starts over ssh, saw $starts: $(cat "$WORK/ssh.log")"
+echo "ssh path (stand-in ssh): 4 hosts prepared, 7 processes started and supervised, run" \
+  "$(($(now_ms) - t0)) ms, log byte-identical to loopback"
 echo "all multi-host cases passed"
