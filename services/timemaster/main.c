@@ -6,6 +6,7 @@
  * slowest participant's progress plus the window. A participant that dies (liveliness) or
  * stops progressing (wall-clock deadline) aborts the run, named. */
 #include <getopt.h>
+#include <pthread.h>
 #include <inttypes.h>
 #include <math.h>
 #include <signal.h>
@@ -28,6 +29,8 @@
 
 typedef struct {
   int registered, ready;
+  int lost;            /* its registration writer's liveliness lapsed (set by the listener) */
+  double lost_since;
   int64_t progress;
   double progress_wall; /* wall time progress last advanced */
   dds_instance_handle_t reg_handle, prog_handle;
@@ -55,9 +58,7 @@ typedef struct {
   int64_t end_tick, window, horizon;
   double t_start;
   cfs_start_info start;
-  int suspect;          /* member whose liveliness lapsed (-1 none, -2 unknown) */
-  double suspect_since; /* when */
-  uint32_t suspect_alive; /* alive writers at that moment */
+  pthread_mutex_t live_lock; /* member lost flags and handles, shared with the listener */
 } master;
 
 static volatile sig_atomic_t interrupted;
@@ -132,8 +133,10 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
                 "%016llx (rebuild it from the same cfsim.idl)",
                 r->name, r->type_hash, (unsigned long long)CFS_TYPE_HASH);
   if (m->registered) return 0;
+  pthread_mutex_lock(&M->live_lock);
   m->registered = 1;
   m->reg_handle = h;
+  pthread_mutex_unlock(&M->live_lock);
   m->pid = r->pid;
   m->n_rates = 0;
   for (uint32_t k = 0; k < r->rates_hz._length && k < 16; k++)
@@ -190,31 +193,51 @@ static int drain_progress(master *M) {
 }
 
 /* A lost writer on the registration or progress topic is a dead participant. */
-/* A lost writer on the registration topic is a dead participant. Under heavy load a lease can
- * lapse for a live process too, so a loss is confirmed: it aborts only if the writer has not
- * come back within one more lease (a killed process never does; detection stays under 1 s). */
+/* Liveliness changes of the registration writers (one per participant), from DDS's listener
+ * thread: each call names one writer. */
+static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t st,
+                          void *arg) {
+  (void)reader;
+  master *M = arg;
+  pthread_mutex_lock(&M->live_lock);
+  for (int i = 0; i < M->lineup.n; i++) {
+    member *m = &M->m[i];
+    if (!m->registered || st.last_publication_handle != m->reg_handle) continue;
+    if (st.not_alive_count_change > 0 && !m->lost) {
+      m->lost = 1;
+      m->lost_since = cfs_now_s();
+    } else if (st.alive_count_change > 0) {
+      m->lost = 0; /* it came back: the lease had lapsed under load, nothing died */
+    }
+  }
+  pthread_mutex_unlock(&M->live_lock);
+}
+
+/* A participant whose registration writer stays not alive for one more lease is gone (a killed
+ * process never comes back; under heavy load a live one can miss a lease and return). Every
+ * participant gone at that moment is named: cutting a host loses all of its processes. */
 static int check_liveliness(master *M, int64_t tick) {
-  dds_liveliness_changed_status_t st;
-  if (dds_get_liveliness_changed_status(M->r_reg, &st) != 0) return 0;
   double now = cfs_now_s();
-  if (st.not_alive_count_change > 0 && M->suspect < 0) {
-    M->suspect = -2; /* someone, until the handle says who */
-    for (int i = 0; i < M->lineup.n; i++)
-      if (st.last_publication_handle == M->m[i].reg_handle) M->suspect = i;
-    M->suspect_since = now;
-    M->suspect_alive = st.alive_count;
+  char names[600] = "";
+  size_t used = 0;
+  int gone = 0, first = -1, confirmed = 0;
+  pthread_mutex_lock(&M->live_lock);
+  for (int i = 0; i < M->lineup.n; i++)
+    confirmed |= M->m[i].lost && now - M->m[i].lost_since >= M->run.lease_s;
+  /* everyone lost by then is named: the confirmation lease also lets the others lost with it
+   * (a cut host loses all its processes, their leases expire a little apart) be seen */
+  for (int i = 0; confirmed && i < M->lineup.n; i++) {
+    const member *m = &M->m[i];
+    if (!m->lost) continue;
+    if (first < 0) first = i;
+    gone++;
+    used += (size_t)snprintf(names + used, used < sizeof names ? sizeof names - used : 0,
+                             "%s'%s' (pid %d)", used ? ", " : "", M->lineup.e[i].name, m->pid);
   }
-  if (M->suspect == -1) return 0;
-  if (st.alive_count > M->suspect_alive) { /* it came back: the lease lapsed, nothing died */
-    M->suspect = -1;
-    return 0;
-  }
-  if (now - M->suspect_since < M->run.lease_s) return 0;
-  if (M->suspect >= 0)
-    return fail(M, M->lineup.e[M->suspect].name, tick,
-                "participant '%s' (pid %d) is gone (liveliness lost)",
-                M->lineup.e[M->suspect].name, M->m[M->suspect].pid);
-  return fail(M, "", tick, "a participant is gone (liveliness lost)");
+  pthread_mutex_unlock(&M->live_lock);
+  if (!gone) return 0;
+  return fail(M, M->lineup.e[first].name, tick, "participant%s %s %s gone (liveliness lost)",
+              gone > 1 ? "s" : "", names, gone > 1 ? "are" : "is");
 }
 
 static int wait_any(master *M, double timeout_s) {
@@ -510,12 +533,17 @@ int main(int argc, char **argv) {
   dds_entity_t rc_prog = dds_create_readcondition(M.r_prog, DDS_ANY_STATE);
   dds_waitset_attach(M.ws, rc_reg, 0);
   dds_waitset_attach(M.ws, rc_prog, 1);
-  /* liveliness is watched on the registration writers (one per participant); the status is
-   * read in check_liveliness, which also resets the trigger */
-  dds_set_status_mask(M.r_reg, DDS_LIVELINESS_CHANGED_STATUS);
-  dds_waitset_attach(M.ws, M.r_reg, 2);
+  /* liveliness is watched on the registration writers (one per participant) */
+  pthread_mutex_init(&M.live_lock, NULL);
+  dds_listener_t *live = dds_create_listener(&M);
+  dds_lset_liveliness_changed(live, on_liveliness);
+  if (dds_set_listener(M.r_reg, live) < 0) {
+    fprintf(stderr, ME ": cannot watch liveliness\n");
+    dds_delete_listener(live);
+    dds_delete(M.dp);
+    return CFS_EXIT_ERROR;
+  }
   M.horizon = -1;
-  M.suspect = -1;
 
   rc = phase_register(&M);
   if (!rc) rc = plan(&M);
@@ -524,7 +552,9 @@ int main(int argc, char **argv) {
   if (!rc) rc = phase_run(&M);
   /* let the final Stop or Abort reach every reader before the writers go away */
   dds_sleepfor(DDS_MSECS(100));
-  dds_delete(M.dp);
+  dds_delete(M.dp); /* no listener call after this returns */
+  dds_delete_listener(live);
+  pthread_mutex_destroy(&M.live_lock);
   return rc;
 bad:
   fprintf(stderr, ME ": %s\n", err);

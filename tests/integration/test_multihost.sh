@@ -145,11 +145,14 @@ abort_ms=$(($(now_ms) - t0))
 reason="$(python3 -c "import json; print(json.load(open('$WORK/cut/summary.json'))['reason'])")"
 echo "host c cut: time-master aborted after ${abort_ms} ms: $reason"
 [ "$abort_ms" -le 2000 ] || fail_show "the abort took ${abort_ms} ms (limit 2000 ms)"
-case "$reason" in
-  "participant 'controller' "* | "participant 'sensors' "* | "participant 'estimator' "*)
-    grep -qF "(liveliness lost)" <<<"$reason" || fail_show "reason is not a lost participant: $reason" ;;
-  *) fail_show "the abort does not name a participant of host c: $reason" ;;
-esac
+# every participant of host c is named (they are lost together), and nobody else
+grep -qF "(liveliness lost)" <<<"$reason" || fail_show "reason is not a lost participant: $reason"
+for p in controller sensors estimator; do
+  grep -qF "'$p' (pid" <<<"$reason" || fail_show "the abort does not name $p of host c: $reason"
+done
+for p in timemaster trajectory physics recorder; do
+  ! grep -qF "'$p' (pid" <<<"$reason" || fail_show "the abort names $p, which is alive: $reason"
+done
 wait_run 10000 "$t0"
 exits="$(run_exits)"
 echo "every process exited; ms after the cut: $GONE_MS"
