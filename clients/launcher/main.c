@@ -809,8 +809,10 @@ int main(int argc, char **argv) {
   while (running()) {
     if (got_signal) {
       fprintf(stderr, "\n" ME ": interrupted, stopping %d processes\n", running());
-      signal_all(SIGTERM);
-      wait_all(2.0);
+      /* the time-master aborts the run (everyone exits, the recorder closes its log with the
+       * reason); whoever is still there after a second is terminated, then killed */
+      if (!children[0].exited) kill(children[0].pid, SIGTERM);
+      wait_all(1.0);
       cfs_scenario_free(&sc);
       return 128 + got_signal;
     }

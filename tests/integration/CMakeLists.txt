@@ -43,3 +43,6 @@ cfsim_integration_test(docker_compose test_docker.sh 120)
 
 # Issue 8: the cf2-firmware profile as lockstep processes, every firmware/* scenario.
 cfsim_integration_test(firmware_profile test_firmware.sh 120)
+
+# Issue 9: signals stop every process within 2 s and leave a closed log.
+cfsim_integration_test(signals test_signals.sh 60)
