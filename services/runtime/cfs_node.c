@@ -225,9 +225,10 @@ static void remember_publication(in_port *p, dds_instance_handle_t h, int ok) {
 static int publication_owned(in_port *p, dds_instance_handle_t h) {
   for (int i = 0; i < p->n_pub; i++)
     if (p->pub[i] == h) return p->pub_ok[i];
-  int ok = owner_of(p, h);
-  remember_publication(p, h, ok);
-  return ok;
+  /* a writer that appears after the run started is never the owner, even under its name (a
+   * second process started with the same name must not feed this run) */
+  remember_publication(p, h, 0);
+  return 0;
 }
 
 static int learn_owner(in_port *p, char *err, size_t errlen) {

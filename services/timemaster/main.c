@@ -59,6 +59,7 @@ typedef struct {
   double t_start;
   cfs_start_info start;
   pthread_mutex_t live_lock; /* member lost flags and handles, shared with the listener */
+  dds_entity_t r_other;          /* Start reader: sees another time-master's Start writer */
 } master;
 
 static volatile sig_atomic_t interrupted;
@@ -121,9 +122,15 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
     return fail(M, r->name, -1, "participant '%s' (role %s, pid %d) is not in the scenario",
                 r->name, r->role, r->pid);
   member *m = &M->m[i];
-  if (m->registered && m->reg_handle != h)
+  if (m->registered && m->reg_handle != h) {
+    if (M->horizon >= 0) { /* the run is going: the newcomer is refused, the run goes on */
+      fprintf(stderr, ME ": refused a second participant named '%s' (pid %d): the run already "
+              "started\n", r->name, r->pid);
+      return 0;
+    }
     return fail(M, r->name, -1, "duplicate participant name '%s' (pids %d and %d)", r->name,
                 m->pid, r->pid);
+  }
   if (strcmp(r->role, M->lineup.e[i].role) != 0)
     return fail(M, r->name, -1, "participant '%s' has role '%s', the scenario expects '%s'",
                 r->name, r->role, M->lineup.e[i].role);
@@ -256,6 +263,29 @@ static void missing_list(const master *M, int ready, char *out, size_t outlen) {
   }
 }
 
+/* Another time-master on the same discovery tag would grant the same participants: a Start
+ * that is not ours (transient-local, so a run already going is seen at once) means refuse. */
+static int check_other_master(master *M) {
+  void *smp[1] = {NULL};
+  dds_sample_info_t info;
+  int other = 0;
+  char who[64] = "";
+  while (dds_take(M->r_other, smp, &info, 1, 1) > 0) {
+    if (info.valid_data && strcmp(((const cfsim_Start *)smp[0])->run_id, M->run_id) != 0) {
+      other = 1;
+      snprintf(who, sizeof who, "%s", ((const cfsim_Start *)smp[0])->run_id);
+    }
+    dds_return_loan(M->r_other, smp, 1);
+    smp[0] = NULL;
+  }
+  if (!other) return 0;
+  /* no Abort: it would reach the other run's participants, which share the tag */
+  fprintf(stderr, ME ": another time-master (run %s) is running with this discovery tag; "
+          "refusing to run beside it\n", who);
+  M->w_abort = 0;
+  return fail(M, "", -1, "another time-master (run %s) uses this discovery tag", who);
+}
+
 static int phase_register(master *M) {
   double deadline = cfs_now_s() + M->run.start_timeout_s;
   for (;;) {
@@ -271,7 +301,7 @@ static int phase_register(master *M) {
       return fail(M, "", -1, "participant(s) never registered within %.1f s: %s",
                   M->run.start_timeout_s, list);
     }
-    if ((rc = check_liveliness(M, -1))) return rc;
+    if ((rc = check_liveliness(M, -1)) || (rc = check_other_master(M))) return rc;
     wait_any(M, 0.05);
   }
 }
@@ -523,8 +553,9 @@ int main(int argc, char **argv) {
   M.w_grant = endpoint(&M, "grant", &cfsim_Grant_desc, 1);
   M.w_stop = endpoint(&M, "stop", &cfsim_Stop_desc, 1);
   M.w_abort = endpoint(&M, "abort", &cfsim_Abort_desc, 1);
+  M.r_other = endpoint(&M, "start", &cfsim_Start_desc, 0);
   if (M.ws < 0 || M.r_reg < 0 || M.r_prog < 0 || M.w_start < 0 || M.w_grant < 0 ||
-      M.w_stop < 0 || M.w_abort < 0) {
+      M.w_stop < 0 || M.w_abort < 0 || M.r_other < 0) {
     fprintf(stderr, ME ": cannot create control endpoints\n");
     dds_delete(M.dp);
     return CFS_EXIT_ERROR;

@@ -46,3 +46,4 @@ cfsim_integration_test(firmware_profile test_firmware.sh 120)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
+cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
