@@ -196,6 +196,7 @@ int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const cha
     yaml_event_delete(&ev);
   }
   yaml_parser_delete(&parser);
+  if (rc != 0) cfs_scenario_free(sc); /* a failed parse leaves nothing to free */
   return rc;
 }
 

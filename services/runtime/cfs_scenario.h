@@ -34,7 +34,7 @@ typedef struct cfs_scenario {
 
 /* Load a built-in scenario by name (paper/line) or a YAML file by path. */
 int cfs_scenario_load(cfs_scenario *sc, const char *name_or_path, char *err, size_t errlen);
-/* Parse YAML text; origin names it in errors. */
+/* Parse YAML text; origin names it in errors. On failure sc is left empty (freed). */
 int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const char *origin,
                        char *err, size_t errlen);
 void cfs_scenario_free(cfs_scenario *sc);
