@@ -57,6 +57,7 @@ typedef struct {
   gw_wire_msg *own; /* the device's own parameters (check mode) */
   fault_plan faults;
   long sessions_max; /* exit after this many sessions ended by bye (0: never) */
+  double phase_s;    /* real time: tasks step this long after the first input, then every period */
   long sessions_done;
   /* the session */
   int active;
@@ -74,7 +75,10 @@ typedef struct {
   /* real time */
   double t0, last_input;
   int have_input[CFS_MAX_TASKS];
-  int64_t input_tick[CFS_MAX_TASKS];
+  int64_t input_tick[CFS_MAX_TASKS], input_index[CFS_MAX_TASKS];
+  int64_t used_index[CFS_MAX_TASKS];    /* index of the inputs of the last step */
+  int64_t used_tick[CFS_MAX_TASKS];     /* and their tick */
+  uint64_t age_steps[CFS_MAX_TASKS][2]; /* steps on new inputs, steps on those of the last */
   double next_due[CFS_MAX_TASKS];
   uint64_t rt_steps[CFS_MAX_TASKS], answer_seq;
   device_counts n, total;
@@ -180,7 +184,8 @@ static int cache_put(cached_answer *c, uint64_t seq, const uint8_t *data, size_t
 static void print_counts(const device *d, const device_counts *n, const char *what) {
   fprintf(stderr,
           ME " (%s, %s) %s: %" PRIu64 " requests, %" PRIu64 " steps, %" PRIu64 " inputs, %" PRIu64
-             " answers; duplicate %" PRIu64 " (answered from the cache), out-of-order %" PRIu64
+             " answers; duplicate %" PRIu64
+             " (requests answered from the cache, inputs dropped), out-of-order %" PRIu64
              ", lost %" PRIu64 ", malformed %" PRIu64 ", version %" PRIu64 ", foreign %" PRIu64
              ", naks %" PRIu64 ", errors %" PRIu64 ", overruns %" PRIu64
              ", faults injected %" PRIu64 "\n",
@@ -215,6 +220,11 @@ static void end_session(device *d, const char *why) {
     char what[96];
     snprintf(what, sizeof what, "session %016" PRIx64 " %s", d->session, why);
     print_counts(d, &d->n, what);
+    for (int k = 0; d->realtime > 0 && k < d->p.n_tasks; k++)
+      fprintf(stderr,
+              ME " (%s) task '%s': %" PRIu64 " steps on new inputs, %" PRIu64
+                 " on those of the step before (late inputs)\n",
+              d->role, d->p.tasks[k].name, d->age_steps[k][0], d->age_steps[k][1]);
     close_model(d);
     d->active = 0;
   }
@@ -287,6 +297,8 @@ static void on_hello(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   for (int k = 0; k < CFS_MAX_TASKS; k++) {
     d->have_input[k] = 0;
     d->rt_steps[k] = 0;
+    memset(d->age_steps[k], 0, sizeof d->age_steps[k]);
+    d->used_index[k] = d->used_tick[k] = -1;
   }
   reset_out(d, GW_MSG_WELCOME, d->session);
   snprintf(d->out.text, sizeof d->out.text, ME " %s, pid %d, %s parameters, %s", d->role,
@@ -358,27 +370,26 @@ static void on_step(device *d, const gw_wire_msg *m, const struct sockaddr_in *f
     return;
   }
   char why[GW_WIRE_TEXT_LEN] = "";
-  if (cls == GW_SEQ_GAP && d->realtime <= 0) {
+  if (cls == GW_SEQ_GAP && d->realtime <= 0)
     snprintf(why, sizeof why,
              "request %" PRIu64 " but %" PRIu64 " never came (lockstep sends one at a time)",
              m->seq, d->requests.last + 1);
-  } else if (!c) {
+  else if (!c)
     snprintf(why, sizeof why, "task %u: this %s has %d tasks", m->task, d->role, d->p.n_tasks);
-  } else if (m->initial && !d->p.tasks[m->task].initial) {
+  else if (m->initial && !d->p.tasks[m->task].initial)
     snprintf(why, sizeof why, "task '%s' has no initial outputs", d->p.tasks[m->task].name);
-  } else if (!m->initial && take_inputs(d, m, why, sizeof why) != 0) {
-  } else {
+  if (!why[0] && (m->initial || take_inputs(d, m, why, sizeof why) == 0)) {
     const cfs_task *t = &d->p.tasks[m->task];
     cfs_step_ctx ctx = {m->tick, m->index, 1.0 / t->rate_hz, d->n_vehicles};
     if (run_step(d, (int)m->task, &ctx, m->initial, m->seq, why, sizeof why) == 0) {
       gw_wire_seq_accept(&d->requests, m->seq);
-      if (c->seq) cache_put(&d->previous[m->task], c->seq, c->bytes, c->len);
-      if (cache_put(c, m->seq, d->tx, d->tx_len) != 0) {
-        snprintf(why, sizeof why, "out of memory");
-      } else {
+      /* the previous answer is kept only to inject a stale one (--faults stale) */
+      if (c->seq && d->faults.stale) cache_put(&d->previous[m->task], c->seq, c->bytes, c->len);
+      if (cache_put(c, m->seq, d->tx, d->tx_len) == 0) {
         send_answer(d, c->bytes, c->len, (int)m->task);
         return;
       }
+      snprintf(why, sizeof why, "out of memory");
     }
   }
   complain(d, GW_MSG_ERROR, d->session, m->seq, from, "%s", why);
@@ -410,40 +421,67 @@ static void on_input(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   d->last_input = now;
   d->have_input[m->task] = 1;
   d->input_tick[m->task] = m->tick;
-  if (d->t0 == 0) { /* the device's clock starts with the first inputs */
+  d->input_index[m->task] = m->index;
+  if (d->t0 == 0) {
+    /* the device's clock starts with the first inputs; it samples its inputs phase_s into
+     * each period, so inputs that come a little late each period are not missed */
     d->t0 = now;
     for (int k = 0; k < d->p.n_tasks; k++)
-      d->next_due[k] = now;
+      d->next_due[k] = now + d->phase_s;
   }
 }
 
-/* Real time: every task whose time has come steps on its latest inputs. Returns the wall time
- * of the next step due (0: none). */
+/* The model's order, kept in real time: tasks due at the same tick step in declared order,
+ * so task k does not step on inputs of tick T before every earlier task has stepped on its
+ * inputs of the last tick <= T it is due at (known once its period in ticks is). */
+static int earlier_tasks_done(const device *d, int k) {
+  for (int j = 0; j < k; j++) {
+    if (d->input_index[j] <= 0) continue; /* its period is not known yet */
+    int64_t period = d->input_tick[j] / d->input_index[j];
+    int64_t due = d->input_tick[k] / period * period;
+    if (d->used_tick[j] < due) return 0;
+  }
+  return 1;
+}
+
+/* Real time: every task whose time has come steps. Like a flight controller's loop waiting on
+ * its sensor queue, a task waits up to half a period for inputs newer than those of its last
+ * step, then steps on what it has (counted as late). Returns the wall time at which to look
+ * again (0: nothing scheduled). */
 static double run_due(device *d) {
   if (!d->active || d->realtime <= 0 || d->t0 == 0) return 0;
   double now = cfs_now_s(), next = 0;
   if (now - d->last_input > IDLE_S) return 0; /* the gateway went quiet: wait for inputs */
   for (int k = 0; k < d->p.n_tasks; k++) {
-    double period = 1.0 / (d->p.tasks[k].rate_hz * d->realtime);
+    double period = 1.0 / (d->p.tasks[k].rate_hz * d->realtime), look = d->next_due[k];
     if (now >= d->next_due[k] && d->have_input[k]) {
-      cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++, 1.0 / d->p.tasks[k].rate_hz,
-                          d->n_vehicles};
-      char why[GW_WIRE_TEXT_LEN];
-      if (run_step(d, k, &ctx, 0, ++d->answer_seq, why, sizeof why) != 0) {
-        complain(d, GW_MSG_ERROR, d->session, 0, &d->peer, "%s", why);
-        end_session(d, "failed");
-        return 0;
-      }
-      send_answer(d, d->tx, d->tx_len, k);
-      d->next_due[k] += period;
-      if (d->next_due[k] < now) { /* more than a period late: skip, do not burst */
-        d->n.overruns++;
-        d->next_due[k] = now + period;
+      int fresh = d->input_index[k] > d->used_index[k];
+      if ((!fresh || !earlier_tasks_done(d, k)) && now < d->next_due[k] + 0.5 * period) {
+        look = d->next_due[k] + 0.5 * period; /* an arrival wakes us earlier */
+      } else {
+        d->age_steps[k][fresh ? 0 : 1]++;
+        d->used_index[k] = d->input_index[k];
+        d->used_tick[k] = d->input_tick[k];
+        cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++,
+                            1.0 / d->p.tasks[k].rate_hz, d->n_vehicles};
+        char why[GW_WIRE_TEXT_LEN];
+        if (run_step(d, k, &ctx, 0, ++d->answer_seq, why, sizeof why) != 0) {
+          complain(d, GW_MSG_ERROR, d->session, 0, &d->peer, "%s", why);
+          end_session(d, "failed");
+          return 0;
+        }
+        send_answer(d, d->tx, d->tx_len, k);
+        d->next_due[k] += period;
+        if (d->next_due[k] < now) { /* more than a period late: skip, do not burst */
+          d->n.overruns++;
+          d->next_due[k] = now + period;
+        }
+        look = d->next_due[k];
       }
     } else if (now >= d->next_due[k]) {
-      d->next_due[k] = now + period;
+      d->next_due[k] = look = now + period;
     }
-    if (next == 0 || d->next_due[k] < next) next = d->next_due[k];
+    if (next == 0 || look < next) next = look;
   }
   return next;
 }
@@ -539,11 +577,14 @@ static int parse_faults(const char *spec, fault_plan *f, char *err, size_t errle
 static void usage(void) {
   fprintf(stderr,
           "usage: " ME " --role ROLE --listen udp://A.B.C.D:PORT [--scenario NAME|FILE\n"
-          "                    [--set key=value]...] [--sessions N] [--faults SPEC]\n"
+          "                    [--set key=value]...] [--sessions N] [--phase-us US]\n"
+          "                    [--faults SPEC]\n"
           "  Runs the ROLE service's model for a cfsim-gateway, over UDP (no DDS).\n"
           "  --scenario     check every session's parameters against this scenario's\n"
           "                 (default: adopt the parameters the gateway sends)\n"
           "  --sessions N   exit after N sessions have ended (default: run until signalled)\n"
+          "  --phase-us US  real time: the tasks step US microseconds into each period, counted\n"
+          "                 from the first inputs' arrival (default 0)\n"
           "  --faults SPEC  for tests: every N-th answer dropped, sent twice, garbled, held\n"
           "                 back delay_ms (default 60) or preceded by a stale one:\n"
           "                 drop=N,dup=N,corrupt=N,delay=N,stale=N,delay_ms=MS\n");
@@ -554,11 +595,16 @@ int main(int argc, char **argv) {
   const char *sets[64];
   int n_sets = 0, c;
   long sessions = 0;
-  static const struct option opts[] = {
-      {"role", required_argument, 0, 'r'},     {"listen", required_argument, 0, 'l'},
-      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
-      {"sessions", required_argument, 0, 'n'}, {"faults", required_argument, 0, 'f'},
-      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+  double phase_us = 0;
+  static const struct option opts[] = {{"role", required_argument, 0, 'r'},
+                                       {"listen", required_argument, 0, 'l'},
+                                       {"scenario", required_argument, 0, 's'},
+                                       {"set", required_argument, 0, 'S'},
+                                       {"sessions", required_argument, 0, 'n'},
+                                       {"faults", required_argument, 0, 'f'},
+                                       {"phase-us", required_argument, 0, 'p'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
     case 'r':
@@ -572,6 +618,9 @@ int main(int argc, char **argv) {
       break;
     case 'f':
       faults = optarg;
+      break;
+    case 'p':
+      phase_us = strtod(optarg, NULL);
       break;
     case 'n':
       sessions = strtol(optarg, NULL, 10);
@@ -591,7 +640,8 @@ int main(int argc, char **argv) {
       return CFS_EXIT_USAGE;
     }
   }
-  if (!role || !listen_at || optind != argc || (n_sets && !scenario) || sessions < 0) {
+  if (!role || !listen_at || optind != argc || (n_sets && !scenario) || sessions < 0 ||
+      !(phase_us >= 0 && phase_us <= 1e6)) {
     usage();
     return CFS_EXIT_USAGE;
   }
@@ -604,6 +654,7 @@ int main(int argc, char **argv) {
   int rc = CFS_EXIT_USAGE;
   d->fd = -1;
   d->sessions_max = sessions;
+  d->phase_s = phase_us * 1e-6;
   snprintf(d->role, sizeof d->role, "%s", role);
   if (!(d->svc = cfs_service_find(role))) {
     snprintf(err, sizeof err, "no service has the role '%s'", role);

@@ -7,9 +7,10 @@
  *   lockstep (run.realtime = 0): one request per step, answered before the step returns; a
  *     lost, late or garbled answer is asked for again, so the run is the all-DDS run, bit for
  *     bit.
- *   real time (run.realtime = F > 0): the time-master paces the run to the wall clock; the
- *     device runs its tasks free on the latest inputs it got, and each step publishes the
- *     latest answer that has arrived (stamped with the tick at which it was read). */
+ *   real time (run.realtime = F > 0): the time-master paces the run to the wall clock; each
+ *     step sends its inputs without waiting, the device runs its tasks free at their rates on
+ *     the latest inputs it got, and the step publishes the latest answer that arrived by the
+ *     end of its tick. Answers that miss their tick are counted late. */
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
@@ -32,17 +33,16 @@
 
 typedef struct {
   uint64_t requests, answers, retransmits, malformed, version, foreign, duplicates, out_of_order,
-      late, naks;
+      resent_answered, naks;
   /* real time */
-  uint64_t inputs, lost, stale, age_n, age_max_steps;
+  uint64_t inputs, lost, late, stale, age_n, age_max_steps;
   double age_sum_steps, behind_max_s;
 } gw_counts;
 
 /* Real time: the latest answer of a task. */
 typedef struct {
   int have;
-  int64_t input_tick;   /* tick of the inputs the device stepped on */
-  int64_t arrival_tick; /* gateway tick at which it was read */
+  int64_t input_tick; /* tick of the inputs the device stepped on */
   double arrival_wall;
   double *values[CFS_MAX_TASK_PORTS];
 } gw_latest;
@@ -184,7 +184,7 @@ static int exchange(gateway *g, gw_msg_type want, uint64_t seq, double timeout_s
             g->n.out_of_order++;
           continue;
         } else {
-          if (resent) g->n.late++;
+          if (resent) g->n.resent_answered++;
           if (want == GW_MSG_ANSWER) gw_wire_seq_accept(&g->answered, seq);
           return 0;
         }
@@ -211,7 +211,7 @@ socket_error:
 static int encode_msg(gateway *g, char *err, size_t errlen) {
   char why[GW_WIRE_TEXT_LEN];
   if (gw_wire_encode(&g->msg, g->tx, sizeof g->tx, &g->tx_len, why, sizeof why) != GW_WIRE_OK) {
-    snprintf(err, errlen, "gateway: cannot encode a %s for %s: %s", gw_wire_type_name(g->msg.type),
+    snprintf(err, errlen, "cannot encode a %s for %s: %s", gw_wire_type_name(g->msg.type),
              g->device.text, why);
     return -1;
   }
@@ -279,9 +279,9 @@ static int lockstep_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
   return 0;
 }
 
-/* Real time: take every datagram that has arrived; answers become the latest of their task,
- * stamped with the current tick. */
-static int drain(gateway *g, int64_t tick, double wait_s, char *err, size_t errlen) {
+/* Real time: take every datagram that has arrived (waiting up to wait_s for the first); an
+ * answer becomes the latest of its task, published from the step during which it was read. */
+static int drain(gateway *g, double wait_s, char *err, size_t errlen) {
   for (;; wait_s = 0) {
     rx_result got = receive(g, wait_s);
     if (got == RX_NONE) return 0;
@@ -327,7 +327,6 @@ static int drain(gateway *g, int64_t tick, double wait_s, char *err, size_t errl
              (size_t)s->out_values[o] * (size_t)g->n_vehicles * sizeof(double));
     l->have = 1;
     l->input_tick = r->tick;
-    l->arrival_tick = tick;
     l->arrival_wall = cfs_now_s();
     g->n.answers++;
   }
@@ -345,7 +344,7 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
   double behind = (now - g->t0_wall) - sim_s / g->realtime;
   if (behind > g->n.behind_max_s) g->n.behind_max_s = behind;
   if (ctx->index > 0 && g->period_ticks[k] == 0) g->period_ticks[k] = ctx->tick / ctx->index;
-  if (drain(g, ctx->tick, 0, err, errlen) != 0) return -1;
+  if (drain(g, 0, err, errlen) != 0) return -1;
   new_msg(g, GW_MSG_INPUT);
   g->msg.seq = ++g->seq;
   g->msg.task = (uint32_t)k;
@@ -370,19 +369,22 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
                g->device.text, g->task_name[k], g->answer_timeout_s);
       return -1;
     }
-    if (drain(g, ctx->tick, RESEND_FIRST_S, err, errlen) != 0) return -1;
+    if (drain(g, RESEND_FIRST_S, err, errlen) != 0) return -1;
     if (!l->have && send_tx(g) != 0) {
       snprintf(err, errlen, "device %s: %s", g->device.text, strerror(errno));
       return -1;
     }
   }
-  /* an answer that arrives before this tick's wall-clock time is over belongs to this tick:
-   * wait for it until then, unless the answer to these very inputs is in */
+  /* An answer that arrives within this tick belongs to it: wait for the answer to these very
+   * inputs until one base tick after the step began (the tick as the gateway lives it: its
+   * step starts when the inputs from the DDS side are all in, a little after the wall clock's
+   * tick), or to the wall clock's end of the tick if that is later. */
   if (g->period_ticks[k] > 0) {
     double tick_s = 1.0 / ((double)g->period_ticks[k] * g->tasks_hz[k] * g->realtime);
     double tick_end = g->t0_wall + (double)(ctx->tick + 1) * tick_s, t;
+    if (tick_end < now + tick_s) tick_end = now + tick_s;
     while (l->input_tick < ctx->tick && (t = cfs_now_s()) < tick_end)
-      if (drain(g, ctx->tick, tick_end - t, err, errlen) != 0) return -1;
+      if (drain(g, tick_end - t, err, errlen) != 0) return -1;
     now = cfs_now_s();
   }
   if (now - l->arrival_wall > g->answer_timeout_s) {
@@ -398,6 +400,7 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
     g->n.age_n++;
     g->n.age_sum_steps += (double)age;
     if ((uint64_t)age > g->n.age_max_steps) g->n.age_max_steps = (uint64_t)age;
+    if (age >= 1) g->n.late++;
     if (age > 2) g->n.stale++;
   }
   for (int o = 0; o < s->n_out; o++)
@@ -410,8 +413,14 @@ static int gateway_step(void *self, int k, const cfs_step_ctx *ctx, const void *
   gateway *g = self;
   err[0] = '\0';
   /* the initial outputs come before the run's clock starts: asked for in lockstep always */
-  if (g->realtime > 0 && !initial) return realtime_step(g, k, ctx, in, out, err, errlen);
-  return lockstep_step(g, k, ctx, in, out, initial, err, errlen);
+  int rc = g->realtime > 0 && !initial ? realtime_step(g, k, ctx, in, out, err, errlen)
+                                       : lockstep_step(g, k, ctx, in, out, initial, err, errlen);
+  if (rc != 0) { /* the executor prints it as the service's: say who speaks */
+    char why[1024];
+    snprintf(why, sizeof why, "%s", err);
+    snprintf(err, errlen, "gateway: %s", why);
+  }
+  return rc;
 }
 
 /* cfs_task steps have no task argument: one small function per task slot passes it on. */
@@ -500,28 +509,30 @@ static void gateway_free(gateway *g) {
   free(g);
 }
 
+/* The counts of the run, one line on stderr. */
 static void print_counts(const gateway *g, const char *name) {
   const gw_counts *n = &g->n;
   if (g->realtime > 0) {
     fprintf(stderr,
             ME " (%s -> %s, real time x%g): %" PRIu64 " inputs sent, %" PRIu64 " answers (%" PRIu64
-               " lost); stale outputs (inputs > 2 steps old) %" PRIu64
-               ", input age mean %.2f max %" PRIu64 " steps; malformed %" PRIu64
+               " lost); outputs from late answers %" PRIu64
+               " (of which stale, inputs > 2 steps old, %" PRIu64
+               "), input age mean %.2f max %" PRIu64 " steps; malformed %" PRIu64
                ", version %" PRIu64 ", foreign %" PRIu64 ", duplicate %" PRIu64
-               ", out-of-order %" PRIu64 ", naks %" PRIu64 "; behind the wall clock at most "
-               "%.1f ms\n",
-            name, g->device.text, g->realtime, n->inputs, n->answers, n->lost, n->stale,
+               ", out-of-order %" PRIu64 ", naks %" PRIu64
+               "; behind the wall clock at most %.1f ms\n",
+            name, g->device.text, g->realtime, n->inputs, n->answers, n->lost, n->late, n->stale,
             n->age_n ? n->age_sum_steps / (double)n->age_n : 0.0, n->age_max_steps, n->malformed,
             n->version, n->foreign, n->duplicates, n->out_of_order, n->naks, 1e3 * n->behind_max_s);
     return;
   }
   fprintf(stderr,
           ME " (%s -> %s, lockstep): %" PRIu64 " requests, %" PRIu64
-             " answered; retransmitted %" PRIu64 ", late %" PRIu64 ", malformed %" PRIu64
-             ", version %" PRIu64 ", foreign %" PRIu64 ", duplicate %" PRIu64
+             " answered; retransmitted %" PRIu64 ", late (answered after a retransmission) %" PRIu64
+             ", malformed %" PRIu64 ", version %" PRIu64 ", foreign %" PRIu64 ", duplicate %" PRIu64
              ", out-of-order %" PRIu64 ", naks %" PRIu64 "\n",
-          name, g->device.text, n->requests, n->answers, n->retransmits, n->late, n->malformed,
-          n->version, n->foreign, n->duplicates, n->out_of_order, n->naks);
+          name, g->device.text, n->requests, n->answers, n->retransmits, n->resent_answered,
+          n->malformed, n->version, n->foreign, n->duplicates, n->out_of_order, n->naks);
 }
 
 static void usage(void) {
@@ -615,6 +626,8 @@ int main(int argc, char **argv) {
   snprintf(p.role, sizeof p.role, "%s", role);
   g->n_vehicles = (int)run.vehicles;
   g->realtime = run.realtime;
+  /* a step waits on the device: in the main thread, not in DDS's receive thread (listener) */
+  run.exec = CFS_EXEC_WAITSET;
   /* give up on the device before the time-master gives up on us, so the message names it */
   g->answer_timeout_s = run.stall_timeout_s / 2;
   g->hello_timeout_s = run.start_timeout_s / 2;

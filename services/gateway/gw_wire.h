@@ -16,7 +16,7 @@
 #define GW_WIRE_MAX_TASKS 4
 #define GW_WIRE_MAX_VEHICLES 256
 #define GW_WIRE_MAX_VALUES 32 /* float64 values in one sample */
-#define GW_WIRE_MAX_PARAMS 160
+#define GW_WIRE_MAX_PARAMS 512
 #define GW_WIRE_NAME_LEN 32
 #define GW_WIRE_KEY_LEN 96
 #define GW_WIRE_VALUE_LEN 160

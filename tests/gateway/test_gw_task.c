@@ -279,6 +279,67 @@ static void test_loopback_link(void **state) {
   close(gfd);
 }
 
+/* run.gateway_for: the participant keeps its name and role, only its program changes. */
+static int lineup_with(const char *const *sets, cfs_lineup *l, char *err, size_t errlen) {
+  cfs_scenario sc;
+  cfs_run_params run;
+  int rc = cfs_scenario_load(&sc, "paper/lemniscate", err, errlen);
+  for (int i = 0; rc == 0 && sets[i]; i++)
+    rc = cfs_scenario_set(&sc, sets[i], err, errlen);
+  if (rc == 0) rc = cfs_run_params_load(&sc, &run, err, errlen);
+  if (rc == 0) rc = cfs_lineup_build(&sc, &run, l, err, errlen);
+  cfs_scenario_free(&sc);
+  return rc;
+}
+
+static void test_lineup(void **state) {
+  (void)state;
+  cfs_lineup l;
+  char err[512] = "";
+  const char *const controller[] = {"run.gateway_for=controller",
+                                    "run.gateway_device=udp://127.0.0.1:9310", NULL};
+  assert_int_equal(lineup_with(controller, &l, err, sizeof err), 0);
+  assert_int_equal(l.n, 6); /* physics controller sensors estimator trajectory recorder */
+  for (int i = 0; i < l.n; i++) {
+    char service[96];
+    snprintf(service, sizeof service, "cfsim-%s", l.e[i].role);
+    assert_string_equal(l.e[i].name, l.e[i].role);
+    if (strcmp(l.e[i].role, "controller") == 0)
+      assert_string_equal(l.e[i].program,
+                          "cfsim-gateway --role controller --device udp://127.0.0.1:9310");
+    else
+      assert_string_equal(l.e[i].program, service);
+  }
+  const char *const trajectory[] = {"run.gateway_for=trajectory",
+                                    "run.gateway_device=udp://127.0.0.1:1", NULL};
+  assert_int_equal(lineup_with(trajectory, &l, err, sizeof err), 0); /* a client of the scenario */
+  assert_string_equal(l.e[4].name, "trajectory");
+  assert_string_equal(l.e[4].program, "cfsim-gateway --role trajectory --device udp://127.0.0.1:1");
+  static const struct {
+    const char *sets[3], *reason;
+  } bad[] = {
+      {{"run.gateway_for=recorder", "run.gateway_device=udp://127.0.0.1:9310"},
+       "run.gateway_for = 'recorder': no service of that role in this run"},
+      {{"run.gateway_for=odemodel", "run.gateway_device=udp://127.0.0.1:9310"},
+       "run.gateway_for = 'odemodel': no service of that role in this run"}, /* white-box run */
+      {{"run.gateway_for=controller"}, "needs run.gateway_device = udp://A.B.C.D:PORT"},
+      {{"run.gateway_for=controller", "run.gateway_device=udp://127.0.0.1:9310 --x"},
+       "(no spaces)"},
+      {{"run.gateway_for=controller",
+        "run.gateway_device=udp://127.0.0.1:9310/a-very-long-tail-that-is-no-address-at-all"},
+       "too long for the gateway's command line"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    const char *sets[3] = {bad[i].sets[0], bad[i].sets[1], NULL};
+    err[0] = '\0';
+    assert_int_equal(lineup_with(sets, &l, err, sizeof err), -1);
+    if (!strstr(err, bad[i].reason)) fail_msg("case %zu: '%s'", i, err);
+  }
+  /* the gateway does not change results: its keys stay out of the log, like the lease */
+  assert_int_equal(cfs_run_param_affects_results("run.gateway_for"), 0);
+  assert_int_equal(cfs_run_param_affects_results("run.gateway_device"), 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_state_values_in_idl_order),
@@ -288,6 +349,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_parameters_adopted_exactly, setup, teardown),
       cmocka_unit_test(test_addresses),
       cmocka_unit_test(test_loopback_link),
+      cmocka_unit_test(test_lineup),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

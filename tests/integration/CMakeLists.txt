@@ -43,6 +43,11 @@ cfsim_integration_test(docker_compose test_docker.sh 120)
 
 # Issue 8: the cf2-firmware profile as lockstep processes, every firmware/* scenario.
 cfsim_integration_test(firmware_profile test_firmware.sh 120)
+# Issue 6: a service replaced by cfsim-gateway plus cfsim-device (lockstep bit-identical, faults,
+# failures, real time).
+cfsim_integration_test(gateway_lockstep test_gateway.sh 60)
+cfsim_integration_test(gateway_failures test_gateway_failures.sh 60)
+cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
