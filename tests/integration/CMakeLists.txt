@@ -52,3 +52,8 @@ cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
 cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
+
+# Tests that measure wall-clock behaviour (detection within 1-2 s, real-time pacing) run alone,
+# so a neighbouring test cannot starve them on a 2-core machine.
+set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime
+                     PROPERTIES RUN_SERIAL TRUE)
