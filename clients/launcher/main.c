@@ -733,6 +733,11 @@ int main(int argc, char **argv) {
       char cwd[512];
       if (getcwd(cwd, sizeof cwd)) snprintf(path, sizeof path, "file://%s/%s", cwd, cfg);
     }
+    /* CYCLONEDDS_URI is a comma-separated list: a comma in the path would split it */
+    if (strchr(path, ',')) {
+      snprintf(err, sizeof err, "run directory '%s': its path must not contain ','", dir);
+      goto bad;
+    }
     setenv("CYCLONEDDS_URI", path, 1);
     if (isolate) isolate_network();
   }

@@ -107,8 +107,8 @@ def main():
     record("lemniscate distributed window 1", "paper/lemniscate", "--window", "1")
     dflt = record("lemniscate distributed default window", "paper/lemniscate")
     record("lemniscate fused", "paper/lemniscate", "--fused")
-    record("lemniscate fused, no log", "paper/lemniscate", "--fused", "--set", "run.record=0")
-    record("lemniscate distributed, no log", "paper/lemniscate", "--set", "run.record=0")
+    record("lemniscate fused no log", "paper/lemniscate", "--fused", "--set", "run.record=0")
+    record("lemniscate distributed no log", "paper/lemniscate", "--set", "run.record=0")
     for n in (4, 16) + (() if a.quick else (64,)):
         record(f"swarm/{n} distributed", f"swarm/{n}")
 
