@@ -2,7 +2,8 @@
 # cfsim-device (the device: the service's model behind the wire format, no DDS).
 # The wire codec and the socket helpers are pure C (libcbor, POSIX); see WIRE.md.
 add_library(cfsim_gateway_wire STATIC gw_wire.c gw_udp.c)
-target_include_directories(cfsim_gateway_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(cfsim_gateway_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                  ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_gateway_wire PUBLIC PkgConfig::CBOR m)
 
 # What gateway and device share about a participant: port shapes, samples, hello contents.

@@ -3,6 +3,8 @@
  * count cannot make us allocate, and every element must fit in the bytes that are there. */
 #include "gw_wire.h"
 
+#include "cfs_cbor.h"
+
 #include <cbor.h>
 #include <math.h>
 #include <stdarg.h>
@@ -73,72 +75,31 @@ static const unsigned optional[GW_MSG_N_TYPES] = {
 
 /* ---- encoder --------------------------------------------------------------------------------- */
 
-typedef struct {
-  uint8_t *buf;
-  size_t cap, len;
-  bool full;
-} encoder;
-
-static void advance(encoder *e, size_t written) {
-  if (written == 0)
-    e->full = true;
-  else
-    e->len += written;
-}
-static void put_uint(encoder *e, uint64_t v) {
-  if (!e->full) advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
-}
-static void put_double(encoder *e, double v) {
-  if (!e->full) advance(e, cbor_encode_double(v, e->buf + e->len, e->cap - e->len));
-}
-static void put_bool(encoder *e, bool v) {
-  if (!e->full) advance(e, cbor_encode_bool(v, e->buf + e->len, e->cap - e->len));
-}
-static void put_null(encoder *e) {
-  if (!e->full) advance(e, cbor_encode_null(e->buf + e->len, e->cap - e->len));
-}
-static void put_array(encoder *e, size_t n) {
-  if (!e->full) advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
-}
-static void put_map(encoder *e, size_t n) {
-  if (!e->full) advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
-}
-static void put_text(encoder *e, const char *s) {
-  size_t n = strlen(s);
-  if (!e->full) advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
-  if (e->full) return;
-  if (e->cap - e->len < n) {
-    e->full = true;
-    return;
-  }
-  memcpy(e->buf + e->len, s, n);
-  e->len += n;
-}
-static void put_key(encoder *e, int field) {
-  put_text(e, field_keys[field]);
+static void put_key(cfs_cbor_enc *e, int field) {
+  cfs_cbor_text(e, field_keys[field]);
 }
 
-static void put_ports(encoder *e, const gw_wire_ports *p) {
-  put_array(e, (size_t)p->n);
+static void put_ports(cfs_cbor_enc *e, const gw_wire_ports *p) {
+  cfs_cbor_array(e, (size_t)p->n);
   for (int k = 0; k < p->n; k++) {
     if (!p->present[k]) {
-      put_null(e);
+      cfs_cbor_null(e);
       continue;
     }
-    put_array(e, (size_t)p->n_vehicles);
+    cfs_cbor_array(e, (size_t)p->n_vehicles);
     for (int v = 0; v < p->n_vehicles; v++) {
-      put_array(e, (size_t)p->n_values[k]);
+      cfs_cbor_array(e, (size_t)p->n_values[k]);
       const double *x = p->values[k] + (size_t)v * (size_t)p->n_values[k];
       for (int i = 0; i < p->n_values[k]; i++)
-        put_double(e, x[i]);
+        cfs_cbor_double(e, x[i]);
     }
   }
 }
 
-static void put_type_list(encoder *e, int n, const char (*types)[GW_WIRE_NAME_LEN]) {
-  put_array(e, (size_t)n);
+static void put_type_list(cfs_cbor_enc *e, int n, const char (*types)[GW_WIRE_NAME_LEN]) {
+  cfs_cbor_array(e, (size_t)n);
   for (int i = 0; i < n; i++)
-    put_text(e, types[i]);
+    cfs_cbor_text(e, types[i]);
 }
 
 static int check_limits(const gw_wire_msg *m, unsigned fields, char *why, size_t whylen) {
@@ -205,73 +166,73 @@ gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, si
   size_t n_fields = 0;
   for (int f = 0; f < F_N_FIELDS; f++)
     n_fields += (fields >> f) & 1u;
-  encoder e = {buf, cap < GW_WIRE_MAX_DATAGRAM ? cap : GW_WIRE_MAX_DATAGRAM, 0, false};
-  put_map(&e, n_fields);
+  cfs_cbor_enc e = {buf, cap < GW_WIRE_MAX_DATAGRAM ? cap : GW_WIRE_MAX_DATAGRAM, 0, false};
+  cfs_cbor_map(&e, n_fields);
   /* field order: v first (a reader of another version stops there), then as in field_keys */
   for (int f = 0; f < F_N_FIELDS; f++) {
     if (!((fields >> f) & 1u)) continue;
     put_key(&e, f);
     switch (f) {
     case F_V:
-      put_uint(&e, GW_WIRE_VERSION);
+      cfs_cbor_uint(&e, GW_WIRE_VERSION);
       break;
     case F_TYPE:
-      put_text(&e, type_names[m->type]);
+      cfs_cbor_text(&e, type_names[m->type]);
       break;
     case F_SESSION:
-      put_uint(&e, m->session);
+      cfs_cbor_uint(&e, m->session);
       break;
     case F_SEQ:
-      put_uint(&e, m->seq);
+      cfs_cbor_uint(&e, m->seq);
       break;
     case F_TASK:
-      put_uint(&e, m->task);
+      cfs_cbor_uint(&e, m->task);
       break;
     case F_TICK:
-      put_uint(&e, (uint64_t)m->tick);
+      cfs_cbor_uint(&e, (uint64_t)m->tick);
       break;
     case F_INDEX:
-      put_uint(&e, (uint64_t)m->index);
+      cfs_cbor_uint(&e, (uint64_t)m->index);
       break;
     case F_INITIAL:
-      put_bool(&e, m->initial != 0);
+      cfs_cbor_bool(&e, m->initial != 0);
       break;
     case F_TIME_US:
-      put_uint(&e, m->time_us);
+      cfs_cbor_uint(&e, m->time_us);
       break;
     case F_ROLE:
-      put_text(&e, m->role);
+      cfs_cbor_text(&e, m->role);
       break;
     case F_DEVICE:
     case F_REASON:
-      put_text(&e, m->text);
+      cfs_cbor_text(&e, m->text);
       break;
     case F_VEHICLES:
-      put_uint(&e, m->vehicles);
+      cfs_cbor_uint(&e, m->vehicles);
       break;
     case F_REALTIME:
-      put_double(&e, m->realtime);
+      cfs_cbor_double(&e, m->realtime);
       break;
     case F_TASKS:
-      put_array(&e, (size_t)m->n_tasks);
+      cfs_cbor_array(&e, (size_t)m->n_tasks);
       for (int t = 0; t < m->n_tasks; t++) {
         const gw_wire_task *tk = &m->tasks[t];
-        put_map(&e, 4);
-        put_text(&e, "name");
-        put_text(&e, tk->name);
-        put_text(&e, "rate_hz");
-        put_uint(&e, tk->rate_hz);
-        put_text(&e, "in");
+        cfs_cbor_map(&e, 4);
+        cfs_cbor_text(&e, "name");
+        cfs_cbor_text(&e, tk->name);
+        cfs_cbor_text(&e, "rate_hz");
+        cfs_cbor_uint(&e, tk->rate_hz);
+        cfs_cbor_text(&e, "in");
         put_type_list(&e, tk->n_in, tk->in);
-        put_text(&e, "out");
+        cfs_cbor_text(&e, "out");
         put_type_list(&e, tk->n_out, tk->out);
       }
       break;
     case F_PARAMS:
-      put_map(&e, (size_t)m->n_params);
+      cfs_cbor_map(&e, (size_t)m->n_params);
       for (int i = 0; i < m->n_params; i++) {
-        put_text(&e, m->params[i].key);
-        put_text(&e, m->params[i].value);
+        cfs_cbor_text(&e, m->params[i].key);
+        cfs_cbor_text(&e, m->params[i].value);
       }
       break;
     case F_PORTS:

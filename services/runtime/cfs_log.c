@@ -9,6 +9,8 @@
  * from bytes that are not CBOR; only a well-formed item is then checked for its expected shape. */
 #include "cfs_log.h"
 
+#include "cfs_cbor.h"
+
 #include <cbor.h>
 
 #include <errno.h>
@@ -67,169 +69,93 @@ const cfs_log_field *cfs_log_sample_field(const cfs_log_sample *s, const char *n
 
 /* ---- encoder: cbor_encode_* into a buffer; `full` marks that the item did not fit ---- */
 
-typedef struct {
-  unsigned char *buf;
-  size_t cap;
-  size_t len;
-  bool full;
-} log_encoder;
-
-static void enc_advance(log_encoder *e, size_t written) {
-  if (written == 0)
-    e->full = true;
-  else
-    e->len += written;
-}
-
-static void enc_uint(log_encoder *e, uint64_t v) {
-  if (!e->full) enc_advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
-}
-
-static void enc_int(log_encoder *e, int64_t v) {
-  if (v >= 0) {
-    enc_uint(e, (uint64_t)v);
-  } else if (!e->full) {
-    /* CBOR negative integers store -1 - v; written this way it cannot overflow */
-    enc_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len, e->cap - e->len));
-  }
-}
-
-/* A float64 written directly (major type 7, 0xfb, big-endian bits), as cbor_encode_double does:
- * the recorder writes several per sample, so the call is worth saving. */
-static void enc_double(log_encoder *e, double v) {
-  if (e->full || e->cap - e->len < 9) {
-    e->full = true;
-    return;
-  }
-  uint64_t bits;
-  memcpy(&bits, &v, sizeof bits);
-  unsigned char *p = e->buf + e->len;
-  p[0] = 0xfb;
-  for (int i = 0; i < 8; i++) p[1 + i] = (unsigned char)(bits >> (56 - 8 * i));
-  e->len += 9;
-}
-
-static void enc_bool(log_encoder *e, bool v) {
-  if (!e->full) enc_advance(e, cbor_encode_bool(v, e->buf + e->len, e->cap - e->len));
-}
-
-static void enc_map(log_encoder *e, size_t n) {
-  if (!e->full) enc_advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
-}
-
-static void enc_array(log_encoder *e, size_t n) {
-  if (!e->full) enc_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
-}
-
-static void enc_text(log_encoder *e, const char *s) {
-  size_t n = strlen(s);
-  if (n < 24) { /* one-byte head (0x60 | length): every key and name cfsim writes */
-    if (e->full || e->cap - e->len < n + 1) {
-      e->full = true;
-      return;
-    }
-    e->buf[e->len++] = (unsigned char)(0x60 | n);
-    memcpy(e->buf + e->len, s, n);
-    e->len += n;
-    return;
-  }
-  if (!e->full) enc_advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
-  if (e->full) return;
-  if (e->cap - e->len < n) {
-    e->full = true;
-    return;
-  }
-  memcpy(e->buf + e->len, s, n);
-  e->len += n;
-}
-
-static void encode_header(log_encoder *e, const void *item) {
+static void encode_header(cfs_cbor_enc *e, const void *item) {
   const cfs_log_header *h = item;
-  enc_map(e, 10);
-  enc_text(e, "format");
-  enc_text(e, CFS_LOG_FORMAT);
-  enc_text(e, "version");
-  enc_uint(e, CFS_LOG_VERSION);
-  enc_text(e, "run_id");
-  enc_text(e, h->run_id);
-  enc_text(e, "scenario");
-  enc_text(e, h->scenario);
-  enc_text(e, "seed");
-  enc_uint(e, h->seed);
-  enc_text(e, "base_rate_hz");
-  enc_uint(e, h->base_rate_hz);
-  enc_text(e, "end_tick");
-  enc_int(e, h->end_tick);
-  enc_text(e, "params");
-  enc_map(e, h->n_params);
+  cfs_cbor_map(e, 10);
+  cfs_cbor_text(e, "format");
+  cfs_cbor_text(e, CFS_LOG_FORMAT);
+  cfs_cbor_text(e, "version");
+  cfs_cbor_uint(e, CFS_LOG_VERSION);
+  cfs_cbor_text(e, "run_id");
+  cfs_cbor_text(e, h->run_id);
+  cfs_cbor_text(e, "scenario");
+  cfs_cbor_text(e, h->scenario);
+  cfs_cbor_text(e, "seed");
+  cfs_cbor_uint(e, h->seed);
+  cfs_cbor_text(e, "base_rate_hz");
+  cfs_cbor_uint(e, h->base_rate_hz);
+  cfs_cbor_text(e, "end_tick");
+  cfs_cbor_int(e, h->end_tick);
+  cfs_cbor_text(e, "params");
+  cfs_cbor_map(e, h->n_params);
   for (size_t i = 0; i < h->n_params; i++) {
-    enc_text(e, h->params[i].key);
-    enc_text(e, h->params[i].value);
+    cfs_cbor_text(e, h->params[i].key);
+    cfs_cbor_text(e, h->params[i].value);
   }
-  enc_text(e, "participants");
-  enc_array(e, h->n_participants);
+  cfs_cbor_text(e, "participants");
+  cfs_cbor_array(e, h->n_participants);
   for (size_t i = 0; i < h->n_participants; i++) {
-    enc_map(e, 2);
-    enc_text(e, "name");
-    enc_text(e, h->participants[i].name);
-    enc_text(e, "role");
-    enc_text(e, h->participants[i].role);
+    cfs_cbor_map(e, 2);
+    cfs_cbor_text(e, "name");
+    cfs_cbor_text(e, h->participants[i].name);
+    cfs_cbor_text(e, "role");
+    cfs_cbor_text(e, h->participants[i].role);
   }
-  enc_text(e, "topics");
-  enc_array(e, h->n_topics);
+  cfs_cbor_text(e, "topics");
+  cfs_cbor_array(e, h->n_topics);
   for (size_t i = 0; i < h->n_topics; i++) {
-    enc_map(e, 3);
-    enc_text(e, "topic");
-    enc_text(e, h->topics[i].topic);
-    enc_text(e, "type");
-    enc_text(e, h->topics[i].type);
-    enc_text(e, "period_ticks");
-    enc_int(e, h->topics[i].period_ticks);
+    cfs_cbor_map(e, 3);
+    cfs_cbor_text(e, "topic");
+    cfs_cbor_text(e, h->topics[i].topic);
+    cfs_cbor_text(e, "type");
+    cfs_cbor_text(e, h->topics[i].type);
+    cfs_cbor_text(e, "period_ticks");
+    cfs_cbor_int(e, h->topics[i].period_ticks);
   }
 }
 
-static void encode_sample(log_encoder *e, const void *item) {
+static void encode_sample(cfs_cbor_enc *e, const void *item) {
   const cfs_log_sample *s = item;
-  enc_map(e, 5);
-  enc_text(e, "topic");
-  enc_text(e, s->topic);
-  enc_text(e, "vehicle");
-  enc_uint(e, s->vehicle);
-  enc_text(e, "tick");
-  enc_int(e, s->tick);
-  enc_text(e, "writer");
-  enc_text(e, s->writer);
-  enc_text(e, "fields");
-  enc_map(e, (size_t)s->n_fields);
+  cfs_cbor_map(e, 5);
+  cfs_cbor_text(e, "topic");
+  cfs_cbor_text(e, s->topic);
+  cfs_cbor_text(e, "vehicle");
+  cfs_cbor_uint(e, s->vehicle);
+  cfs_cbor_text(e, "tick");
+  cfs_cbor_int(e, s->tick);
+  cfs_cbor_text(e, "writer");
+  cfs_cbor_text(e, s->writer);
+  cfs_cbor_text(e, "fields");
+  cfs_cbor_map(e, (size_t)s->n_fields);
   for (int i = 0; i < s->n_fields; i++) {
     const cfs_log_field *f = &s->fields[i];
-    enc_text(e, f->name);
+    cfs_cbor_text(e, f->name);
     if (f->count == 1) {
-      enc_double(e, f->v[0]);
+      cfs_cbor_double(e, f->v[0]);
     } else {
-      enc_array(e, (size_t)f->count);
+      cfs_cbor_array(e, (size_t)f->count);
       for (int k = 0; k < f->count; k++)
-        enc_double(e, f->v[k]);
+        cfs_cbor_double(e, f->v[k]);
     }
   }
 }
 
-static void encode_trailer(log_encoder *e, const void *item) {
+static void encode_trailer(cfs_cbor_enc *e, const void *item) {
   const cfs_log_trailer *t = item;
-  enc_map(e, 5);
-  enc_text(e, "trailer");
-  enc_bool(e, true);
-  enc_text(e, "exit");
-  enc_text(e, t->exit);
-  enc_text(e, "last_complete_tick");
-  enc_int(e, t->last_complete_tick);
-  enc_text(e, "samples");
-  enc_uint(e, t->samples);
-  enc_text(e, "counts");
-  enc_map(e, (size_t)t->n_counts);
+  cfs_cbor_map(e, 5);
+  cfs_cbor_text(e, "trailer");
+  cfs_cbor_bool(e, true);
+  cfs_cbor_text(e, "exit");
+  cfs_cbor_text(e, t->exit);
+  cfs_cbor_text(e, "last_complete_tick");
+  cfs_cbor_int(e, t->last_complete_tick);
+  cfs_cbor_text(e, "samples");
+  cfs_cbor_uint(e, t->samples);
+  cfs_cbor_text(e, "counts");
+  cfs_cbor_map(e, (size_t)t->n_counts);
   for (int i = 0; i < t->n_counts; i++) {
-    enc_text(e, t->counts[i].topic);
-    enc_uint(e, t->counts[i].count);
+    cfs_cbor_text(e, t->counts[i].topic);
+    cfs_cbor_uint(e, t->counts[i].count);
   }
 }
 
@@ -238,7 +164,7 @@ static void encode_trailer(log_encoder *e, const void *item) {
 struct cfs_log_writer {
   FILE *file;
   char *path;
-  log_encoder enc;
+  cfs_cbor_enc enc;
   uint64_t bytes;
   uint64_t samples;
   int n_counts;
@@ -261,7 +187,7 @@ static int writer_fail(cfs_log_writer *w, const char *fmt, ...) {
 }
 
 /* Encodes one item (growing the buffer until it fits) and writes it with one fwrite. */
-static int writer_emit(cfs_log_writer *w, void (*encode)(log_encoder *, const void *),
+static int writer_emit(cfs_log_writer *w, void (*encode)(cfs_cbor_enc *, const void *),
                        const void *item) {
   for (;;) {
     w->enc.len = 0;

@@ -1,0 +1,94 @@
+/* cfs_cbor: writing CBOR items into a caller's buffer (libcbor's encoders, plus the two the hot
+ * paths need inline). Shared by the run log and the gateway's wire format. `full` is set, and
+ * nothing more is written, once an item does not fit: the caller grows the buffer and retries,
+ * or reports the message too large. */
+#ifndef CFS_CBOR_H
+#define CFS_CBOR_H
+
+#include <cbor.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+typedef struct {
+  unsigned char *buf;
+  size_t cap, len;
+  bool full;
+} cfs_cbor_enc;
+
+static inline void cfs_cbor_advance(cfs_cbor_enc *e, size_t written) {
+  if (written == 0)
+    e->full = true;
+  else
+    e->len += written;
+}
+
+static inline void cfs_cbor_uint(cfs_cbor_enc *e, uint64_t v) {
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
+}
+
+static inline void cfs_cbor_int(cfs_cbor_enc *e, int64_t v) {
+  if (v >= 0) {
+    cfs_cbor_uint(e, (uint64_t)v);
+  } else if (!e->full) {
+    /* CBOR negative integers store -1 - v; written this way it cannot overflow */
+    cfs_cbor_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len,
+                                           e->cap - e->len));
+  }
+}
+
+/* A float64 written directly (0xfb, big-endian bits), as cbor_encode_double does: the recorder
+ * writes several per sample, so the call is worth saving. */
+static inline void cfs_cbor_double(cfs_cbor_enc *e, double v) {
+  if (e->full || e->cap - e->len < 9) {
+    e->full = true;
+    return;
+  }
+  uint64_t bits;
+  memcpy(&bits, &v, sizeof bits);
+  unsigned char *p = e->buf + e->len;
+  p[0] = 0xfb;
+  for (int i = 0; i < 8; i++) p[1 + i] = (unsigned char)(bits >> (56 - 8 * i));
+  e->len += 9;
+}
+
+static inline void cfs_cbor_bool(cfs_cbor_enc *e, bool v) {
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_bool(v, e->buf + e->len, e->cap - e->len));
+}
+
+static inline void cfs_cbor_null(cfs_cbor_enc *e) {
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_null(e->buf + e->len, e->cap - e->len));
+}
+
+static inline void cfs_cbor_map(cfs_cbor_enc *e, size_t n) {
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
+}
+
+static inline void cfs_cbor_array(cfs_cbor_enc *e, size_t n) {
+  if (!e->full)
+    cfs_cbor_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
+}
+
+static inline void cfs_cbor_text(cfs_cbor_enc *e, const char *s) {
+  size_t n = strlen(s);
+  if (n < 24) { /* one-byte head (0x60 | length): every key and name cfsim writes */
+    if (e->full || e->cap - e->len < n + 1) {
+      e->full = true;
+      return;
+    }
+    e->buf[e->len++] = (unsigned char)(0x60 | n);
+    memcpy(e->buf + e->len, s, n);
+    e->len += n;
+    return;
+  }
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
+  if (e->full) return;
+  if (e->cap - e->len < n) {
+    e->full = true;
+    return;
+  }
+  memcpy(e->buf + e->len, s, n);
+  e->len += n;
+}
+
+#endif
