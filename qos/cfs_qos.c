@@ -19,8 +19,7 @@ dds_qos_t *cfs_qos_data(double lease_s, const char *owner) {
   if (owner)
     dds_qset_userdata(q, owner, strlen(owner));
   else
-    dds_qset_resource_limits(q, CFS_READER_MAX_SAMPLES, DDS_LENGTH_UNLIMITED,
-                             DDS_LENGTH_UNLIMITED);
+    dds_qset_resource_limits(q, CFS_READER_MAX_SAMPLES, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   return q;
 }
 

@@ -80,16 +80,16 @@ int main(int argc, char **argv) {
   const char *scenario = NULL, *name = "recorder", *log_path = "run.cbor";
   const char *sets[64];
   int n_sets = 0;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"name", required_argument, 0, 'n'},
-                                       {"log", required_argument, 0, 'l'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
+  static const struct option opts[] = {
+      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
+      {"name", required_argument, 0, 'n'},     {"log", required_argument, 0, 'l'},
+      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
-    case 's': scenario = optarg; break;
+    case 's':
+      scenario = optarg;
+      break;
     case 'S':
       if (n_sets == 64) {
         fprintf(stderr, ME ": too many --set options (at most 64)\n");
@@ -97,8 +97,12 @@ int main(int argc, char **argv) {
       }
       sets[n_sets++] = optarg;
       break;
-    case 'n': name = optarg; break;
-    case 'l': log_path = optarg; break;
+    case 'n':
+      name = optarg;
+      break;
+    case 'l':
+      log_path = optarg;
+      break;
     default:
       fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set k=v]... [--log FILE]\n");
       return c == 'h' ? 0 : CFS_EXIT_USAGE;
@@ -139,8 +143,8 @@ int main(int argc, char **argv) {
   memcpy(topics, st.topics, sizeof topics[0] * (size_t)n_topics);
   cfs_runlog_sort_topics(topics, n_topics);
   for (int k = 0; k < n_topics; k++)
-    if ((readers[k] = cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err,
-                                          sizeof err)) < 0)
+    if ((readers[k] =
+             cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err, sizeof err)) < 0)
       goto out;
   if (cfs_node_ready(node, err, sizeof err) != 0) goto out;
   if (cfs_runlog_header_init(&rh, &sc, &lineup, topics, n_topics, st.seed, st.base_rate_hz,
@@ -156,8 +160,10 @@ out:
   if (log) {
     cfs_log_trailer t;
     memset(&t, 0, sizeof t);
-    if (rc == CFS_EXIT_OK) snprintf(t.exit, sizeof t.exit, "completed");
-    else snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
+    if (rc == CFS_EXIT_OK)
+      snprintf(t.exit, sizeof t.exit, "completed");
+    else
+      snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
     t.last_complete_tick = last_complete;
     char cerr[512];
     if (cfs_log_writer_close(log, &t, cerr, sizeof cerr) != 0) {

@@ -8,8 +8,10 @@
 int main(int argc, char **argv) {
   const char *run = NULL, *csv = NULL;
   for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) csv = argv[++i];
-    else if (!run && argv[i][0] != '-') run = argv[i];
+    if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc)
+      csv = argv[++i];
+    else if (!run && argv[i][0] != '-')
+      run = argv[i];
     else {
       run = NULL;
       break;
@@ -21,8 +23,10 @@ int main(int argc, char **argv) {
   }
   char path[1024];
   struct stat st;
-  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode)) snprintf(path, sizeof path, "%s/run.cbor", run);
-  else snprintf(path, sizeof path, "%s", run);
+  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode))
+    snprintf(path, sizeof path, "%s/run.cbor", run);
+  else
+    snprintf(path, sizeof path, "%s", run);
   char err[1024] = "";
   int rc = cfs_export_paper_csv(path, csv, err, sizeof err);
   if (rc < 0) {

@@ -29,7 +29,8 @@ int main(int argc, char **argv) {
     }
     printf("\n");
   }
-  if (rc < 0) fprintf(stderr, "cfsim-logdump: %s\n", err);
+  if (rc < 0)
+    fprintf(stderr, "cfsim-logdump: %s\n", err);
   else {
     const cfs_log_trailer *t = cfs_log_reader_trailer(r);
     fprintf(stderr, "cfsim-logdump: %llu samples, exit: %s, last complete tick %lld\n",

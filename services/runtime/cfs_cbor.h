@@ -32,8 +32,7 @@ static inline void cfs_cbor_int(cfs_cbor_enc *e, int64_t v) {
     cfs_cbor_uint(e, (uint64_t)v);
   } else if (!e->full) {
     /* CBOR negative integers store -1 - v; written this way it cannot overflow */
-    cfs_cbor_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len,
-                                           e->cap - e->len));
+    cfs_cbor_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len, e->cap - e->len));
   }
 }
 
@@ -48,7 +47,8 @@ static inline void cfs_cbor_double(cfs_cbor_enc *e, double v) {
   memcpy(&bits, &v, sizeof bits);
   unsigned char *p = e->buf + e->len;
   p[0] = 0xfb;
-  for (int i = 0; i < 8; i++) p[1 + i] = (unsigned char)(bits >> (56 - 8 * i));
+  for (int i = 0; i < 8; i++)
+    p[1 + i] = (unsigned char)(bits >> (56 - 8 * i));
   e->len += 9;
 }
 
@@ -65,8 +65,7 @@ static inline void cfs_cbor_map(cfs_cbor_enc *e, size_t n) {
 }
 
 static inline void cfs_cbor_array(cfs_cbor_enc *e, size_t n) {
-  if (!e->full)
-    cfs_cbor_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
+  if (!e->full) cfs_cbor_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
 }
 
 static inline void cfs_cbor_text(cfs_cbor_enc *e, const char *s) {

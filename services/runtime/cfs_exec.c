@@ -160,8 +160,8 @@ static void advance(event_exec *x) {
         int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
         for (int v = 0; v < x->n_vehicles; v++) {
           void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
-          int got = cfs_node_poll(node, rt->reader[i], (uint32_t)v, stamp, dst, x->err,
-                                  sizeof x->err);
+          int got =
+              cfs_node_poll(node, rt->reader[i], (uint32_t)v, stamp, dst, x->err, sizeof x->err);
           if (got < 0) {
             atomic_store(&x->state, -1);
             return;
@@ -297,8 +297,8 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
     task_rt *rt = &rts[k];
     cfs_node_add_rate(node, t->rate_hz);
     for (int i = 0; i < t->n_in; i++) {
-      if ((rt->reader[i] = find_reader(node, topics, &n_topics, indices, &t->in[i], err,
-                                       sizeof err)) < 0)
+      if ((rt->reader[i] =
+               find_reader(node, topics, &n_topics, indices, &t->in[i], err, sizeof err)) < 0)
         goto done;
       rt->in_type[i] = cfs_type_find(t->in[i].type);
       rt->in_buf[i] = calloc((size_t)n_vehicles, rt->in_type[i]->size);
@@ -325,8 +325,8 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
   if (cfs_node_ready(node, err, sizeof err) != 0) goto done;
   if (start_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) != 0) goto done;
   int ran = run->exec == CFS_EXEC_LISTENER
-                ? run_tasks_event(node, p, rts, n_vehicles, &start, run->stall_timeout_s + 5.0,
-                                  err, sizeof err)
+                ? run_tasks_event(node, p, rts, n_vehicles, &start, run->stall_timeout_s + 5.0, err,
+                                  sizeof err)
                 : run_tasks(node, p, rts, n_vehicles, &start, err, sizeof err);
   if (ran == 0) rc = CFS_EXIT_OK;
   goto done;
@@ -357,21 +357,25 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
   const char *scenario = NULL, *name = NULL;
   const char *sets[64];
   int n_sets = 0;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"name", required_argument, 0, 'n'},
-                                       {"type-hash", required_argument, 0, 'T'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
+  static const struct option opts[] = {
+      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
+      {"name", required_argument, 0, 'n'},     {"type-hash", required_argument, 0, 'T'},
+      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
   /* --type-hash exists to test the time-master's refusal of a participant built from another IDL */
   uint64_t type_hash = CFS_TYPE_HASH;
   const char *role = svc->role;
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
-    case 's': scenario = optarg; break;
-    case 'n': name = optarg; break;
-    case 'T': type_hash = strtoull(optarg, NULL, 16); break;
+    case 's':
+      scenario = optarg;
+      break;
+    case 'n':
+      name = optarg;
+      break;
+    case 'T':
+      type_hash = strtoull(optarg, NULL, 16);
+      break;
     case 'S':
       if (n_sets == 64) {
         fprintf(stderr, "cfsim-%s: too many --set options\n", role ? role : "participant");
@@ -379,8 +383,12 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
       }
       sets[n_sets++] = optarg;
       break;
-    case 'h': usage(role ? role : "<name>"); return CFS_EXIT_OK;
-    default: usage(role ? role : "<name>"); return CFS_EXIT_USAGE;
+    case 'h':
+      usage(role ? role : "<name>");
+      return CFS_EXIT_OK;
+    default:
+      usage(role ? role : "<name>");
+      return CFS_EXIT_USAGE;
     }
   }
   if (!scenario || optind != argc || (!role && !name)) {

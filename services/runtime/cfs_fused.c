@@ -20,7 +20,7 @@
 typedef struct {
   cfs_topic_info info;
   const cfs_type_info *type;
-  char *slots;              /* HISTORY x n_vehicles samples */
+  char *slots; /* HISTORY x n_vehicles samples */
   int64_t stamps[HISTORY];
   int next_slot;
 } ftopic;
@@ -90,7 +90,8 @@ static int order_tasks(fused *f, char *err, size_t errlen) {
     for (int i = 0; i < n && pick < 0; i++)
       if (!done[i] && indeg[i] == 0) pick = i;
     if (pick < 0) {
-      snprintf(err, errlen, "tasks read each other's outputs within one tick (a cycle); one of "
+      snprintf(err, errlen,
+               "tasks read each other's outputs within one tick (a cycle); one of "
                "them must write its output one period ahead");
       return -1;
     }
@@ -132,7 +133,8 @@ static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t base, c
           snprintf(err, errlen, "out of memory");
           return -1;
         }
-        for (int s = 0; s < HISTORY; s++) ft->stamps[s] = -1;
+        for (int s = 0; s < HISTORY; s++)
+          ft->stamps[s] = -1;
       }
     }
   for (int i = 0; i < n_parts; i++)
@@ -186,8 +188,7 @@ static int log_tick(fused *f, const int *sorted, cfs_log_writer *log, int64_t ti
     const char *s = lookup(f, sorted[k], tick);
     for (int v = 0; v < f->n_vehicles; v++) {
       cfs_log_sample ls;
-      cfs_runlog_sample(t->type, s + (size_t)v * t->type->size, t->info.topic, t->info.writer,
-                        &ls);
+      cfs_runlog_sample(t->type, s + (size_t)v * t->type->size, t->info.topic, t->info.writer, &ls);
       if (cfs_log_write_sample(log, &ls) != 0) {
         snprintf(err, errlen, "%s", cfs_log_writer_error(log));
         return -1;
@@ -200,9 +201,11 @@ static int log_tick(fused *f, const int *sorted, cfs_log_writer *log, int64_t ti
 static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
   int sorted[CFS_MAX_TOPICS];
   cfs_topic_info infos[CFS_MAX_TOPICS];
-  for (int k = 0; k < f->n_topics; k++) infos[k] = f->topics[k].info;
+  for (int k = 0; k < f->n_topics; k++)
+    infos[k] = f->topics[k].info;
   cfs_runlog_sort_topics(infos, f->n_topics);
-  for (int k = 0; k < f->n_topics; k++) sorted[k] = find_topic(f, infos[k].topic);
+  for (int k = 0; k < f->n_topics; k++)
+    sorted[k] = find_topic(f, infos[k].topic);
   /* outputs one period ahead start with their tick-0 sample */
   for (int k = 0; k < f->n_tasks; k++) {
     ftask *ft = &f->tasks[k];
@@ -216,7 +219,8 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
       if (outs[o]) publish(f, ft->out_topic[o], outs[o], 0);
   }
   int64_t gcd = 0;
-  for (int k = 0; k < f->n_tasks; k++) gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->tasks[k].period);
+  for (int k = 0; k < f->n_tasks; k++)
+    gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->tasks[k].period);
   for (int k = 0; k < f->n_topics; k++)
     gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->topics[k].info.period_ticks);
   for (int64_t tick = 0; tick <= end; tick += gcd) {
@@ -241,7 +245,8 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
   uint32_t rates[CFS_MAX_LINEUP * CFS_MAX_TASKS + 1];
   int n_rates = 0;
   for (int i = 0; i < n_parts; i++)
-    for (int k = 0; k < parts[i].n_tasks; k++) rates[n_rates++] = parts[i].tasks[k].rate_hz;
+    for (int k = 0; k < parts[i].n_tasks; k++)
+      rates[n_rates++] = parts[i].tasks[k].rate_hz;
   rates[n_rates++] = (uint32_t)runp->row_rate_hz;
   uint32_t base = cfs_base_rate(rates, n_rates);
   int rc = -1;
@@ -256,11 +261,12 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
   if (setup(f, parts, n_parts, base, err, errlen) != 0) goto done;
   if (log_path) {
     cfs_topic_info infos[CFS_MAX_TOPICS];
-    for (int k = 0; k < f->n_topics; k++) infos[k] = f->topics[k].info;
+    for (int k = 0; k < f->n_topics; k++)
+      infos[k] = f->topics[k].info;
     cfs_runlog_sort_topics(infos, f->n_topics);
     cfs_runlog_header rh;
-    if (cfs_runlog_header_init(&rh, sc, lineup, infos, f->n_topics, (uint64_t)runp->seed, base,
-                               end, err, errlen) != 0)
+    if (cfs_runlog_header_init(&rh, sc, lineup, infos, f->n_topics, (uint64_t)runp->seed, base, end,
+                               err, errlen) != 0)
       goto done;
     log = cfs_log_writer_open(log_path, &rh.h, err, errlen);
     cfs_runlog_header_free(&rh);
@@ -273,8 +279,10 @@ done:
   if (log) {
     cfs_log_trailer t;
     memset(&t, 0, sizeof t);
-    if (rc == 0) snprintf(t.exit, sizeof t.exit, "completed");
-    else snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
+    if (rc == 0)
+      snprintf(t.exit, sizeof t.exit, "completed");
+    else
+      snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
     t.last_complete_tick = rc == 0 ? res->end_tick : -1;
     char cerr[512];
     if (cfs_log_writer_close(log, &t, cerr, sizeof cerr) != 0 && rc == 0) {
@@ -287,7 +295,8 @@ done:
       free(f->tasks[k].in_buf[i]);
       free(f->tasks[k].out_buf[i]);
     }
-  for (int k = 0; k < f->n_topics; k++) free(f->topics[k].slots);
+  for (int k = 0; k < f->n_topics; k++)
+    free(f->topics[k].slots);
   free(f);
   return rc;
 }

@@ -87,10 +87,10 @@ struct cfs_node {
   int stopped, aborted;
   char reason[512];
   double wait_timeout_s;
-  uint64_t dropped;     /* samples refused (unknown vehicle, stamp out of order) */
+  uint64_t dropped; /* samples refused (unknown vehicle, stamp out of order) */
   uint64_t rejected[REJECT_N];
-  int bad_input;        /* an invalid sample from a topic's owner (abort policy) */
-  int64_t stepping;     /* tick of the step being prepared (for a precise progress report) */
+  int bad_input;    /* an invalid sample from a topic's owner (abort policy) */
+  int64_t stepping; /* tick of the step being prepared (for a precise progress report) */
 };
 
 /* ---- small helpers ------------------------------------------------------------------------ */
@@ -126,7 +126,8 @@ static dds_entity_t control_endpoint(cfs_node *n, const char *name,
   dds_entity_t t = get_topic(n, name, desc, err, errlen);
   if (t < 0) return -1;
   dds_qos_t *q = cfs_qos_control(n->cfg.run->lease_s);
-  dds_entity_t e = writer ? dds_create_writer(n->dp, t, q, NULL) : dds_create_reader(n->dp, t, q, NULL);
+  dds_entity_t e =
+      writer ? dds_create_writer(n->dp, t, q, NULL) : dds_create_reader(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (e < 0) {
     dds_fail(err, errlen, name, e);
@@ -241,8 +242,8 @@ static int learn_owner(in_port *p, char *err, size_t errlen) {
     owned += ok;
   }
   if (owned == 0) {
-    snprintf(err, errlen, "topic '%s': none of its %d writers belongs to '%s', its owner",
-             p->topic, (int)n, p->writer);
+    snprintf(err, errlen, "topic '%s': none of its %d writers belongs to '%s', its owner", p->topic,
+             (int)n, p->writer);
     return -1;
   }
   return 0;
@@ -254,12 +255,13 @@ static void reject(cfs_node *n, in_port *p, int reason, uint32_t vehicle, int64_
     fprintf(stderr, "cfsim-%s (%s): refused a '%s' sample %s (vehicle %u, tick %lld)%s%s\n",
             n->role, n->name, p->topic, reject_names[reason], vehicle, (long long)stamp,
             detail ? ": " : "", detail ? detail : "");
-  if (reason != REJECT_FOREIGN && n->cfg.run->bad_input == CFS_BAD_INPUT_ABORT &&
-      !n->bad_input) {
+  if (reason != REJECT_FOREIGN && n->cfg.run->bad_input == CFS_BAD_INPUT_ABORT && !n->bad_input) {
     n->bad_input = 1;
-    snprintf(n->reason, sizeof n->reason, "invalid input: a '%s' sample %s (vehicle %u, tick "
-             "%lld)%s%s; set run.bad_input=drop to go on", p->topic, reject_names[reason],
-             vehicle, (long long)stamp, detail ? ": " : "", detail ? detail : "");
+    snprintf(n->reason, sizeof n->reason,
+             "invalid input: a '%s' sample %s (vehicle %u, tick "
+             "%lld)%s%s; set run.bad_input=drop to go on",
+             p->topic, reject_names[reason], vehicle, (long long)stamp, detail ? ": " : "",
+             detail ? detail : "");
   }
 }
 
@@ -332,7 +334,8 @@ void cfs_node_drain_control(cfs_node *n) {
   }
   dds_liveliness_changed_status_t lc;
   if (dds_get_liveliness_changed_status(n->r_grant, &lc) == 0) {
-    if (lc.alive_count > 0) n->master_alive = 1;
+    if (lc.alive_count > 0)
+      n->master_alive = 1;
     else if (n->master_alive && !n->stopped && !n->aborted) {
       n->aborted = 1;
       snprintf(n->reason, sizeof n->reason, "lost the time-master (liveliness)");
@@ -374,7 +377,8 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) 
   }
   n->ws = dds_create_waitset(n->dp);
   if (n->ws < 0 ||
-      (n->w_reg = control_endpoint(n, "registration", &cfsim_Registration_desc, 1, err, errlen)) < 0 ||
+      (n->w_reg = control_endpoint(n, "registration", &cfsim_Registration_desc, 1, err, errlen)) <
+          0 ||
       (n->w_prog = control_endpoint(n, "progress", &cfsim_Progress_desc, 1, err, errlen)) < 0 ||
       (n->r_start = control_endpoint(n, "start", &cfsim_Start_desc, 0, err, errlen)) < 0 ||
       (n->r_grant = control_endpoint(n, "grant", &cfsim_Grant_desc, 0, err, errlen)) < 0 ||
@@ -437,7 +441,8 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
     snprintf(err, errlen, "out of memory");
     return -1;
   }
-  for (int v = 0; v < n->n_vehicles; v++) p->rings[v].size = ti->size;
+  for (int v = 0; v < n->n_vehicles; v++)
+    p->rings[v].size = ti->size;
   if ((p->cond = attach_read_cond(n, p->reader, err, errlen)) < 0) return -1;
   return n->n_in++;
 }
@@ -472,19 +477,23 @@ void cfs_node_add_rate(cfs_node *n, uint32_t rate_hz) {
   if (n->n_rates < (int)(sizeof n->rates / sizeof n->rates[0])) n->rates[n->n_rates++] = rate_hz;
 }
 
-void cfs_node_read_all(cfs_node *n) { n->read_all = 1; }
+void cfs_node_read_all(cfs_node *n) {
+  n->read_all = 1;
+}
 
 static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   cfsim_Registration r;
   memset(&r, 0, sizeof r);
   uint32_t vehicles[256];
   int nv = n->n_vehicles < 256 ? n->n_vehicles : 256;
-  for (int v = 0; v < nv; v++) vehicles[v] = (uint32_t)v;
+  for (int v = 0; v < nv; v++)
+    vehicles[v] = (uint32_t)v;
   char *reads[MAX_PORTS + 1];
   cfsim_PortDecl writes[MAX_PORTS];
   char *star = "*";
   int nr = 0;
-  for (int i = 0; i < n->n_in; i++) reads[nr++] = n->in[i].topic;
+  for (int i = 0; i < n->n_in; i++)
+    reads[nr++] = n->in[i].topic;
   if (n->read_all) reads[nr++] = star;
   for (int i = 0; i < n->n_out; i++) {
     writes[i].topic = n->out[i].topic;
@@ -536,10 +545,10 @@ int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) 
         n->started = 1;
         if (st->config_digest != n->cfg.config_digest) {
           dds_return_loan(n->r_start, s, 1);
-          snprintf(err, errlen, "scenario differs from the time-master's (digest %016llx, "
+          snprintf(err, errlen,
+                   "scenario differs from the time-master's (digest %016llx, "
                    "master %016llx): start every participant with the same scenario and --set",
-                   (unsigned long long)n->cfg.config_digest,
-                   (unsigned long long)st->config_digest);
+                   (unsigned long long)n->cfg.config_digest, (unsigned long long)st->config_digest);
           return -1;
         }
       }
@@ -628,9 +637,10 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       }
     }
     if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "topic '%s': %u of %u endpoints matched after %.1f s (a type "
-               "mismatch, or a participant that is gone)", missing, have, want,
-               n->cfg.run->start_timeout_s);
+      snprintf(err, errlen,
+               "topic '%s': %u of %u endpoints matched after %.1f s (a type "
+               "mismatch, or a participant that is gone)",
+               missing, have, want, n->cfg.run->start_timeout_s);
       return -1;
     }
     if (pump(n, DDS_MSECS(5)) < 0) return -1;
@@ -650,7 +660,9 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
   return cfs_node_progress(n, -1, err, errlen);
 }
 
-int64_t cfs_node_input_period(const cfs_node *n, int reader) { return n->in[reader].period; }
+int64_t cfs_node_input_period(const cfs_node *n, int reader) {
+  return n->in[reader].period;
+}
 
 static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
   cfsim_Progress p = {.name = n->name, .tick = tick};
@@ -729,8 +741,10 @@ static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp,
       if (publish_progress(n, n->stepping - 1, err, errlen) != 0) return -1;
     }
     if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "topic '%s' vehicle %u: sample stamped %lld did not arrive within "
-               "%.1f s", p->topic, vehicle, (long long)stamp, n->wait_timeout_s);
+      snprintf(err, errlen,
+               "topic '%s' vehicle %u: sample stamped %lld did not arrive within "
+               "%.1f s",
+               p->topic, vehicle, (long long)stamp, n->wait_timeout_s);
       return -1;
     }
     if (pump(n, DDS_MSECS(100)) < 0) {
@@ -753,8 +767,7 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
   dds_return_t rc = dds_write(n->out[writer].writer, sample);
   if (rc < 0) {
-    snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic,
-             dds_strretcode(rc));
+    snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic, dds_strretcode(rc));
     return -1;
   }
   return 0;
@@ -766,7 +779,9 @@ int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen) {
   return 0;
 }
 
-const char *cfs_node_stop_reason(const cfs_node *n) { return n->reason; }
+const char *cfs_node_stop_reason(const cfs_node *n) {
+  return n->reason;
+}
 
 int cfs_node_aborted(const cfs_node *n, char *why, size_t whylen) {
   if (n->aborted && why) snprintf(why, whylen, "%s", n->reason);
@@ -812,10 +827,16 @@ void cfs_node_wait_control(cfs_node *n, double timeout_s) {
   dds_waitset_wait(n->ws_ctl, trig, 2, (dds_duration_t)(timeout_s * 1e9));
 }
 
-int64_t cfs_node_horizon(const cfs_node *n) { return n->horizon; }
-int cfs_node_stopped(const cfs_node *n) { return n->stopped; }
+int64_t cfs_node_horizon(const cfs_node *n) {
+  return n->horizon;
+}
+int cfs_node_stopped(const cfs_node *n) {
+  return n->stopped;
+}
 
-void cfs_node_stepping(cfs_node *n, int64_t tick) { n->stepping = tick; }
+void cfs_node_stepping(cfs_node *n, int64_t tick) {
+  n->stepping = tick;
+}
 
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen) {
   if (n->reported >= done_tick) return 0;
@@ -825,7 +846,8 @@ int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t er
 void cfs_node_detach_listener(cfs_node *n) {
   /* dds_set_listener waits for a running callback to return: none runs after this */
   if (!n->listener) return;
-  for (int i = 0; i < n->n_in; i++) dds_set_listener(n->in[i].reader, NULL);
+  for (int i = 0; i < n->n_in; i++)
+    dds_set_listener(n->in[i].reader, NULL);
   dds_set_listener(n->r_grant, NULL);
   dds_delete_listener(n->listener);
   n->listener = NULL;

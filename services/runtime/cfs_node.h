@@ -21,11 +21,11 @@
 typedef struct cfs_node cfs_node;
 
 typedef struct {
-  const char *name;            /* unique participant name */
-  const char *role;            /* physics, controller, ..., recorder */
-  const cfs_run_params *run;   /* lease, timeouts, vehicles */
-  uint64_t config_digest;      /* digest of the resolved scenario, checked against Start */
-  uint64_t type_hash;          /* normally CFS_TYPE_HASH; tests may lie */
+  const char *name;          /* unique participant name */
+  const char *role;          /* physics, controller, ..., recorder */
+  const cfs_run_params *run; /* lease, timeouts, vehicles */
+  uint64_t config_digest;    /* digest of the resolved scenario, checked against Start */
+  uint64_t type_hash;        /* normally CFS_TYPE_HASH; tests may lie */
 } cfs_node_config;
 
 /* What Start told us about one topic. */
@@ -51,8 +51,7 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen);
 void cfs_node_destroy(cfs_node *n);
 
 /* Endpoints, before cfs_node_register. Return a small index, or -1 with err. */
-int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
-                        size_t errlen);
+int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err, size_t errlen);
 int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32_t rate_hz,
                         int offset_periods, char *err, size_t errlen);
 /* Declare the rate of one task (for the base-rate LCM); 0 = follows the base rate. */

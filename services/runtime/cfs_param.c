@@ -7,16 +7,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void *field_ptr(void *params, const cfs_param_def *d) { return (char *)params + d->offset; }
+static void *field_ptr(void *params, const cfs_param_def *d) {
+  return (char *)params + d->offset;
+}
 
 void cfs_params_default(const cfs_param_table *t, void *params) {
   for (size_t i = 0; i < t->n_defs; i++) {
     const cfs_param_def *d = &t->defs[i];
     void *f = field_ptr(params, d);
     switch (d->type) {
-    case CFS_PARAM_DOUBLE: *(double *)f = d->def; break;
-    case CFS_PARAM_INT: *(long *)f = (long)d->def; break;
-    case CFS_PARAM_ENUM: *(int *)f = (int)d->def; break;
+    case CFS_PARAM_DOUBLE:
+      *(double *)f = d->def;
+      break;
+    case CFS_PARAM_INT:
+      *(long *)f = (long)d->def;
+      break;
+    case CFS_PARAM_ENUM:
+      *(int *)f = (int)d->def;
+      break;
     case CFS_PARAM_STRING:
       snprintf((char *)f, CFS_PARAM_STRLEN, "%s", d->def_str ? d->def_str : "");
       break;
@@ -95,9 +103,17 @@ int cfs_params_set(const cfs_param_table *t, void *params, const char *key, cons
 void cfs_params_format(const cfs_param_def *d, const void *params, char *out, size_t outlen) {
   const void *f = (const char *)params + d->offset;
   switch (d->type) {
-  case CFS_PARAM_DOUBLE: snprintf(out, outlen, "%.17g", *(const double *)f); break;
-  case CFS_PARAM_INT: snprintf(out, outlen, "%ld", *(const long *)f); break;
-  case CFS_PARAM_ENUM: snprintf(out, outlen, "%s", d->choices[*(const int *)f]); break;
-  case CFS_PARAM_STRING: snprintf(out, outlen, "%s", (const char *)f); break;
+  case CFS_PARAM_DOUBLE:
+    snprintf(out, outlen, "%.17g", *(const double *)f);
+    break;
+  case CFS_PARAM_INT:
+    snprintf(out, outlen, "%ld", *(const long *)f);
+    break;
+  case CFS_PARAM_ENUM:
+    snprintf(out, outlen, "%s", d->choices[*(const int *)f]);
+    break;
+  case CFS_PARAM_STRING:
+    snprintf(out, outlen, "%s", (const char *)f);
+    break;
   }
 }

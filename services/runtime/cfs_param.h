@@ -18,7 +18,7 @@ typedef enum {
 #define CFS_PARAM_STRLEN 64
 
 typedef struct {
-  const char *key;            /* full scenario key, "physics.mass" */
+  const char *key; /* full scenario key, "physics.mass" */
   cfs_param_type type;
   size_t offset;              /* offsetof(field) in the params struct */
   double def;                 /* default for DOUBLE, INT and ENUM (index) */
@@ -28,19 +28,19 @@ typedef struct {
 } cfs_param_def;
 
 typedef struct {
-  const char *section;        /* "physics" */
+  const char *section; /* "physics" */
   const cfs_param_def *defs;
   size_t n_defs;
   size_t struct_size;
 } cfs_param_table;
 
-#define CFS_PARAM_D(st, field, key, def, help) \
+#define CFS_PARAM_D(st, field, key, def, help)                                                     \
   { key, CFS_PARAM_DOUBLE, offsetof(st, field), def, NULL, NULL, help }
-#define CFS_PARAM_I(st, field, key, def, help) \
+#define CFS_PARAM_I(st, field, key, def, help)                                                     \
   { key, CFS_PARAM_INT, offsetof(st, field), def, NULL, NULL, help }
-#define CFS_PARAM_E(st, field, key, def, choices, help) \
+#define CFS_PARAM_E(st, field, key, def, choices, help)                                            \
   { key, CFS_PARAM_ENUM, offsetof(st, field), def, NULL, choices, help }
-#define CFS_PARAM_S(st, field, key, def, help) \
+#define CFS_PARAM_S(st, field, key, def, help)                                                     \
   { key, CFS_PARAM_STRING, offsetof(st, field), 0, def, NULL, help }
 
 /* Fill every field of a params struct from the table defaults. */

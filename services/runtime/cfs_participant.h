@@ -78,5 +78,4 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
  * participant and runs it distributed. */
 int cfs_service_main(int argc, char **argv, const cfs_service *svc);
 
-
 #endif

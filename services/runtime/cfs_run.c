@@ -32,8 +32,7 @@ static const cfs_param_def run_defs[] = {
     /* listener: less CPU per step than the waitset loop in ./cfsim bench */
     CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_LISTENER, exec_choices,
                 "how participants wait for inputs: listener (step in DDS callbacks) or waitset"),
-    CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT,
-                bad_input_choices,
+    CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT, bad_input_choices,
                 "an invalid sample from a topic's writer: abort the run, or drop it"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
                 "wall-clock deadline for every participant to register and match, s"),
@@ -75,8 +74,10 @@ static int add(cfs_lineup *l, const char *name, size_t name_len, const char *rol
     }
   }
   char prog[sizeof e->program];
-  if (program) snprintf(prog, sizeof prog, "%s", program);
-  else snprintf(prog, sizeof prog, "cfsim-%.*s", (int)role_len, role);
+  if (program)
+    snprintf(prog, sizeof prog, "%s", program);
+  else
+    snprintf(prog, sizeof prog, "cfsim-%.*s", (int)role_len, role);
   memcpy(e->program, prog, sizeof prog);
   l->n++;
   return 0;
@@ -103,12 +104,13 @@ static int gateway_swap(cfs_lineup *l, const cfs_run_params *run, char *err, siz
     return -1;
   }
   if (!dev[0] || strchr(dev, ' ')) {
-    snprintf(err, errlen, "run.gateway_for = '%s' needs run.gateway_device = udp://A.B.C.D:PORT "
-             "(no spaces)", role);
+    snprintf(err, errlen,
+             "run.gateway_for = '%s' needs run.gateway_device = udp://A.B.C.D:PORT "
+             "(no spaces)",
+             role);
     return -1;
   }
-  int n = snprintf(e->program, sizeof e->program, "cfsim-gateway --role %s --device %s", role,
-                   dev);
+  int n = snprintf(e->program, sizeof e->program, "cfsim-gateway --role %s --device %s", role, dev);
   if (n < 0 || (size_t)n >= sizeof e->program) {
     snprintf(err, errlen, "run.gateway_device = '%s': too long for the gateway's command line",
              dev);
@@ -131,8 +133,8 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
   for (size_t i = 0; i < sc->n_clients; i++) {
     const char *spec = sc->clients[i];
     const char *colon = strchr(spec, ':');
-    int rc = colon ? add(out, spec, (size_t)(colon - spec), spec, (size_t)(colon - spec),
-                         colon + 1, err, errlen)
+    int rc = colon ? add(out, spec, (size_t)(colon - spec), spec, (size_t)(colon - spec), colon + 1,
+                         err, errlen)
                    : add_role(out, spec, err, errlen);
     if (rc != 0) return -1;
     if (colon && !colon[1]) {
@@ -165,14 +167,11 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
   return 0;
 }
 
-
 int cfs_run_param_affects_results(const char *key) {
-  static const char *const execution_only[] = {"run.window",          "run.realtime",
-                                               "run.exec",            "run.bad_input",
-                                               "run.start_timeout_s", "run.stall_timeout_s",
-                                               "run.lease_s",         "run.record",
-                                               "run.gateway_for",     "run.gateway_device",
-                                               NULL};
+  static const char *const execution_only[] = {
+      "run.window",          "run.realtime",        "run.exec",    "run.bad_input",
+      "run.start_timeout_s", "run.stall_timeout_s", "run.lease_s", "run.record",
+      "run.gateway_for",     "run.gateway_device",  NULL};
   for (int i = 0; execution_only[i]; i++)
     if (strcmp(key, execution_only[i]) == 0) return 0;
   return 1;
@@ -206,8 +205,8 @@ int cfs_summary_write(const char *path, const cfs_summary *s) {
           (long long)s->ticks);
   fprintf(f, "  \"sim_time_s\": %.6f,\n  \"wall_time_s\": %.6f,\n", sim, s->wall_s);
   fprintf(f, "  \"real_time_factor\": %.3f,\n", s->wall_s > 0 ? sim / s->wall_s : 0.0);
-  fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %lld,\n  \"exit\": ",
-          s->participants, (long long)s->window_ticks);
+  fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %lld,\n  \"exit\": ", s->participants,
+          (long long)s->window_ticks);
   json_string(f, s->exit);
   fprintf(f, ",\n  \"reason\": ");
   json_string(f, s->reason);

@@ -25,23 +25,23 @@ typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
 typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 
 typedef struct {
-  int object;                 /* cfs_object: which engine-specific participants run */
-  int profile;                /* cfs_profile: which models those participants run */
-  long seed;                  /* random seed handed to every participant */
-  long rows;                  /* run length in rows of row_rate_hz (trajectory.rows wins) */
-  long row_rate_hz;           /* rate of the exported rows */
-  long vehicles;              /* vehicles 0..n-1 */
-  long record;                /* 1: the recorder takes part and writes run.cbor */
-  long window;                /* lockstep window in periods of the fastest participant */
-  double realtime;            /* 0: as fast as possible; F: paced to wall clock x F */
-  int exec;                   /* cfs_exec_mode: how a participant waits for its inputs */
-  int bad_input;              /* cfs_bad_input: what an invalid sample does to the run */
-  double start_timeout_s;     /* registration and matching deadline */
-  double stall_timeout_s;     /* no progress within this wall time aborts the run */
-  double lease_s;             /* writer liveliness lease */
-  double start_x, start_y, start_z; /* initial position of vehicle 0, m */
-  double spacing_m;           /* vehicle v starts and flies offset by v * spacing_m in y */
-  char gateway_for[CFS_PARAM_STRLEN];    /* role run by cfsim-gateway instead ("": none) */
+  int object;                         /* cfs_object: which engine-specific participants run */
+  int profile;                        /* cfs_profile: which models those participants run */
+  long seed;                          /* random seed handed to every participant */
+  long rows;                          /* run length in rows of row_rate_hz (trajectory.rows wins) */
+  long row_rate_hz;                   /* rate of the exported rows */
+  long vehicles;                      /* vehicles 0..n-1 */
+  long record;                        /* 1: the recorder takes part and writes run.cbor */
+  long window;                        /* lockstep window in periods of the fastest participant */
+  double realtime;                    /* 0: as fast as possible; F: paced to wall clock x F */
+  int exec;                           /* cfs_exec_mode: how a participant waits for its inputs */
+  int bad_input;                      /* cfs_bad_input: what an invalid sample does to the run */
+  double start_timeout_s;             /* registration and matching deadline */
+  double stall_timeout_s;             /* no progress within this wall time aborts the run */
+  double lease_s;                     /* writer liveliness lease */
+  double start_x, start_y, start_z;   /* initial position of vehicle 0, m */
+  double spacing_m;                   /* vehicle v starts and flies offset by v * spacing_m in y */
+  char gateway_for[CFS_PARAM_STRLEN]; /* role run by cfsim-gateway instead ("": none) */
   char gateway_device[CFS_PARAM_STRLEN]; /* the gateway's device, udp://A.B.C.D:PORT */
 } cfs_run_params;
 
@@ -69,11 +69,11 @@ typedef struct {
   const char *scenario, *run_id, *mode; /* mode: "distributed" or "fused" */
   long seed;
   uint32_t base_rate_hz;
-  int64_t end_tick, ticks;              /* ticks completed */
+  int64_t end_tick, ticks; /* ticks completed */
   double wall_s;
   int participants;
   int64_t window_ticks;
-  const char *exit;                     /* "completed" or "aborted" */
+  const char *exit; /* "completed" or "aborted" */
   const char *reason;
 } cfs_summary;
 int cfs_summary_write(const char *path, const cfs_summary *s);

@@ -29,7 +29,8 @@ int cfs_runlog_header_init(cfs_runlog_header *rh, const cfs_scenario *sc, const 
   memset(rh, 0, sizeof *rh);
   size_t n_tables;
   const cfs_param_table *const *t = cfs_registry_tables(&n_tables);
-  for (size_t i = 0; i < n_tables; i++) rh->cap_params += t[i]->n_defs;
+  for (size_t i = 0; i < n_tables; i++)
+    rh->cap_params += t[i]->n_defs;
   rh->params = calloc(rh->cap_params, sizeof *rh->params);
   rh->keys = calloc(rh->cap_params, sizeof *rh->keys);
   rh->values = calloc(rh->cap_params, sizeof *rh->values);
@@ -42,12 +43,13 @@ int cfs_runlog_header_init(cfs_runlog_header *rh, const cfs_scenario *sc, const 
     cfs_runlog_header_free(rh);
     return -1;
   }
-  for (int i = 0; i < l->n; i++) rh->parts[i] = (cfs_log_participant){l->e[i].name, l->e[i].role};
+  for (int i = 0; i < l->n; i++)
+    rh->parts[i] = (cfs_log_participant){l->e[i].name, l->e[i].role};
   for (int k = 0; k < n_topics; k++)
     rh->topics[k] = (cfs_log_topic){topics[k].topic, topics[k].type_name, topics[k].period_ticks};
-  rh->h = (cfs_log_header){"",      sc->name,    seed,       base_rate_hz,
-                           end_tick, rh->params, rh->n_params, rh->parts,
-                           (size_t)l->n, rh->topics, (size_t)n_topics};
+  rh->h = (cfs_log_header){
+      "",           sc->name,  seed,         base_rate_hz, end_tick,        rh->params,
+      rh->n_params, rh->parts, (size_t)l->n, rh->topics,   (size_t)n_topics};
   return 0;
 }
 
@@ -60,8 +62,8 @@ void cfs_runlog_header_free(cfs_runlog_header *rh) {
   rh->values = NULL;
 }
 
-void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic,
-                       const char *writer, cfs_log_sample *out) {
+void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic, const char *writer,
+                       cfs_log_sample *out) {
   /* called for every logged sample: copy the names, skip clearing the 1.6 kB struct */
   size_t lt = strnlen(topic, sizeof out->topic - 1), lw = strnlen(writer, sizeof out->writer - 1);
   memcpy(out->topic, topic, lt);
@@ -73,6 +75,5 @@ void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic,
   out->tick = cfs_sample_tick(t, s);
   for (int f = 0; f < t->n_fields; f++)
     cfs_log_sample_add(out, t->fields[f].name,
-                       (const double *)((const char *)s + t->fields[f].offset),
-                       t->fields[f].count);
+                       (const double *)((const char *)s + t->fields[f].offset), t->fields[f].count);
 }

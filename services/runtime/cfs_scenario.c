@@ -65,9 +65,9 @@ void cfs_scenario_free(cfs_scenario *sc) {
 
 typedef struct {
   char key[MAX_DEPTH][CFS_SCN_KEYLEN];
-  int depth;          /* number of open mappings */
+  int depth; /* number of open mappings */
   int expect_key[MAX_DEPTH + 1];
-  int in_clients;     /* inside the clients sequence */
+  int in_clients; /* inside the clients sequence */
 } parse_ctx;
 
 static void join_key(const parse_ctx *p, const char *leaf, char *out, size_t outlen) {
@@ -100,7 +100,9 @@ int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const cha
     }
     snprintf(where, sizeof where, "%s:%lu", origin, (unsigned long)ev.start_mark.line + 1);
     switch (ev.type) {
-    case YAML_STREAM_END_EVENT: done = 1; break;
+    case YAML_STREAM_END_EVENT:
+      done = 1;
+      break;
     case YAML_DOCUMENT_START_EVENT:
       if (++docs > 1) {
         snprintf(err, errlen, "%s: only one YAML document is allowed", where);
@@ -191,7 +193,8 @@ int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const cha
       snprintf(err, errlen, "%s: YAML aliases are not supported", where);
       rc = -1;
       break;
-    default: break;
+    default:
+      break;
     }
     yaml_event_delete(&ev);
   }
@@ -237,8 +240,7 @@ static int is_file(const char *path) {
   return stat(path, &st) == 0 && S_ISREG(st.st_mode);
 }
 
-static void list_dir(const char *dir, const char *prefix, char *out, size_t outlen,
-                     size_t *used) {
+static void list_dir(const char *dir, const char *prefix, char *out, size_t outlen, size_t *used) {
   DIR *d = opendir(dir);
   if (!d) return;
   struct dirent *e;
@@ -276,8 +278,10 @@ int cfs_scenario_load(cfs_scenario *sc, const char *name_or_path, char *err, siz
     if (strstr(name_or_path, "..") || !is_file(path)) {
       char names[1024];
       cfs_scenario_list_builtin(names, sizeof names);
-      snprintf(err, errlen, "unknown scenario '%s': no such file and no built-in of that name "
-               "(built-in: %s)", name_or_path, names);
+      snprintf(err, errlen,
+               "unknown scenario '%s': no such file and no built-in of that name "
+               "(built-in: %s)",
+               name_or_path, names);
       return -1;
     }
   }
@@ -359,9 +363,12 @@ static void put_quoted(FILE *f, const char *s) {
   fputc('"', f);
   for (; *s; s++) {
     unsigned char c = (unsigned char)*s;
-    if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
-    else if (c < 0x20) fprintf(f, "\\x%02x", c);
-    else fputc(c, f);
+    if (c == '"' || c == '\\')
+      fprintf(f, "\\%c", c);
+    else if (c < 0x20)
+      fprintf(f, "\\x%02x", c);
+    else
+      fputc(c, f);
   }
   fputc('"', f);
 }
@@ -403,7 +410,8 @@ static uint64_t fnv1a(uint64_t h, const char *s) {
 
 uint64_t cfs_scenario_digest(const cfs_scenario *sc) {
   uint64_t h = fnv1a(14695981039346656037ull, sc->name);
-  for (size_t i = 0; i < sc->n_clients; i++) h = fnv1a(h, sc->clients[i]);
+  for (size_t i = 0; i < sc->n_clients; i++)
+    h = fnv1a(h, sc->clients[i]);
   /* entries are combined order-independently: the same assignments in any order match */
   uint64_t sum = 0;
   for (size_t i = 0; i < sc->n_entries; i++)

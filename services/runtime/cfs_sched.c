@@ -27,8 +27,8 @@ uint32_t cfs_base_rate(const uint32_t *rates_hz, int n) {
   return (uint32_t)l;
 }
 
-int64_t cfs_grant_horizon(int64_t current, int64_t min_progress, int64_t window,
-                          int64_t end_tick, int64_t paced_limit) {
+int64_t cfs_grant_horizon(int64_t current, int64_t min_progress, int64_t window, int64_t end_tick,
+                          int64_t paced_limit) {
   int64_t h = min_progress + window;
   if (h > end_tick) h = end_tick;
   if (paced_limit >= 0 && h > paced_limit) h = paced_limit;

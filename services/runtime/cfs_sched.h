@@ -35,7 +35,7 @@ static inline int64_t cfs_index_visible_from(int64_t j, int64_t f_prod, int64_t 
  * plus the window, never past the end tick, never past paced_limit when the run is paced to
  * the wall clock (paced_limit < 0: not paced), and never backwards. With every participant
  * reporting progress whenever it blocks on the horizon, this cannot deadlock. */
-int64_t cfs_grant_horizon(int64_t current, int64_t min_progress, int64_t window,
-                          int64_t end_tick, int64_t paced_limit);
+int64_t cfs_grant_horizon(int64_t current, int64_t min_progress, int64_t window, int64_t end_tick,
+                          int64_t paced_limit);
 
 #endif

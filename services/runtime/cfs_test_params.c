@@ -10,6 +10,5 @@ static const cfs_param_def test_defs[] = {
     CFS_PARAM_S(cfs_test_params, hang_name, "test.hang_name", "", "participant that hangs"),
 };
 
-const cfs_param_table cfs_test_param_table = {"test", test_defs,
-                                              sizeof test_defs / sizeof test_defs[0],
-                                              sizeof(cfs_test_params)};
+const cfs_param_table cfs_test_param_table = {
+    "test", test_defs, sizeof test_defs / sizeof test_defs[0], sizeof(cfs_test_params)};

@@ -6,12 +6,12 @@
 #include <stdio.h>
 
 /* Field, and the range every value must lie in (the README's topic table documents them). */
-#define F(st, field, lo, hi)                                                                     \
-  {#field, offsetof(st, field), (int)(sizeof(((st *)0)->field) / sizeof(double)), lo, hi}
+#define F(st, field, lo, hi)                                                                       \
+  { #field, offsetof(st, field), (int)(sizeof(((st *)0)->field) / sizeof(double)), lo, hi }
 
 static const cfs_field_desc state_fields[] = {
-    F(cfsim_State, pos_m, -1e4, 1e4),       F(cfsim_State, quat_xyzw, -1.000001, 1.000001),
-    F(cfsim_State, rpy_deg, -360, 360),     F(cfsim_State, vel_ms, -1e3, 1e3),
+    F(cfsim_State, pos_m, -1e4, 1e4),      F(cfsim_State, quat_xyzw, -1.000001, 1.000001),
+    F(cfsim_State, rpy_deg, -360, 360),    F(cfsim_State, vel_ms, -1e3, 1e3),
     F(cfsim_State, omega_rads, -1e4, 1e4),
 };
 static const cfs_field_desc imu_fields[] = {F(cfsim_Imu, acc_ms2, -1e4, 1e4),
@@ -25,10 +25,11 @@ static const cfs_field_desc setpoint_fields[] = {F(cfsim_Setpoint, rpy_deg, -180
 static const cfs_field_desc motors_fields[] = {F(cfsim_Motors, pwm, 0, 65535)};
 static const cfs_field_desc scalar_fields[] = {F(cfsim_Scalar, value, -1e300, 1e300)};
 
-#define T(type, fields)                                                                           \
-  {#type,                  &cfsim_##type##_desc,                                                  \
-   sizeof(cfsim_##type),   offsetof(cfsim_##type, vehicle),                                       \
-   offsetof(cfsim_##type, tick), fields, (int)(sizeof fields / sizeof fields[0])}
+#define T(type, fields)                                                                            \
+  {                                                                                                \
+#type, &cfsim_##type##_desc, sizeof(cfsim_##type), offsetof(cfsim_##type, vehicle),            \
+        offsetof(cfsim_##type, tick), fields, (int)(sizeof fields / sizeof fields[0])              \
+  }
 
 static const cfs_type_info types[] = {
     T(State, state_fields),       T(Imu, imu_fields),       T(Attitude, attitude_fields),

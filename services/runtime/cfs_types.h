@@ -11,8 +11,8 @@
 typedef struct {
   const char *name; /* field name in the log, as in the IDL */
   size_t offset;
-  int count;        /* number of doubles */
-  double min, max;  /* documented range of every value; outside it a sample is refused */
+  int count;       /* number of doubles */
+  double min, max; /* documented range of every value; outside it a sample is refused */
 } cfs_field_desc;
 
 typedef struct {

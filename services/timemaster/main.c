@@ -29,7 +29,7 @@
 
 typedef struct {
   int registered, ready;
-  int lost;            /* its registration writer's liveliness lapsed (set by the listener) */
+  int lost; /* its registration writer's liveliness lapsed (set by the listener) */
   double lost_since;
   int64_t progress;
   double progress_wall; /* wall time progress last advanced */
@@ -59,7 +59,7 @@ typedef struct {
   double t_start;
   cfs_start_info start;
   pthread_mutex_t live_lock; /* member lost flags and handles, shared with the listener */
-  dds_entity_t r_other;          /* Start reader: sees another time-master's Start writer */
+  dds_entity_t r_other;      /* Start reader: sees another time-master's Start writer */
 } master;
 
 static volatile sig_atomic_t interrupted;
@@ -74,12 +74,20 @@ static int find_member(const master *M, const char *name) {
   return -1;
 }
 
-static void write_summary(const master *M, const char *outcome, const char *reason,
-                          int64_t tick) {
+static void write_summary(const master *M, const char *outcome, const char *reason, int64_t tick) {
   if (!M->summary_path) return;
-  cfs_summary s = {M->scenario_name, M->run_id, "distributed", M->run.seed, M->base_rate,
-                   M->end_tick, tick < 0 ? 0 : tick, M->t_start > 0 ? cfs_now_s() - M->t_start : 0,
-                   M->lineup.n, M->window, outcome, reason};
+  cfs_summary s = {M->scenario_name,
+                   M->run_id,
+                   "distributed",
+                   M->run.seed,
+                   M->base_rate,
+                   M->end_tick,
+                   tick < 0 ? 0 : tick,
+                   M->t_start > 0 ? cfs_now_s() - M->t_start : 0,
+                   M->lineup.n,
+                   M->window,
+                   outcome,
+                   reason};
   if (cfs_summary_write(M->summary_path, &s) != 0)
     fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
 }
@@ -94,8 +102,10 @@ static int fail(master *M, const char *participant, int64_t tick, const char *fm
   va_end(ap);
   cfsim_Abort a = {(char *)(participant ? participant : ""), tick, reason};
   if (M->w_abort > 0) cfs_write_now(M->w_abort, &a);
-  if (tick >= 0) fprintf(stderr, ME ": run aborted at tick %" PRId64 ": %s\n", tick, reason);
-  else fprintf(stderr, ME ": run aborted: %s\n", reason);
+  if (tick >= 0)
+    fprintf(stderr, ME ": run aborted at tick %" PRId64 ": %s\n", tick, reason);
+  else
+    fprintf(stderr, ME ": run aborted: %s\n", reason);
   write_summary(M, "aborted", reason, M->horizon);
   /* the Abort must reach everyone before our writers disappear (bounded: a dead reader never
    * acknowledges) */
@@ -110,7 +120,8 @@ static dds_entity_t endpoint(master *M, const char *name, const dds_topic_descri
   dds_entity_t t = dds_create_topic(M->dp, desc, full, NULL, NULL);
   if (t < 0) return t;
   dds_qos_t *q = cfs_qos_control(M->run.lease_s);
-  dds_entity_t e = writer ? dds_create_writer(M->dp, t, q, NULL) : dds_create_reader(M->dp, t, q, NULL);
+  dds_entity_t e =
+      writer ? dds_create_writer(M->dp, t, q, NULL) : dds_create_reader(M->dp, t, q, NULL);
   dds_delete_qos(q);
   return e;
 }
@@ -124,12 +135,14 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
   member *m = &M->m[i];
   if (m->registered && m->reg_handle != h) {
     if (M->horizon >= 0) { /* the run is going: the newcomer is refused, the run goes on */
-      fprintf(stderr, ME ": refused a second participant named '%s' (pid %d): the run already "
-              "started\n", r->name, r->pid);
+      fprintf(stderr,
+              ME ": refused a second participant named '%s' (pid %d): the run already "
+                 "started\n",
+              r->name, r->pid);
       return 0;
     }
-    return fail(M, r->name, -1, "duplicate participant name '%s' (pids %d and %d)", r->name,
-                m->pid, r->pid);
+    return fail(M, r->name, -1, "duplicate participant name '%s' (pids %d and %d)", r->name, m->pid,
+                r->pid);
   }
   if (strcmp(r->role, M->lineup.e[i].role) != 0)
     return fail(M, r->name, -1, "participant '%s' has role '%s', the scenario expects '%s'",
@@ -149,8 +162,10 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
   for (uint32_t k = 0; k < r->rates_hz._length && k < 16; k++)
     m->rates[m->n_rates++] = r->rates_hz._buffer[k];
   for (uint32_t k = 0; k < r->reads._length && k < CFS_MAX_TOPICS; k++) {
-    if (strcmp(r->reads._buffer[k], "*") == 0) m->read_all = 1;
-    else snprintf(m->reads[m->n_reads++], 64, "%s", r->reads._buffer[k]);
+    if (strcmp(r->reads._buffer[k], "*") == 0)
+      m->read_all = 1;
+    else
+      snprintf(m->reads[m->n_reads++], 64, "%s", r->reads._buffer[k]);
   }
   for (uint32_t k = 0; k < r->writes._length && k < CFS_MAX_TOPICS; k++) {
     cfs_topic_info *w = &m->writes[m->n_writes];
@@ -280,8 +295,10 @@ static int check_other_master(master *M) {
   }
   if (!other) return 0;
   /* no Abort: it would reach the other run's participants, which share the tag */
-  fprintf(stderr, ME ": another time-master (run %s) is running with this discovery tag; "
-          "refusing to run beside it\n", who);
+  fprintf(stderr,
+          ME ": another time-master (run %s) is running with this discovery tag; "
+             "refusing to run beside it\n",
+          who);
   M->w_abort = 0;
   return fail(M, "", -1, "another time-master (run %s) uses this discovery tag", who);
 }
@@ -292,7 +309,8 @@ static int phase_register(master *M) {
     int rc = drain_registrations(M);
     if (rc) return rc;
     int all = 1;
-    for (int i = 0; i < M->lineup.n; i++) all &= M->m[i].registered;
+    for (int i = 0; i < M->lineup.n; i++)
+      all &= M->m[i].registered;
     if (all) return 0;
     if (interrupted) return fail(M, "", -1, "interrupted");
     if (cfs_now_s() > deadline) {
@@ -344,7 +362,8 @@ static int plan(master *M) {
     for (int i = 0; i < M->lineup.n; i++) {
       const member *m = &M->m[i];
       int reads = m->read_all;
-      for (int k = 0; k < m->n_reads && !reads; k++) reads = strcmp(m->reads[k], s->topics[j].topic) == 0;
+      for (int k = 0; k < m->n_reads && !reads; k++)
+        reads = strcmp(m->reads[k], s->topics[j].topic) == 0;
       s->topics[j].readers += (uint32_t)reads;
     }
   for (int i = 0; i < M->lineup.n; i++)
@@ -371,7 +390,11 @@ static int publish_start(master *M) {
     topics[j].writers = s->topics[j].writers;
     topics[j].readers = s->topics[j].readers;
   }
-  cfsim_Start st = {M->run_id, (uint64_t)M->run.seed, M->end_tick, M->base_rate, M->window,
+  cfsim_Start st = {M->run_id,
+                    (uint64_t)M->run.seed,
+                    M->end_tick,
+                    M->base_rate,
+                    M->window,
                     M->digest,
                     {(uint32_t)s->n_topics, (uint32_t)s->n_topics, topics, false}};
   dds_return_t rc = cfs_write_now(M->w_start, &st);
@@ -386,7 +409,8 @@ static int phase_ready(master *M) {
     if (rc) return rc;
     drain_progress(M);
     int all = 1;
-    for (int i = 0; i < M->lineup.n; i++) all &= M->m[i].ready;
+    for (int i = 0; i < M->lineup.n; i++)
+      all &= M->m[i].ready;
     if (all) return 0;
     if (interrupted) return fail(M, "", -1, "interrupted");
     if ((rc = check_liveliness(M, -1))) return rc;
@@ -405,7 +429,8 @@ static void show_progress(const master *M, int64_t tick, int final) {
   double wall = cfs_now_s() - M->t_start;
   int width = 30, filled = total > 0 ? (int)(width * sim / total) : width;
   char bar[64];
-  for (int i = 0; i < width; i++) bar[i] = i < filled ? '#' : '.';
+  for (int i = 0; i < width; i++)
+    bar[i] = i < filled ? '#' : '.';
   bar[width] = '\0';
   fprintf(stderr, "\r[%s] %7.2f / %.2f s sim  RTF %7.1f%s", bar, sim, total,
           wall > 0 ? sim / wall : 0.0, final ? "\n" : "");
@@ -426,8 +451,8 @@ static int phase_run(master *M) {
     M->m[i].progress = -1;
     M->m[i].progress_wall = M->t_start;
   }
-  int rc = publish_grant(M, cfs_grant_horizon(-1, -1, M->window, M->end_tick,
-                                               M->run.realtime > 0 ? 0 : -1));
+  int rc = publish_grant(
+      M, cfs_grant_horizon(-1, -1, M->window, M->end_tick, M->run.realtime > 0 ? 0 : -1));
   if (rc) return rc;
   for (;;) {
     if ((rc = drain_registrations(M))) return rc;
@@ -493,15 +518,19 @@ int main(int argc, char **argv) {
   const char *scenario = NULL;
   const char *sets[64];
   int n_sets = 0;
-  static const struct option opts[] = {
-      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
-      {"run-id", required_argument, 0, 'r'},   {"summary", required_argument, 0, 'o'},
-      {"progress", no_argument, 0, 'p'},       {"help", no_argument, 0, 'h'},
-      {0, 0, 0, 0}};
+  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
+                                       {"set", required_argument, 0, 'S'},
+                                       {"run-id", required_argument, 0, 'r'},
+                                       {"summary", required_argument, 0, 'o'},
+                                       {"progress", no_argument, 0, 'p'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     switch (c) {
-    case 's': scenario = optarg; break;
+    case 's':
+      scenario = optarg;
+      break;
     case 'S':
       if (n_sets == 64) {
         fprintf(stderr, ME ": too many --set options (at most 64)\n");
@@ -509,11 +538,21 @@ int main(int argc, char **argv) {
       }
       sets[n_sets++] = optarg;
       break;
-    case 'r': snprintf(M.run_id, sizeof M.run_id, "%s", optarg); break;
-    case 'o': M.summary_path = optarg; break;
-    case 'p': M.show_progress = 1; break;
-    case 'h': usage(); return 0;
-    default: usage(); return CFS_EXIT_USAGE;
+    case 'r':
+      snprintf(M.run_id, sizeof M.run_id, "%s", optarg);
+      break;
+    case 'o':
+      M.summary_path = optarg;
+      break;
+    case 'p':
+      M.show_progress = 1;
+      break;
+    case 'h':
+      usage();
+      return 0;
+    default:
+      usage();
+      return CFS_EXIT_USAGE;
     }
   }
   if (!scenario || optind != argc) {
@@ -554,8 +593,8 @@ int main(int argc, char **argv) {
   M.w_stop = endpoint(&M, "stop", &cfsim_Stop_desc, 1);
   M.w_abort = endpoint(&M, "abort", &cfsim_Abort_desc, 1);
   M.r_other = endpoint(&M, "start", &cfsim_Start_desc, 0);
-  if (M.ws < 0 || M.r_reg < 0 || M.r_prog < 0 || M.w_start < 0 || M.w_grant < 0 ||
-      M.w_stop < 0 || M.w_abort < 0 || M.r_other < 0) {
+  if (M.ws < 0 || M.r_reg < 0 || M.r_prog < 0 || M.w_start < 0 || M.w_grant < 0 || M.w_stop < 0 ||
+      M.w_abort < 0 || M.r_other < 0) {
     fprintf(stderr, ME ": cannot create control endpoints\n");
     dds_delete(M.dp);
     return CFS_EXIT_ERROR;

@@ -14,8 +14,14 @@
 static inline double chain_a_next(double a, double d, double gain, double bias) {
   return gain * a + (1.0 - gain) * d + bias;
 }
-static inline double chain_b(double a, int64_t index) { return 2.0 * a + (double)(index % 7); }
-static inline double chain_c(double b, double a) { return b - 0.5 * a; }
-static inline double chain_d(double c) { return c / 10.0 + 1.0; }
+static inline double chain_b(double a, int64_t index) {
+  return 2.0 * a + (double)(index % 7);
+}
+static inline double chain_c(double b, double a) {
+  return b - 0.5 * a;
+}
+static inline double chain_d(double c) {
+  return c / 10.0 + 1.0;
+}
 
 #endif

@@ -27,7 +27,8 @@ int main(int argc, char **argv) {
       v[t][B][0] = chain_b(v[t - t % period[A]][A][0], t / period[B]);
       v[t][B][1] = (double)(t / period[B]);
     }
-    if (t % period[C] == 0) v[t][C][0] = chain_c(v[t - t % period[B]][B][0], v[t - t % period[A]][A][0]);
+    if (t % period[C] == 0)
+      v[t][C][0] = chain_c(v[t - t % period[B]][B][0], v[t - t % period[A]][A][0]);
     if (t % period[D] == 0) v[t][D][0] = chain_d(v[t - t % period[C]][C][0]);
     if (t % period[A] == 0) {
       a_state = chain_a_next(a_state, v[t - t % period[D]][D][0], gain, bias);
@@ -37,7 +38,8 @@ int main(int argc, char **argv) {
   for (long t = 0; t <= end; t++)
     for (int k = 0; k < NT; k++)
       if (t % period[k] == 0)
-        printf("%s 0 %ld %s value=%.17g,%.17g,0,0\n", topic[k], t, topic[k], v[t][k][0], v[t][k][1]);
+        printf("%s 0 %ld %s value=%.17g,%.17g,0,0\n", topic[k], t, topic[k], v[t][k][0],
+               v[t][k][1]);
   free(v);
   return 0;
 }

@@ -18,14 +18,16 @@ typedef struct {
 
 static void maybe_hang(const chain *c, int64_t tick) {
   if (c->hang && tick >= c->p.hang_at_tick)
-    for (;;) pause(); /* alive for DDS, dead for progress */
+    for (;;)
+      pause(); /* alive for DDS, dead for progress */
 }
 
-static int a_initial(void *self, const cfs_step_ctx *ctx, const void *const *in,
-                     void *const *out, char *err, size_t errlen) {
+static int a_initial(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
+                     char *err, size_t errlen) {
   (void)self, (void)ctx, (void)in, (void)err, (void)errlen;
   cfsim_Scalar *o = out[0];
-  for (int v = 0; v < ctx->n_vehicles; v++) memset(&o[v], 0, sizeof o[v]);
+  for (int v = 0; v < ctx->n_vehicles; v++)
+    memset(&o[v], 0, sizeof o[v]);
   return 0;
 }
 
@@ -78,8 +80,8 @@ static int d_step(void *self, const cfs_step_ctx *ctx, const void *const *in, vo
 
 static chain the_chain;
 
-static int create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
-                  char *err, size_t errlen) {
+static int create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run, char *err,
+                  size_t errlen) {
   (void)run;
   chain *c = &the_chain;
   if (cfs_scenario_apply(sc, &cfs_test_param_table, &c->p, err, errlen) != 0) return -1;
@@ -90,16 +92,18 @@ static int create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_para
   cfs_task *t = &p->tasks[0];
   t->name = p->name;
   if (strcmp(p->name, "chain_a") == 0) {
-    *t = (cfs_task){"a", 240, 1, {{"chain_d", "Scalar", 0}}, 1, {{"chain_a", "Scalar", 1}},
+    *t = (cfs_task){"a",    240,      1, {{"chain_d", "Scalar", 0}}, 1, {{"chain_a", "Scalar", 1}},
                     a_step, a_initial};
   } else if (strcmp(p->name, "chain_b") == 0) {
-    *t = (cfs_task){"b", 100, 1, {{"chain_a", "Scalar", 0}}, 1, {{"chain_b", "Scalar", 0}},
+    *t = (cfs_task){"b",    100, 1, {{"chain_a", "Scalar", 0}}, 1, {{"chain_b", "Scalar", 0}},
                     b_step, NULL};
   } else if (strcmp(p->name, "chain_c") == 0) {
-    *t = (cfs_task){"c", 48, 2, {{"chain_b", "Scalar", 0}, {"chain_a", "Scalar", 0}}, 1,
-                    {{"chain_c", "Scalar", 0}}, c_step, NULL};
+    *t = (cfs_task){"c",    48,
+                    2,      {{"chain_b", "Scalar", 0}, {"chain_a", "Scalar", 0}},
+                    1,      {{"chain_c", "Scalar", 0}},
+                    c_step, NULL};
   } else if (strcmp(p->name, "chain_d") == 0) {
-    *t = (cfs_task){"d", 50, 1, {{"chain_c", "Scalar", 0}}, 1, {{"chain_d", "Scalar", 0}},
+    *t = (cfs_task){"d",    50,  1, {{"chain_c", "Scalar", 0}}, 1, {{"chain_d", "Scalar", 0}},
                     d_step, NULL};
   } else {
     snprintf(err, errlen, "unknown chain link '%s' (chain_a, chain_b, chain_c, chain_d)", p->name);
@@ -111,4 +115,6 @@ static int create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_para
 static const cfs_param_table *const tables[] = {&cfs_test_param_table};
 static const cfs_service service = {NULL, tables, 1, create};
 
-int main(int argc, char **argv) { return cfs_service_main(argc, argv, &service); }
+int main(int argc, char **argv) {
+  return cfs_service_main(argc, argv, &service);
+}

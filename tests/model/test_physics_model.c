@@ -73,7 +73,8 @@ static void test_inertia_follows_set_mass(void **state) {
   physics_inertia(&p27, i27);
   physics_inertia(&p33, i33);
   assert_near(p33.mass_kg, 0.03303, 0.0);
-  for (int i = 0; i < 3; i++) assert_near(i33[i] / i27[i], 33.03 / 27.0, 1e-14);
+  for (int i = 0; i < 3; i++)
+    assert_near(i33[i] / i27[i], 33.03 / 27.0, 1e-14);
   cfs_scenario_free(&sc);
 }
 
