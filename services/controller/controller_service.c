@@ -20,6 +20,7 @@
  * multiple of 2); so calling it on attitude ticks only gives the same control. Imu is SI at the
  * topic boundary: converted to deg/s and g (fw_sensors.gravity) here. */
 #include <math.h>
+#include "cfs_units.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -76,8 +77,6 @@ static void controller_service_destroy(void *self) {
 
 /* ---- cf2firmware ------------------------------------------------------------------------ */
 
-#define FW_CONTROLLER_RAD_TO_DEG (180.0 / 3.14159265358979323846)
-
 typedef struct {
   fw_params p;        /* fw_controller, fw_position (the controller always runs it), fw_motor */
   double gravity_ms2; /* fw_sensors.gravity: one g of the Imu topic's acc_ms2 */
@@ -121,7 +120,7 @@ static int fw_pid_task(void *self, const cfs_step_ctx *ctx, const void *const *i
     state.quat_xyzw[3] = 1.0;
     fw_sensor_data sensors;
     for (int i = 0; i < 3; i++) {
-      sensors.gyro_dps[i] = imu[v].gyro_rads[i] * FW_CONTROLLER_RAD_TO_DEG;
+      sensors.gyro_dps[i] = imu[v].gyro_rads[i] * CFS_RAD_TO_DEG;
       sensors.acc_g[i] = imu[v].acc_ms2[i] / s->gravity_ms2;
     }
     fw_controller_step(&s->p, &s->controller[v], &setpoint, &sensors, &state, tick, &s->control[v]);

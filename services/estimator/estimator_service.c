@@ -7,6 +7,7 @@
  * without an update, as the firmware's first update is at tick 4. The Imu topic is SI; the
  * filter takes deg/s and g (fw_sensors.gravity, the constant the sensors convert with). */
 #include <stdlib.h>
+#include "cfs_units.h"
 
 #include "cfs_services.h"
 #include "cfsim.h"
@@ -41,8 +42,6 @@ static void estimator_service_destroy(void *self) {
 
 /* ---- cf2firmware ------------------------------------------------------------------------ */
 
-#define FW_ESTIMATOR_RAD_TO_DEG (180.0 / 3.14159265358979323846)
-
 typedef struct {
   fw_controller_params p;
   double gravity_ms2;      /* fw_sensors.gravity: one g of the Imu topic's acc_ms2 */
@@ -59,7 +58,7 @@ static int fw_estimator_task(void *self, const cfs_step_ctx *ctx, const void *co
     if (ctx->index > 0) {
       double gyro_dps[3], acc_g[3];
       for (int i = 0; i < 3; i++) {
-        gyro_dps[i] = imu[v].gyro_rads[i] * FW_ESTIMATOR_RAD_TO_DEG;
+        gyro_dps[i] = imu[v].gyro_rads[i] * CFS_RAD_TO_DEG;
         acc_g[i] = imu[v].acc_ms2[i] / s->gravity_ms2;
       }
       fw_mahony_update(&s->p.mahony, &s->filter[v], gyro_dps, acc_g, 1.0 / s->p.estimator_rate_hz);

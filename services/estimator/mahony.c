@@ -1,10 +1,10 @@
 #include "mahony.h"
+#include "cfs_units.h"
 
 #include <math.h>
 #include <string.h>
 
 /* M_PI is not part of strict C11 */
-#define RAD_TO_DEG (180.0 / 3.14159265358979323846)
 
 static const cfs_param_def estimator_defs[] = {
     CFS_PARAM_D(estimator_params, two_kp, "estimator.two_kp", 0.8,
@@ -83,8 +83,8 @@ void mahony_attitude_deg(const mahony_state *s, double rpy_deg[3]) {
   if (grav_x > 1.0) grav_x = 1.0;
   if (grav_x < -1.0) grav_x = -1.0;
   /* single-argument atan as in the paper's code (the firmware uses atan2f for roll) */
-  rpy_deg[0] = atan(grav_y / grav_z) * RAD_TO_DEG;
-  rpy_deg[1] = asin(grav_x) * RAD_TO_DEG;
+  rpy_deg[0] = atan(grav_y / grav_z) * CFS_RAD_TO_DEG;
+  rpy_deg[1] = asin(grav_x) * CFS_RAD_TO_DEG;
   rpy_deg[2] =
-      atan(2.0 * (qw * qz + qx * qy) / (qw * qw + qx * qx - qy * qy - qz * qz)) * RAD_TO_DEG;
+      atan(2.0 * (qw * qz + qx * qy) / (qw * qw + qx * qx - qy * qy - qz * qz)) * CFS_RAD_TO_DEG;
 }

@@ -1,9 +1,8 @@
 #include "fw_controller.h"
+#include "cfs_units.h"
 
 #include <math.h>
 #include <string.h>
-
-#define FW_RAD_TO_DEG (180.0 / 3.14159265358979323846)
 
 static long rate_divisor(double main_rate_hz, double rate_hz) {
   if (!(main_rate_hz > 0.0) || !(rate_hz > 0.0)) return 0;
@@ -33,7 +32,7 @@ static double cap_angle(double a) {
 /* ZYX yaw of a quaternion (x, y, z, w), deg (quat2rpy's z). */
 static double quat_yaw_deg(const double q[4]) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
-  return atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)) * FW_RAD_TO_DEG;
+  return atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)) * CFS_RAD_TO_DEG;
 }
 
 static void reset_all_pids(const fw_params *p, fw_controller_state *s, const fw_state *state) {

@@ -1,11 +1,11 @@
 #include "fw_imu.h"
+#include "cfs_units.h"
 
 #include <math.h>
 
 #include "attitude_math.h"
 #include "fw_rng.h"
 
-#define FW_RAD_TO_DEG (180.0 / 3.14159265358979323846)
 #define FW_INT16_MIN_LSB -32768.0
 #define FW_INT16_MAX_LSB 32767.0
 
@@ -56,7 +56,7 @@ void fw_imu_step(const fw_imu_params *p, fw_imu_state *s, uint32_t vehicle, uint
   const fw_rng_key acc_key = {seed, vehicle, FW_RNG_STREAM_ACCEL, tick};
   double gyro_true_dps[3], acc_true_g[3];
   for (int i = 0; i < 3; i++) {
-    gyro_true_dps[i] = truth->omega_body_rads[i] * FW_RAD_TO_DEG;
+    gyro_true_dps[i] = truth->omega_body_rads[i] * CFS_RAD_TO_DEG;
     acc_true_g[i] = truth->specific_force_body_ms2[i] / p->gravity_ms2;
   }
   sensor_axes(p, &gyro_key, p->gyro_noise_density_dps_rthz, p->gyro_bias_rw_dps_rts,

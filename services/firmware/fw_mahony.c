@@ -1,9 +1,7 @@
 #include "fw_mahony.h"
+#include "cfs_units.h"
 
 #include <math.h>
-
-#define FW_DEG_TO_RAD (3.14159265358979323846 / 180.0)
-#define FW_RAD_TO_DEG (180.0 / 3.14159265358979323846)
 
 static void update_up_vector(fw_mahony_state *s) {
   const double w = s->q_wxyz[0], x = s->q_wxyz[1], y = s->q_wxyz[2], z = s->q_wxyz[3];
@@ -21,8 +19,8 @@ void fw_mahony_reset(fw_mahony_state *s) {
 
 void fw_mahony_update(const fw_mahony_params *p, fw_mahony_state *s, const double gyro_dps[3],
                       const double acc_g[3], double dt_s) {
-  double gx = gyro_dps[0] * FW_DEG_TO_RAD, gy = gyro_dps[1] * FW_DEG_TO_RAD,
-         gz = gyro_dps[2] * FW_DEG_TO_RAD;
+  double gx = gyro_dps[0] * CFS_DEG_TO_RAD, gy = gyro_dps[1] * CFS_DEG_TO_RAD,
+         gz = gyro_dps[2] * CFS_DEG_TO_RAD;
   const double qw = s->q_wxyz[0], qx = s->q_wxyz[1], qy = s->q_wxyz[2], qz = s->q_wxyz[3];
 
   const double ax = acc_g[0], ay = acc_g[1], az = acc_g[2];
@@ -68,9 +66,9 @@ void fw_mahony_attitude_deg(const fw_mahony_state *s, double rpy_deg[3]) {
   double gx = s->up_body[0];
   if (gx > 1.0) gx = 1.0;
   if (gx < -1.0) gx = -1.0;
-  rpy_deg[0] = atan2(s->up_body[1], s->up_body[2]) * FW_RAD_TO_DEG;
-  rpy_deg[1] = asin(gx) * FW_RAD_TO_DEG;
-  rpy_deg[2] = atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z) * FW_RAD_TO_DEG;
+  rpy_deg[0] = atan2(s->up_body[1], s->up_body[2]) * CFS_RAD_TO_DEG;
+  rpy_deg[1] = asin(gx) * CFS_RAD_TO_DEG;
+  rpy_deg[2] = atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z) * CFS_RAD_TO_DEG;
 }
 
 void fw_mahony_quat_xyzw(const fw_mahony_state *s, double quat_xyzw[4]) {

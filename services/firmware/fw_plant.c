@@ -1,4 +1,5 @@
 #include "fw_plant.h"
+#include "cfs_units.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -6,8 +7,6 @@
 
 #include "attitude_math.h"
 #include "fw_ground_effect.h"
-
-#define FW_DEG_TO_RAD (3.14159265358979323846 / 180.0)
 
 fw_plant_data *fw_plant_create(const fw_plant_params *p, int n_vehicles,
                                const double (*start_pos)[3], const double *start_yaw_deg) {
@@ -51,7 +50,7 @@ int fw_plant_reset_vehicle(const fw_plant_params *p, fw_plant_data *d, int vehic
                            const double pos[3], double yaw_deg) {
   if (vehicle < 0 || vehicle >= d->n_vehicles) return -1;
   const fw_airframe_params *af = fw_plant_airframe(p);
-  const double half = 0.5 * yaw_deg * FW_DEG_TO_RAD;
+  const double half = 0.5 * yaw_deg * CFS_DEG_TO_RAD;
   const double quat[4] = {0.0, 0.0, sin(half), cos(half)}, rest[3] = {0, 0, 0};
   if (bullet_world_set_state(d->world, d->body[vehicle], pos, quat, rest, rest) != 0) return -1;
   fw_motor_reset(&d->motors[vehicle], af->mass_kg * p->gravity_ms2 / FW_MOTORS);

@@ -1,8 +1,8 @@
 #include "fw_position.h"
+#include "cfs_units.h"
 
 #include <math.h>
 
-#define FW_DEG_TO_RAD (3.14159265358979323846 / 180.0)
 #define FW_UINT16_MAX 65535.0
 
 static double clamp(double v, double lo, double hi) {
@@ -45,7 +45,7 @@ void fw_position_update(const fw_position_params *p, fw_position_state *s, const
   /* integer halving of UINT16_MAX first, as the firmware's UINT16_MAX / 2 / thrustScale */
   const fw_pid_gains gvz = with_limit(&p->vel[FW_Z], floor(FW_UINT16_MAX / 2.0) / p->thrust_scale);
 
-  const double yaw = state->attitude_deg[FW_YAW] * FW_DEG_TO_RAD;
+  const double yaw = state->attitude_deg[FW_YAW] * CFS_DEG_TO_RAD;
   const double c = cos(yaw), sn = sin(yaw);
   const double *sp_pos = sp->position_m, *st_pos = state->position_m;
   const double sp_body_x = sp_pos[0] * c + sp_pos[1] * sn,

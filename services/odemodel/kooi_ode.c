@@ -1,12 +1,11 @@
 #include "kooi_ode.h"
+#include "cfs_units.h"
 
 #include <math.h>
 #include <stddef.h>
 
 /* M_PI is not in strict C11 */
 #define KOOI_ODE_PI 3.14159265358979323846
-#define DEG_TO_RAD (KOOI_ODE_PI / 180.0)
-#define RAD_TO_DEG (180.0 / KOOI_ODE_PI)
 
 static const cfs_param_def kooi_ode_param_defs[] = {
     CFS_PARAM_D(kooi_ode_params, mass_kg, "ode.mass", 0.03303,
@@ -95,8 +94,8 @@ void kooi_ode_derivative(const kooi_ode_params *p, const kooi_ode_state *state,
   ds[KOOI_ODE_VY] = sin(phi) * cos(theta) * (force_n - drag_xy * s[KOOI_ODE_VY]) / p->mass_kg;
   ds[KOOI_ODE_VZ] =
       cos(phi) * cos(theta) * (force_n - drag_z * s[KOOI_ODE_VZ]) / p->mass_kg - p->gravity_mps2;
-  ds[KOOI_ODE_ROLL] = (p->gain * input->roll_deg * DEG_TO_RAD - phi) / p->tau_s;
-  ds[KOOI_ODE_PITCH] = (p->gain * input->pitch_deg * DEG_TO_RAD - theta) / p->tau_s;
+  ds[KOOI_ODE_ROLL] = (p->gain * input->roll_deg * CFS_DEG_TO_RAD - phi) / p->tau_s;
+  ds[KOOI_ODE_PITCH] = (p->gain * input->pitch_deg * CFS_DEG_TO_RAD - theta) / p->tau_s;
   ds[KOOI_ODE_THRUST] = p->thrust_a * s[KOOI_ODE_THRUST] + p->thrust_b * input->thrust_pwm;
 }
 
@@ -137,9 +136,9 @@ void kooi_ode_export(const kooi_ode_state *state, kooi_ode_output *out) {
     out->vel_mps[i] = s[KOOI_ODE_VX + i];
   }
   /* The seed logs the ODE with the same single pitch inversion as the white-box model. */
-  out->euler_deg[0] = roll * RAD_TO_DEG;
-  out->euler_deg[1] = -pitch * RAD_TO_DEG;
-  out->euler_deg[2] = yaw * RAD_TO_DEG;
+  out->euler_deg[0] = roll * CFS_RAD_TO_DEG;
+  out->euler_deg[1] = -pitch * CFS_RAD_TO_DEG;
+  out->euler_deg[2] = yaw * CFS_RAD_TO_DEG;
 
   /* q = qz(yaw) * qy(pitch) * qx(roll), i.e. R = Rz Ry Rx, as PyBullet's getQuaternionFromEuler */
   const double cr = cos(0.5 * roll), sr = sin(0.5 * roll);

@@ -1,6 +1,7 @@
 # Pure model code of the white-box physics (no DDS). The DDS service adapter links these.
 add_library(cfsim_attitude_math STATIC attitude_math.c)
-target_include_directories(cfsim_attitude_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(cfsim_attitude_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                      ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_attitude_math PUBLIC m)
 
 add_library(cfsim_physics_model STATIC rotor.c physics_model.c bullet_world.cpp)

@@ -1,9 +1,9 @@
 #include "attitude_math.h"
+#include "cfs_units.h"
 
 #include <math.h>
 
 /* M_PI is not part of strict C11 */
-#define RAD_TO_DEG (180.0 / 3.14159265358979323846)
 
 void quat_to_matrix(const double q[4], double r[3][3]) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
@@ -39,9 +39,9 @@ void quat_to_euler_rad(const double q[4], double rpy[3]) {
 void quat_to_crazyflie_deg(const double q[4], double rpy_deg[3]) {
   double rpy[3];
   quat_to_euler_rad(q, rpy);
-  rpy_deg[0] = rpy[0] * RAD_TO_DEG;
-  rpy_deg[1] = -rpy[1] * RAD_TO_DEG;
-  rpy_deg[2] = rpy[2] * RAD_TO_DEG;
+  rpy_deg[0] = rpy[0] * CFS_RAD_TO_DEG;
+  rpy_deg[1] = -rpy[1] * CFS_RAD_TO_DEG;
+  rpy_deg[2] = rpy[2] * CFS_RAD_TO_DEG;
 }
 
 void quat_conjugate(const double q[4], double out[4]) {

@@ -11,6 +11,7 @@
  * Noise streams are keyed by (seed, vehicle, sensor, sample k); the seed is run.seed unless the
  * scenario sets fw_sensors.seed itself. */
 #include <stdlib.h>
+#include "cfs_units.h"
 #include <string.h>
 
 #include "accelerometer.h"
@@ -46,8 +47,6 @@ static void sensors_service_destroy(void *self) {
 }
 
 /* ---- cf2firmware ------------------------------------------------------------------------ */
-
-#define FW_SENSORS_DEG_TO_RAD (3.14159265358979323846 / 180.0)
 
 typedef struct {
   double velocity_ms[3]; /* world velocity of the previous sample's state */
@@ -97,7 +96,7 @@ static int fw_sensors_task(void *self, const cfs_step_ctx *ctx, const void *cons
     fw_imu_sample sample;
     fw_imu_step(&s->p, &s->imu[v], (uint32_t)v, (uint64_t)ctx->index, &truth, &sample);
     for (int i = 0; i < 3; i++) {
-      imu[v].gyro_rads[i] = sample.filtered.gyro_dps[i] * FW_SENSORS_DEG_TO_RAD;
+      imu[v].gyro_rads[i] = sample.filtered.gyro_dps[i] * CFS_DEG_TO_RAD;
       imu[v].acc_ms2[i] = sample.filtered.acc_g[i] * s->p.gravity_ms2;
     }
     fw_sensors_remember(prev, &st[v]);
