@@ -50,8 +50,9 @@ endif()
 foreach(dir
     services/runtime
     services/physics services/firmware services/controller services/sensors services/estimator
-    services/odemodel services/timemaster services/gateway
-    clients/trajectory clients/recorder clients/launcher clients/tools)
+    services/odemodel services/timemaster services/gateway services/crtp
+    clients/trajectory clients/recorder clients/launcher clients/tools clients/client clients/fastdds
+    sdk)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
