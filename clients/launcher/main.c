@@ -265,7 +265,8 @@ static int run_fused(const cfs_scenario *sc, const cfs_run_params *run, const cf
                    n,
                    0,
                    rc == CFS_EXIT_OK ? "completed" : "aborted",
-                   rc == CFS_EXIT_OK ? "completed" : err};
+                   rc == CFS_EXIT_OK ? "completed" : err,
+                   1};
   if (cfs_summary_write(summary, &s) != 0) fprintf(stderr, ME ": cannot write %s\n", summary);
 out:
   for (int i = 0; i < n; i++)

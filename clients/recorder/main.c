@@ -4,7 +4,8 @@
  * stamped with, it waits for that topic's sample of every vehicle and writes them in a fixed
  * order (topics by name, then vehicle), so two runs of the same scenario give byte-identical
  * logs whatever the scheduling. It flushes every tenth of a simulated second; on Abort it
- * closes the log with a trailer naming the reason and the last complete tick. */
+ * closes the log with a trailer naming the reason and the last complete tick. A reset writes an
+ * episode item, and the new episode's samples follow it from tick 0. */
 #include <getopt.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -19,39 +20,58 @@
 
 #define ME "cfsim-recorder"
 
-static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
-                  const int *readers, int n_topics, int n_vehicles, cfs_log_writer *log,
-                  int64_t *last_complete, char *err, size_t errlen) {
-  const cfs_type_info *types[CFS_MAX_TOPICS];
-  size_t max_size = 0;
-  for (int k = 0; k < n_topics; k++) {
-    types[k] = cfs_type_find(topics[k].type_name);
-    if (types[k]->size > max_size) max_size = types[k]->size;
-  }
-  void *buf = malloc(max_size);
-  if (!buf) {
-    snprintf(err, errlen, "out of memory");
+/* The episode marker of a reset, from what the time-master announced. */
+static int write_episode(cfs_log_writer *log, const cfs_episode *e, char *err, size_t errlen) {
+  cfs_log_episode le;
+  memset(&le, 0, sizeof le);
+  le.episode = e->episode;
+  le.seed = e->seed;
+  le.after_tick = e->end_tick;
+  le.n_settings = e->n_settings;
+  for (int i = 0; i < e->n_settings; i++)
+    snprintf(le.settings[i], sizeof le.settings[i], "%s", e->settings[i]);
+  if (cfs_log_write_episode(log, &le) != 0) {
+    snprintf(err, errlen, "%s", cfs_log_writer_error(log));
     return -1;
   }
+  return 0;
+}
+
+/* One episode: every tick's samples are read first and written only when the tick is
+ * complete, so a tick cut short by a reset or an abort never reaches the log. Returns 0 when
+ * the run stopped after the last tick, CFS_NODE_RESET, or -1. */
+static int record_episode(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
+                          const int *readers, const cfs_type_info *const *types, int n_topics,
+                          int n_vehicles, size_t slot, char *tick_buf, cfs_log_writer *log,
+                          int64_t *last_complete, char *err, size_t errlen) {
   int64_t flush_every = st->base_rate_hz / 10, last_flush = 0;
-  int rc = -1;
   int64_t tick = 0;
   while (tick <= st->end_tick) {
     int g = cfs_node_await_grant(node, tick, err, errlen);
+    if (g == CFS_NODE_RESET) return g;
     if (g != 0) {
       if (g == 1) snprintf(err, errlen, "run stopped before the end tick");
-      goto done;
+      return -1;
     }
     cfs_node_stepping(node, tick);
     for (int k = 0; k < n_topics; k++) {
       if (tick % topics[k].period_ticks) continue;
       for (int v = 0; v < n_vehicles; v++) {
-        if (cfs_node_read(node, readers[k], (uint32_t)v, tick, buf, err, errlen) != 0) goto done;
+        int rc = cfs_node_read(node, readers[k], (uint32_t)v, tick,
+                               tick_buf + ((size_t)k * (size_t)n_vehicles + (size_t)v) * slot, err,
+                               errlen);
+        if (rc != 0) return rc == CFS_NODE_RESET ? rc : -1;
+      }
+    }
+    for (int k = 0; k < n_topics; k++) {
+      if (tick % topics[k].period_ticks) continue;
+      for (int v = 0; v < n_vehicles; v++) {
         cfs_log_sample s;
-        cfs_runlog_sample(types[k], buf, topics[k].topic, topics[k].writer, &s);
+        cfs_runlog_sample(types[k], tick_buf + ((size_t)k * (size_t)n_vehicles + (size_t)v) * slot,
+                          topics[k].topic, topics[k].writer, &s);
         if (cfs_log_write_sample(log, &s) != 0) {
           snprintf(err, errlen, "%s", cfs_log_writer_error(log));
-          goto done;
+          return -1;
         }
       }
     }
@@ -66,13 +86,51 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
       if (t < next) next = t;
     }
     *last_complete = next - 1 < st->end_tick ? next - 1 : st->end_tick;
-    if (cfs_node_progress(node, next - 1, err, errlen) != 0) goto done;
+    if (cfs_node_progress(node, next - 1, err, errlen) != 0) return -1;
     tick = next;
   }
-  /* all recorded: wait for the Stop */
-  rc = cfs_node_await_grant(node, st->end_tick + 1, err, errlen) == 1 ? 0 : -1;
-done:
-  free(buf);
+  /* all recorded: wait for the Stop (or a reset after the last tick) */
+  int g = cfs_node_await_grant(node, st->end_tick + 1, err, errlen);
+  if (g == 1 || g == CFS_NODE_RESET) return g == 1 ? 0 : g;
+  if (g == 0) snprintf(err, errlen, "time-master granted beyond the end tick");
+  return -1;
+}
+
+static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
+                  const int *readers, int n_topics, int n_vehicles, cfs_log_writer *log,
+                  int64_t *last_complete, char *err, size_t errlen) {
+  const cfs_type_info *types[CFS_MAX_TOPICS];
+  size_t slot = 0;
+  for (int k = 0; k < n_topics; k++) {
+    types[k] = cfs_type_find(topics[k].type_name);
+    if (types[k]->size > slot) slot = types[k]->size;
+  }
+  char *tick_buf = calloc((size_t)(n_topics ? n_topics : 1) * (size_t)n_vehicles, slot);
+  if (!tick_buf) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  int rc;
+  for (;;) {
+    rc = record_episode(node, st, topics, readers, types, n_topics, n_vehicles, slot, tick_buf, log,
+                        last_complete, err, errlen);
+    if (rc != CFS_NODE_RESET) break;
+    /* everything through the episode's end tick is in the log */
+    const cfs_episode *e = cfs_node_reset_pending(node);
+    *last_complete = e->end_tick;
+    int q = cfs_node_reset_quiesce(node, err, errlen);
+    if (q != 0) {
+      rc = q == 1 ? 0 : -1; /* 1: the run finished after that tick */
+      break;
+    }
+    if (write_episode(log, cfs_node_reset_pending(node), err, errlen) != 0 ||
+        cfs_node_reset_done(node, err, errlen) != 0) {
+      rc = -1;
+      break;
+    }
+    *last_complete = -1;
+  }
+  free(tick_buf);
   return rc;
 }
 

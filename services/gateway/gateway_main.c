@@ -643,7 +643,7 @@ int main(int argc, char **argv) {
   }
   uint64_t digest = cfs_scenario_digest(&sc);
   cfs_scenario_free(&sc);
-  rc = cfs_exec_dds(&p, &run, digest, CFS_TYPE_HASH);
+  rc = cfs_exec_dds(&p, &run, digest, CFS_TYPE_HASH, NULL);
   new_msg(g, GW_MSG_BYE); /* best effort: the device ends the session */
   if (encode_msg(g, err, sizeof err) == 0) (void)send_tx(g);
   print_counts(g, p.name);

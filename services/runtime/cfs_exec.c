@@ -68,14 +68,89 @@ static int start_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_v
   return 0;
 }
 
+/* Same tasks, rates and ports: what Start planned still holds. */
+static int same_shape(const cfs_participant *a, const cfs_participant *b) {
+  if (a->n_tasks != b->n_tasks) return 0;
+  for (int k = 0; k < a->n_tasks; k++) {
+    const cfs_task *x = &a->tasks[k], *y = &b->tasks[k];
+    if (x->rate_hz != y->rate_hz || x->n_in != y->n_in || x->n_out != y->n_out) return 0;
+    for (int i = 0; i < x->n_in; i++)
+      if (strcmp(x->in[i].topic, y->in[i].topic) != 0) return 0;
+    for (int o = 0; o < x->n_out; o++)
+      if (strcmp(x->out[o].topic, y->out[o].topic) != 0 ||
+          x->out[o].offset_periods != y->out[o].offset_periods)
+        return 0;
+  }
+  return 1;
+}
+
+/* The participant for a new episode: built from the episode's scenario like the first one. */
+static int rebuild(cfs_participant *p, const cfs_rebuild *rb, const cfs_episode *e, uint64_t digest,
+                   char *err, size_t errlen) {
+  if (!rb) {
+    snprintf(err, errlen, "participant '%s' cannot start a new episode (no rebuild)", p->name);
+    return -1;
+  }
+  cfs_scenario sc;
+  if (cfs_episode_scenario(rb->scenario, e, &sc, err, errlen) != 0) return -1;
+  int rc = -1;
+  cfs_run_params run;
+  cfs_participant np;
+  memset(&np, 0, sizeof np);
+  memcpy(np.name, p->name, sizeof np.name);
+  memcpy(np.role, p->role, sizeof np.role);
+  if (cfs_scenario_digest(&sc) != digest) {
+    snprintf(err, errlen, "episode %u: scenario differs from the time-master's", e->episode);
+  } else if (cfs_run_params_load(&sc, &run, err, errlen) == 0 &&
+             rb->svc->create(&np, &sc, &run, err, errlen) == 0) {
+    if (!same_shape(p, &np)) {
+      snprintf(err, errlen, "episode %u: its settings change the tasks, rates or topics of '%s'",
+               e->episode, p->name);
+      cfs_participant_destroy(&np);
+    } else {
+      cfs_participant_destroy(p);
+      *p = np;
+      rc = 0;
+    }
+  }
+  cfs_scenario_free(&sc);
+  return rc;
+}
+
+/* Between two episodes (cfs_node.h): quiesce, rebuild, then the new episode's first grant and
+ * tick-0 samples. 0: step on from tick 0; 1: the run finished instead; -1 with err. */
+static int exec_reset(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+                      const cfs_start_info *start, const cfs_rebuild *rb, char *err,
+                      size_t errlen) {
+  int q = cfs_node_reset_quiesce(node, err, errlen);
+  if (q != 0) return q;
+  if (rebuild(p, rb, cfs_node_reset_pending(node), cfs_node_reset_digest(node), err, errlen) != 0 ||
+      cfs_node_reset_done(node, err, errlen) != 0)
+    return -1;
+  /* nobody may send the new episode's samples before everyone dropped the old ones */
+  int g = cfs_node_await_grant(node, 0, err, errlen);
+  if (g != 0) return g == 1 ? 1 : -1;
+  return start_tasks(node, p, rts, n_vehicles, start, err, errlen);
+}
+
 static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
-                     const cfs_start_info *start, char *err, size_t errlen) {
+                     const cfs_start_info *start, const cfs_rebuild *rb, char *err, size_t errlen) {
   for (;;) {
     int64_t tick = INT64_MAX;
     for (int k = 0; k < p->n_tasks; k++)
       if (rts[k].next < tick) tick = rts[k].next;
-    if (tick > start->end_tick) break;
-    int g = cfs_node_await_grant(node, tick, err, errlen);
+    int g = cfs_node_await_grant(node, tick > start->end_tick ? start->end_tick + 1 : tick, err,
+                                 errlen);
+    if (g == CFS_NODE_RESET) {
+      int r = exec_reset(node, p, rts, n_vehicles, start, rb, err, errlen);
+      if (r != 0) return r < 0 ? -1 : 0;
+      continue;
+    }
+    if (tick > start->end_tick) {
+      if (g == 1) return 0; /* every tick done and the Stop came */
+      if (g == 0) snprintf(err, errlen, "time-master granted beyond the end tick");
+      return -1;
+    }
     if (g != 0) return g < 0 ? -1 : 0;
     cfs_node_stepping(node, tick);
     for (int k = 0; k < p->n_tasks; k++) {
@@ -86,8 +161,9 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
         int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
         for (int v = 0; v < n_vehicles; v++) {
           void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
-          if (cfs_node_read(node, rt->reader[i], (uint32_t)v, stamp, dst, err, errlen) != 0)
-            return -1;
+          int got = cfs_node_read(node, rt->reader[i], (uint32_t)v, stamp, dst, err, errlen);
+          if (got == CFS_NODE_RESET) goto next_tick; /* await_grant starts the reset */
+          if (got != 0) return -1;
         }
       }
       cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles};
@@ -100,15 +176,8 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
       rt->next += rt->period;
     }
     if (cfs_node_progress(node, tick, err, errlen) != 0) return -1;
+  next_tick:;
   }
-  /* every tick done: report the end and wait for Stop */
-  int g = cfs_node_await_grant(node, start->end_tick + 1, err, errlen);
-  if (g == 1) return 0;
-  if (g == 0) {
-    snprintf(err, errlen, "time-master granted beyond the end tick");
-    return -1;
-  }
-  return -1;
 }
 
 /* ---- event-driven stepping (run.exec = listener) ------------------------------------------
@@ -124,7 +193,7 @@ typedef struct {
   const cfs_start_info *start;
   pthread_mutex_t mu;
   atomic_int pending;
-  atomic_int state; /* 0 stepping, 1 all ticks done, -1 failed */
+  atomic_int state; /* 0 stepping, 1 all ticks done, 2 reset due (main thread), -1 failed */
   atomic_llong steps;
   char err[1024];
 } event_exec;
@@ -140,6 +209,12 @@ static void advance(event_exec *x) {
     int64_t tick = INT64_MAX;
     for (int k = 0; k < x->p->n_tasks; k++)
       if (x->rts[k].next < tick) tick = x->rts[k].next;
+    const cfs_episode *reset = cfs_node_reset_pending(node);
+    if (reset && tick > reset->end_tick) { /* the reset blocks: the main thread runs it */
+      atomic_store(&x->state, 2);
+      cfs_node_wake(node);
+      return;
+    }
     if (tick > x->start->end_tick) {
       if (cfs_node_report_blocked(node, x->start->end_tick, x->err, sizeof x->err) != 0)
         atomic_store(&x->state, -1);
@@ -203,8 +278,8 @@ static void kick(void *arg) {
 }
 
 static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
-                           const cfs_start_info *start, double wait_timeout_s, char *err,
-                           size_t errlen) {
+                           const cfs_start_info *start, const cfs_rebuild *rb,
+                           double wait_timeout_s, char *err, size_t errlen) {
   event_exec *x = calloc(1, sizeof *x);
   if (!x) {
     snprintf(err, errlen, "out of memory");
@@ -219,12 +294,41 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
   for (;;) {
     kick(x); /* safety net, and the first steps */
     int st = atomic_load(&x->state);
-    if (st != 0) break;
+    if (st == 1) { /* every tick done: the Stop follows, or a reset after the last tick */
+      pthread_mutex_lock(&x->mu);
+      cfs_node_drain_control(node);
+      int stopped = cfs_node_stopped(node), aborted = cfs_node_aborted(node, x->err, sizeof x->err);
+      if (cfs_node_reset_pending(node)) atomic_store(&x->state, st = 2);
+      pthread_mutex_unlock(&x->mu);
+      if (aborted) break;
+      if (stopped && st == 1) {
+        rc = 0;
+        break;
+      }
+      if (st == 1 && cfs_now_s() - last_change > wait_timeout_s) {
+        snprintf(x->err, sizeof x->err, "no Stop from the time-master within %.1f s",
+                 wait_timeout_s);
+        break;
+      }
+    }
+    if (st == 2) {
+      pthread_mutex_lock(&x->mu); /* no callback steps while the episode changes */
+      int r = exec_reset(node, p, rts, n_vehicles, start, rb, x->err, sizeof x->err);
+      atomic_store(&x->state, r == 0 ? 0 : r == 1 ? 1 : -1);
+      pthread_mutex_unlock(&x->mu);
+      if (r != 0) {
+        if (r == 1) rc = 0;
+        break;
+      }
+      seen = -1;
+      continue;
+    }
+    if (st < 0) break;
     long long steps = atomic_load(&x->steps);
     if (steps != seen) {
       seen = steps;
       last_change = cfs_now_s();
-    } else if (cfs_now_s() - last_change > CFS_BLOCKED_REPORT_S &&
+    } else if (st == 0 && cfs_now_s() - last_change > CFS_BLOCKED_REPORT_S &&
                pthread_mutex_trylock(&x->mu) == 0) {
       /* waiting long: report exactly how far we are (see cfs_node_report_blocked) */
       int64_t next = INT64_MAX;
@@ -234,9 +338,9 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
         cfs_node_report_blocked(node, next - 1, err, errlen);
       pthread_mutex_unlock(&x->mu);
     }
-    if (cfs_now_s() - last_change > wait_timeout_s) {
+    if (st == 0 && cfs_now_s() - last_change > wait_timeout_s) {
       pthread_mutex_lock(&x->mu);
-      snprintf(err, errlen, "no step possible for %.1f s (inputs or grant missing)",
+      snprintf(x->err, sizeof x->err, "no step possible for %.1f s (inputs or grant missing)",
                wait_timeout_s);
       atomic_store(&x->state, -1);
       pthread_mutex_unlock(&x->mu);
@@ -244,30 +348,10 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     }
     cfs_node_wait_control(node, 0.05);
   }
-  pthread_mutex_lock(&x->mu); /* no callback is stepping from here on */
-  if (atomic_load(&x->state) < 0) {
-    if (!err[0] || x->err[0]) snprintf(err, errlen, "%s", x->err);
-    pthread_mutex_unlock(&x->mu);
-    goto out;
-  }
-  pthread_mutex_unlock(&x->mu);
-  /* every tick done: wait for the Stop */
-  double deadline = cfs_now_s() + wait_timeout_s;
-  for (;;) {
+  if (rc != 0) {
     pthread_mutex_lock(&x->mu);
-    cfs_node_drain_control(node);
-    int stopped = cfs_node_stopped(node), aborted = cfs_node_aborted(node, err, errlen);
+    snprintf(err, errlen, "%s", x->err[0] ? x->err : "stepping failed");
     pthread_mutex_unlock(&x->mu);
-    if (aborted) goto out;
-    if (stopped) {
-      rc = 0;
-      goto out;
-    }
-    if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "no Stop from the time-master within %.1f s", wait_timeout_s);
-      goto out;
-    }
-    cfs_node_wait_control(node, 0.05);
   }
 out:
   /* the node (and its listener) is destroyed by the caller; keep x alive until then */
@@ -281,7 +365,7 @@ out:
 }
 
 int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_digest,
-                 uint64_t type_hash) {
+                 uint64_t type_hash, const cfs_rebuild *rebuild) {
   char err[1024] = "";
   int rc = CFS_EXIT_ERROR;
   cfs_node_config cfg = {p->name, p->role, run, config_digest, type_hash};
@@ -325,9 +409,9 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
   if (cfs_node_ready(node, err, sizeof err) != 0) goto done;
   if (start_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) != 0) goto done;
   int ran = run->exec == CFS_EXEC_LISTENER
-                ? run_tasks_event(node, p, rts, n_vehicles, &start, run->stall_timeout_s + 5.0, err,
-                                  sizeof err)
-                : run_tasks(node, p, rts, n_vehicles, &start, err, sizeof err);
+                ? run_tasks_event(node, p, rts, n_vehicles, &start, rebuild,
+                                  run->stall_timeout_s + 5.0, err, sizeof err)
+                : run_tasks(node, p, rts, n_vehicles, &start, rebuild, err, sizeof err);
   if (ran == 0) rc = CFS_EXIT_OK;
   goto done;
 oom:
@@ -421,8 +505,9 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
     return CFS_EXIT_USAGE;
   }
   uint64_t digest = cfs_scenario_digest(&sc);
-  cfs_scenario_free(&sc);
-  int rc = cfs_exec_dds(&p, &run, digest, type_hash);
+  const cfs_rebuild rebuild = {svc, &sc};
+  int rc = cfs_exec_dds(&p, &run, digest, type_hash, &rebuild);
   cfs_participant_destroy(&p);
+  cfs_scenario_free(&sc);
   return rc;
 }

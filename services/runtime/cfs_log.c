@@ -140,6 +140,21 @@ static void encode_sample(cfs_cbor_enc *e, const void *item) {
   }
 }
 
+static void encode_episode(cfs_cbor_enc *e, const void *item) {
+  const cfs_log_episode *ep = item;
+  cfs_cbor_map(e, 4);
+  cfs_cbor_text(e, "episode");
+  cfs_cbor_uint(e, ep->episode);
+  cfs_cbor_text(e, "seed");
+  cfs_cbor_uint(e, ep->seed);
+  cfs_cbor_text(e, "after_tick");
+  cfs_cbor_int(e, ep->after_tick);
+  cfs_cbor_text(e, "settings");
+  cfs_cbor_array(e, (size_t)ep->n_settings);
+  for (int i = 0; i < ep->n_settings; i++)
+    cfs_cbor_text(e, ep->settings[i]);
+}
+
 static void encode_trailer(cfs_cbor_enc *e, const void *item) {
   const cfs_log_trailer *t = item;
   cfs_cbor_map(e, 5);
@@ -300,6 +315,14 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     return NULL;
   }
   return w;
+}
+
+int cfs_log_write_episode(cfs_log_writer *w, const cfs_log_episode *e) {
+  if (w->failed) return -1;
+  if (e->n_settings < 0 || e->n_settings > CFS_LOG_MAX_SETTINGS)
+    return writer_fail(w, "episode %u: %d settings (at most %d)", e->episode, e->n_settings,
+                       CFS_LOG_MAX_SETTINGS);
+  return writer_emit(w, encode_episode, e);
 }
 
 int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
@@ -573,6 +596,7 @@ struct cfs_log_reader {
   cfs_log_status status;
   char msg[LOG_MSG_LEN];
   cfs_log_trailer trailer;
+  cfs_log_episode episode; /* of the samples being read */
   /* header storage */
   char *arena;
   size_t arena_used, arena_cap;
@@ -908,6 +932,31 @@ static int parse_sample(const log_item *it, const log_map *m, cfs_log_sample *s)
   return parse_fields(it, m, s);
 }
 
+static int parse_episode(const log_item *it, const log_map *m, cfs_log_episode *e) {
+  uint64_t episode, seed, n;
+  size_t pos;
+  memset(e, 0, sizeof *e);
+  if (map_uint(it, m, "episode", UINT32_MAX, &episode) != 0 ||
+      map_uint(it, m, "seed", UINT64_MAX, &seed) != 0 ||
+      map_int(it, m, "after_tick", &e->after_tick) != 0 ||
+      map_array(it, m, "settings", &pos, &n) != 0)
+    return -1;
+  if (n > CFS_LOG_MAX_SETTINGS)
+    return shape_fail(it, it->start, "episode with %llu settings (at most %d)",
+                      (unsigned long long)n, CFS_LOG_MAX_SETTINGS);
+  for (uint64_t i = 0; i < n; i++) {
+    log_token t;
+    size_t at = pos;
+    if (item_token(it, &pos, &t) != 0 ||
+        token_text(it, at, &t, "an episode setting", e->settings[i], CFS_LOG_SETTING_LEN) != 0)
+      return -1;
+  }
+  e->episode = (uint32_t)episode;
+  e->seed = seed;
+  e->n_settings = (int)n;
+  return 0;
+}
+
 static int parse_trailer(const log_item *it, const log_map *m, cfs_log_trailer *t) {
   size_t at;
   log_token tok;
@@ -1036,6 +1085,7 @@ int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, siz
     copy_message(err, errlen, r->msg);
     return -1;
   }
+again: /* after an episode item, the next item */
   if (r->pos == r->size) {
     reader_fail(r, CFS_LOG_CUT_SHORT,
                 "log ends without trailer after %llu samples (run was cut short) at byte %zu",
@@ -1049,6 +1099,23 @@ int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, siz
   size_t pos = it.start;
   it.what = "sample";
   if (rc == 0) rc = item_map(&it, &pos, "the item", &m);
+  if (rc == 0 && map_find(&m, "episode") != NULL) {
+    it.what = "episode";
+    cfs_log_episode e;
+    if (parse_episode(&it, &m, &e) != 0) {
+      copy_message(err, errlen, r->msg);
+      return -1;
+    }
+    if (e.episode != r->episode.episode + 1) {
+      reader_fail(r, CFS_LOG_CORRUPT, "byte %zu: episode %u follows episode %u", it.start,
+                  e.episode, r->episode.episode);
+      copy_message(err, errlen, r->msg);
+      return -1;
+    }
+    r->episode = e;
+    r->pos = it.end;
+    goto again;
+  }
   if (rc == 0 && map_find(&m, "trailer") != NULL) {
     it.what = "trailer";
     if (parse_trailer(&it, &m, &r->trailer) != 0) {
@@ -1067,6 +1134,7 @@ int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, siz
     }
   } else if (rc == 0) {
     rc = parse_sample(&it, &m, s_out);
+    s_out->episode = r->episode.episode;
   }
   if (rc != 0) {
     copy_message(err, errlen, r->msg);
@@ -1084,6 +1152,10 @@ cfs_log_status cfs_log_reader_status(const cfs_log_reader *r) {
 
 const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r) {
   return r->status == CFS_LOG_COMPLETE ? &r->trailer : NULL;
+}
+
+const cfs_log_episode *cfs_log_reader_episode(const cfs_log_reader *r) {
+  return &r->episode;
 }
 
 uint64_t cfs_log_reader_samples(const cfs_log_reader *r) {

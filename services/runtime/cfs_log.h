@@ -9,6 +9,9 @@
  *            "participants": [{"name", "role"}], "topics": [{"topic", "type", "period_ticks"}]}
  *   sample  {"topic": text, "vehicle": uint, "tick": int, "writer": text,
  *            "fields": {name: float64 | [float64...]}}
+ *   episode {"episode": uint, "seed": uint, "after_tick": int, "settings": ["key=value"...]}
+ *           (between samples: the samples that follow belong to that episode, which starts at
+ *           tick 0 after the previous one ended after after_tick; episode 0 has no item)
  *   trailer {"trailer": true, "exit": "completed" | "aborted: <reason>",
  *            "last_complete_tick": int, "samples": uint, "counts": {topic: uint}}
  *
@@ -45,7 +48,20 @@ typedef struct {
   char writer[CFS_LOG_WRITER_LEN];
   int n_fields;
   cfs_log_field fields[CFS_LOG_MAX_FIELDS];
+  uint32_t episode; /* reader: the episode the sample belongs to (the writer ignores it) */
 } cfs_log_sample;
+
+#define CFS_LOG_MAX_SETTINGS 32
+#define CFS_LOG_SETTING_LEN 256
+
+/* The start of a new episode (cfs_episode.h): same processes, ticks from 0 again. */
+typedef struct {
+  uint32_t episode;
+  uint64_t seed;
+  int64_t after_tick; /* the previous episode's last tick */
+  int n_settings;
+  char settings[CFS_LOG_MAX_SETTINGS][CFS_LOG_SETTING_LEN]; /* "key=value" */
+} cfs_log_episode;
 
 typedef struct {
   const char *key;   /* resolved parameter key, "physics.mass" */
@@ -113,6 +129,9 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
  * fails too. */
 int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s);
 
+/* Marks the start of an episode; the samples written next belong to it. Returns 0 or -1. */
+int cfs_log_write_episode(cfs_log_writer *w, const cfs_log_episode *e);
+
 /* fflush: the items written so far survive the process being killed. Returns 0 or -1. */
 int cfs_log_flush(cfs_log_writer *w);
 
@@ -152,6 +171,9 @@ cfs_log_status cfs_log_reader_status(const cfs_log_reader *r);
 
 /* The trailer once cfs_log_reader_next returned 0, else NULL. */
 const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r);
+
+/* The episode of the samples being returned (episode 0, all zero, before any episode item). */
+const cfs_log_episode *cfs_log_reader_episode(const cfs_log_reader *r);
 
 /* Samples returned so far. */
 uint64_t cfs_log_reader_samples(const cfs_log_reader *r);

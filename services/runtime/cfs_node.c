@@ -63,9 +63,11 @@ struct cfs_node {
   int n_vehicles;
   dds_entity_t dp, ws;
   dds_entity_t w_reg, w_prog;
-  dds_entity_t r_start, r_grant, r_stop, r_abort;
-  dds_entity_t c_grant, c_stop, c_abort, c_grant_status;
+  dds_entity_t r_start, r_grant, r_stop, r_abort, r_reset;
+  dds_entity_t c_grant, c_stop, c_abort, c_reset, c_grant_status;
+  dds_entity_t w_request;   /* episode requests: created by the first cfs_node_request_episode */
   dds_entity_t ws_ctl;      /* control only: the event-driven loop's main thread */
+  dds_entity_t wake;        /* guard condition on ws_ctl: the listener wakes the main thread */
   dds_listener_t *listener; /* data and grants -> the event-driven step */
   void (*on_data)(void *arg);
   void *on_data_arg;
@@ -91,6 +93,11 @@ struct cfs_node {
   uint64_t rejected[REJECT_N];
   int bad_input;    /* an invalid sample from a topic's owner (abort policy) */
   int64_t stepping; /* tick of the step being prepared (for a precise progress report) */
+  uint32_t episode; /* the episode being stepped */
+  /* the reset the time-master announced for episode reset.episode (reset_phase 0: none) */
+  int reset_phase;
+  cfs_episode reset;
+  uint64_t reset_digest;
 };
 
 /* ---- small helpers ------------------------------------------------------------------------ */
@@ -302,13 +309,27 @@ static int drain_data(cfs_node *n, in_port *p) {
   }
 }
 
+/* A Reset for the next episode: remember it (phase 1 before 2; a repeat changes nothing). */
+static void take_reset(cfs_node *n, const cfsim_Reset *r) {
+  if (r->episode != n->episode + 1 || r->phase <= n->reset_phase || r->phase > 2) return;
+  cfs_episode *e = &n->reset;
+  memset(e, 0, sizeof *e);
+  e->episode = r->episode;
+  e->end_tick = r->end_tick;
+  e->seed = r->seed;
+  for (uint32_t i = 0; i < r->settings._length && i < CFS_EPISODE_MAX_SETTINGS; i++)
+    snprintf(e->settings[e->n_settings++], CFS_EPISODE_SETTING_LEN, "%s", r->settings._buffer[i]);
+  n->reset_digest = r->config_digest;
+  n->reset_phase = r->phase;
+}
+
 void cfs_node_drain_control(cfs_node *n) {
   void *s[1] = {NULL};
   dds_sample_info_t info;
   while (dds_take(n->r_grant, s, &info, 1, 1) > 0) {
     if (info.valid_data) {
       const cfsim_Grant *g = s[0];
-      if (g->horizon > n->horizon) n->horizon = g->horizon;
+      if (g->episode == n->episode && g->horizon > n->horizon) n->horizon = g->horizon;
     }
     dds_return_loan(n->r_grant, s, 1);
     s[0] = NULL;
@@ -330,6 +351,11 @@ void cfs_node_drain_control(cfs_node *n) {
                a->participant[0] ? a->participant : "", a->participant[0] ? ": " : "", a->reason);
     }
     dds_return_loan(n->r_abort, s, 1);
+    s[0] = NULL;
+  }
+  while (dds_take(n->r_reset, s, &info, 1, 1) > 0) {
+    if (info.valid_data) take_reset(n, s[0]);
+    dds_return_loan(n->r_reset, s, 1);
     s[0] = NULL;
   }
   dds_liveliness_changed_status_t lc;
@@ -384,9 +410,11 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) 
       (n->r_grant = control_endpoint(n, "grant", &cfsim_Grant_desc, 0, err, errlen)) < 0 ||
       (n->r_stop = control_endpoint(n, "stop", &cfsim_Stop_desc, 0, err, errlen)) < 0 ||
       (n->r_abort = control_endpoint(n, "abort", &cfsim_Abort_desc, 0, err, errlen)) < 0 ||
+      (n->r_reset = control_endpoint(n, "reset", &cfsim_Reset_desc, 0, err, errlen)) < 0 ||
       (n->c_grant = attach_read_cond(n, n->r_grant, err, errlen)) < 0 ||
       (n->c_stop = attach_read_cond(n, n->r_stop, err, errlen)) < 0 ||
-      (n->c_abort = attach_read_cond(n, n->r_abort, err, errlen)) < 0) {
+      (n->c_abort = attach_read_cond(n, n->r_abort, err, errlen)) < 0 ||
+      (n->c_reset = attach_read_cond(n, n->r_reset, err, errlen)) < 0) {
     cfs_node_destroy(n);
     return NULL;
   }
@@ -665,7 +693,7 @@ int64_t cfs_node_input_period(const cfs_node *n, int reader) {
 }
 
 static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
-  cfsim_Progress p = {.name = n->name, .tick = tick};
+  cfsim_Progress p = {.name = n->name, .tick = tick, .episode = n->episode, .phase = 0};
   dds_return_t rc = cfs_write_now(n->w_prog, &p);
   if (rc < 0) return dds_fail(err, errlen, "publish progress", rc);
   n->reported = tick;
@@ -686,13 +714,19 @@ static int check_run(cfs_node *n, char *err, size_t errlen) {
   return 0;
 }
 
+/* A reset is due once its end tick is behind the step to take. */
+static int reset_due(const cfs_node *n, int64_t tick) {
+  return n->reset_phase > 0 && tick > n->reset.end_tick;
+}
+
 int cfs_node_await_grant(cfs_node *n, int64_t tick, char *err, size_t errlen) {
-  if (tick <= n->horizon) return 0;
+  if (tick <= n->horizon && !reset_due(n, tick)) return 0;
   cfs_node_drain_control(n);
   double deadline = cfs_now_s() + n->wait_timeout_s;
-  while (tick > n->horizon) {
+  while (tick > n->horizon || reset_due(n, tick)) {
     if (check_run(n, err, errlen) != 0) return -1;
     if (n->stopped) return 1;
+    if (reset_due(n, tick)) return CFS_NODE_RESET;
     /* all steps before tick are done: say so, then wait */
     if (n->reported < tick - 1 && publish_progress(n, tick - 1, err, errlen) != 0) return -1;
     if (cfs_now_s() > deadline) {
@@ -727,6 +761,13 @@ static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp,
       return -1;
     }
     if (check_run(n, err, errlen) != 0) return -1;
+    /* the episode ended before this step: its inputs may never come */
+    if (reset_due(n, n->stepping)) return CFS_NODE_RESET;
+    if (n->stopped) {
+      snprintf(err, errlen, "run stopped while waiting for '%s' vehicle %u tick %lld", p->topic,
+               vehicle, (long long)stamp);
+      return -1;
+    }
     if (!wait) {
       if (drain_data(n, p) < 0) return -1;
       if (ring_get(r, stamp, out, &next) == 1) return 1;
@@ -756,7 +797,8 @@ static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp,
 
 int cfs_node_read(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
                   size_t errlen) {
-  return read_sample(n, reader, vehicle, stamp, out, 1, err, errlen) == 1 ? 0 : -1;
+  int rc = read_sample(n, reader, vehicle, stamp, out, 1, err, errlen);
+  return rc == 1 ? 0 : rc == CFS_NODE_RESET ? CFS_NODE_RESET : -1;
 }
 
 int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void *out, char *err,
@@ -809,13 +851,16 @@ int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, ch
     if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
   }
   dds_return_t rc = dds_set_listener(n->r_grant, n->listener);
+  if (rc >= 0) rc = dds_set_listener(n->r_reset, n->listener);
   if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
   /* the main thread waits on control only */
   n->ws_ctl = dds_create_waitset(n->dp);
+  n->wake = dds_create_guardcondition(n->dp);
   dds_entity_t c1 = dds_create_readcondition(n->r_stop, DDS_ANY_STATE);
   dds_entity_t c2 = dds_create_readcondition(n->r_abort, DDS_ANY_STATE);
-  if (n->ws_ctl < 0 || c1 < 0 || c2 < 0 || dds_waitset_attach(n->ws_ctl, c1, 0) < 0 ||
-      dds_waitset_attach(n->ws_ctl, c2, 1) < 0) {
+  if (n->ws_ctl < 0 || n->wake < 0 || c1 < 0 || c2 < 0 ||
+      dds_waitset_attach(n->ws_ctl, c1, 0) < 0 || dds_waitset_attach(n->ws_ctl, c2, 1) < 0 ||
+      dds_waitset_attach(n->ws_ctl, n->wake, 2) < 0) {
     snprintf(err, errlen, "cannot create the control waitset");
     return -1;
   }
@@ -823,8 +868,14 @@ int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, ch
 }
 
 void cfs_node_wait_control(cfs_node *n, double timeout_s) {
-  dds_attach_t trig[2];
-  dds_waitset_wait(n->ws_ctl, trig, 2, (dds_duration_t)(timeout_s * 1e9));
+  dds_attach_t trig[3];
+  dds_waitset_wait(n->ws_ctl, trig, 3, (dds_duration_t)(timeout_s * 1e9));
+  bool woken = false;
+  if (n->wake > 0) dds_take_guardcondition(n->wake, &woken);
+}
+
+void cfs_node_wake(cfs_node *n) {
+  if (n->wake > 0) dds_set_guardcondition(n->wake, true);
 }
 
 int64_t cfs_node_horizon(const cfs_node *n) {
@@ -849,6 +900,120 @@ void cfs_node_detach_listener(cfs_node *n) {
   for (int i = 0; i < n->n_in; i++)
     dds_set_listener(n->in[i].reader, NULL);
   dds_set_listener(n->r_grant, NULL);
+  dds_set_listener(n->r_reset, NULL);
   dds_delete_listener(n->listener);
   n->listener = NULL;
+}
+
+/* ---- episodes ----------------------------------------------------------------------------- */
+
+const cfs_episode *cfs_node_reset_pending(const cfs_node *n) {
+  return n->reset_phase > 0 ? &n->reset : NULL;
+}
+
+uint32_t cfs_node_episode(const cfs_node *n) {
+  return n->episode;
+}
+
+uint64_t cfs_node_reset_digest(const cfs_node *n) {
+  return n->reset_digest;
+}
+
+static int publish_phase(cfs_node *n, uint32_t episode, int32_t phase, char *err, size_t errlen) {
+  cfsim_Progress p = {.name = n->name, .tick = -1, .episode = episode, .phase = phase};
+  dds_return_t rc = cfs_write_now(n->w_prog, &p);
+  return rc < 0 ? dds_fail(err, errlen, "publish reset progress", rc) : 0;
+}
+
+/* Everything this participant wrote has reached every reader: no sample of the old episode is
+ * still on its way once every participant said so. */
+static int await_acks(cfs_node *n, char *err, size_t errlen) {
+  for (int i = 0; i < n->n_out; i++) {
+    dds_return_t rc =
+        dds_wait_for_acks(n->out[i].writer, (dds_duration_t)(n->wait_timeout_s * 1e9));
+    if (rc == DDS_RETCODE_TIMEOUT) {
+      snprintf(err, errlen, "reset: the readers of '%s' did not acknowledge within %.1f s",
+               n->out[i].topic, n->wait_timeout_s);
+      return -1;
+    }
+    if (rc < 0) return dds_fail(err, errlen, "reset: wait for acknowledgements", rc);
+  }
+  return 0;
+}
+
+static void drop_held_samples(cfs_node *n) {
+  for (int i = 0; i < n->n_in; i++) {
+    in_port *p = &n->in[i];
+    void *samples[TAKE_BATCH];
+    dds_sample_info_t infos[TAKE_BATCH];
+    dds_return_t got;
+    do {
+      samples[0] = NULL;
+      got = dds_take(p->reader, samples, infos, TAKE_BATCH, TAKE_BATCH);
+      if (got > 0) dds_return_loan(p->reader, samples, got);
+    } while (got == TAKE_BATCH);
+    for (int v = 0; v < n->n_vehicles; v++)
+      p->rings[v].head = p->rings[v].count = 0;
+  }
+}
+
+int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen) {
+  if (n->reset_phase < 1) {
+    snprintf(err, errlen, "reset: no reset announced");
+    return -1;
+  }
+  uint32_t next = n->reset.episode;
+  if (await_acks(n, err, errlen) != 0 || publish_phase(n, next, 1, err, errlen) != 0) return -1;
+  double deadline = cfs_now_s() + n->wait_timeout_s;
+  while (n->reset_phase < 2) {
+    if (check_run(n, err, errlen) != 0) return -1;
+    if (n->stopped) return 1;
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "reset to episode %u: no flush from the time-master within %.1f s",
+               next, n->wait_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+  /* every participant has quiesced: what is held now is all of the old episode */
+  drop_held_samples(n);
+  return 0;
+}
+
+int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen) {
+  uint32_t next = n->reset.episode;
+  n->episode = next;
+  n->horizon = -1;
+  n->reported = -2;
+  n->stepping = 0;
+  n->reset_phase = 0;
+  return publish_phase(n, next, 2, err, errlen);
+}
+
+int cfs_node_enable_episode_requests(cfs_node *n, char *err, size_t errlen) {
+  if (n->w_request > 0) return 0;
+  n->w_request = control_endpoint(n, "episode_request", &cfsim_EpisodeRequest_desc, 1, err, errlen);
+  return n->w_request < 0 ? -1 : 0;
+}
+
+int cfs_node_request_episode(cfs_node *n, const cfs_episode *e, char *err, size_t errlen) {
+  if (n->w_request <= 0) {
+    snprintf(err, errlen, "episode requests not enabled for '%s'", n->name);
+    return -1;
+  }
+  char *settings[CFS_EPISODE_MAX_SETTINGS];
+  for (int i = 0; i < e->n_settings; i++)
+    settings[i] = (char *)e->settings[i];
+  cfsim_EpisodeRequest r = {
+      .name = n->name,
+      .episode = e->episode,
+      .end_tick = e->end_tick,
+      .finish = e->finish != 0,
+      .seed = e->seed,
+      .settings = {(uint32_t)e->n_settings, (uint32_t)e->n_settings, settings, false}};
+  dds_return_t rc = cfs_write_now(n->w_request, &r);
+  return rc < 0 ? dds_fail(err, errlen, "publish episode request", rc) : 0;
 }

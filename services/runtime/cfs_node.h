@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "cfs_episode.h"
 #include "cfs_run.h"
 #include "cfs_types.h"
 
@@ -68,9 +69,13 @@ void cfs_node_read_all(cfs_node *n);
 /* Period in ticks of the producer of a read topic (known after start). */
 int64_t cfs_node_input_period(const cfs_node *n, int reader);
 
+/* Returned by cfs_node_await_grant and cfs_node_read when the time-master resets the run and
+ * the step asked for lies after the ending episode's last tick (see the episode functions). */
+#define CFS_NODE_RESET 2
+
 /* Block until steps at tick may run (tick <= horizon). Returns 0, 1 when the run stopped
- * (Stop received), or -1 on abort/timeout/lost master with err. Reports progress tick-1...
- * whenever it has to block. */
+ * (Stop received), CFS_NODE_RESET, or -1 on abort/timeout/lost master with err. Reports
+ * progress tick-1... whenever it has to block. */
 int cfs_node_await_grant(cfs_node *n, int64_t tick, char *err, size_t errlen);
 
 /* Copy the sample stamped exactly `stamp` for `vehicle` from a reader into out (waiting for it);
@@ -108,6 +113,25 @@ int cfs_node_stopped(const cfs_node *n);
 void cfs_node_stepping(cfs_node *n, int64_t tick);
 /* Publish progress now unless already reported (the event-driven loop's "I must wait"). */
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen);
+
+/* Wake the thread in cfs_node_wait_control (from a listener callback). */
+void cfs_node_wake(cfs_node *n);
+
+/* ---- episodes (see Reset and EpisodeRequest in cfsim.idl) ----
+ * When await_grant or read returns CFS_NODE_RESET, every step through the ending episode's
+ * last tick is done: call cfs_node_reset_quiesce (waits until all readers have this
+ * participant's samples, then for every participant to do the same, then drops every sample
+ * held); rebuild the model for the new episode; call cfs_node_reset_done; step again from tick
+ * 0 (await_grant waits for the new episode's first grant). */
+const cfs_episode *cfs_node_reset_pending(const cfs_node *n); /* NULL: none */
+uint64_t cfs_node_reset_digest(const cfs_node *n); /* scenario digest of the new episode */
+uint32_t cfs_node_episode(const cfs_node *n);
+/* 0: rebuild now; 1: the run stopped instead (it finished after that tick); -1 with err. */
+int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen);
+int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen);
+/* The agnostic client asks for episodes: enable before join, then request. */
+int cfs_node_enable_episode_requests(cfs_node *n, char *err, size_t errlen);
+int cfs_node_request_episode(cfs_node *n, const cfs_episode *e, char *err, size_t errlen);
 
 /* The run's end: why we stopped, for messages. */
 const char *cfs_node_stop_reason(const cfs_node *n);

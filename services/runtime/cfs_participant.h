@@ -70,9 +70,17 @@ typedef struct {
 
 void cfs_participant_destroy(cfs_participant *p);
 
-/* Run one participant over DDS until Stop (CFS_EXIT_OK) or abort/error (non-zero). */
+/* How a participant is built again for a new episode: the service and the scenario it was
+ * first built from (the episode's settings are applied to a copy). */
+typedef struct {
+  const cfs_service *svc;
+  const cfs_scenario *scenario;
+} cfs_rebuild;
+
+/* Run one participant over DDS until Stop (CFS_EXIT_OK) or abort/error (non-zero). rebuild may
+ * be NULL for a participant that cannot take part in episodes (a reset then fails, named). */
 int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_digest,
-                 uint64_t type_hash);
+                 uint64_t type_hash, const cfs_rebuild *rebuild);
 
 /* The common main of every service executable: parses --scenario, --set, --name, builds the
  * participant and runs it distributed. */

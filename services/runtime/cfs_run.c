@@ -210,6 +210,6 @@ int cfs_summary_write(const char *path, const cfs_summary *s) {
   json_string(f, s->exit);
   fprintf(f, ",\n  \"reason\": ");
   json_string(f, s->reason);
-  fprintf(f, "\n}\n");
+  fprintf(f, ",\n  \"episodes\": %u\n}\n", s->episodes ? s->episodes : 1);
   return fclose(f) == 0 ? 0 : -1;
 }

@@ -75,6 +75,7 @@ typedef struct {
   int64_t window_ticks;
   const char *exit; /* "completed" or "aborted" */
   const char *reason;
+  uint32_t episodes; /* episodes run (1 without resets) */
 } cfs_summary;
 int cfs_summary_write(const char *path, const cfs_summary *s);
 

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "cfs_build.h"
+#include "cfs_episode.h"
 #include "cfs_node.h"
 #include "cfs_qos.h"
 #include "cfs_registry.h"
@@ -33,6 +34,7 @@ typedef struct {
   double lost_since;
   int64_t progress;
   double progress_wall; /* wall time progress last advanced */
+  int reset_phase;      /* reset steps done for the next episode (Progress.phase) */
   dds_instance_handle_t reg_handle, prog_handle;
   int32_t pid;
   uint32_t rates[16];
@@ -54,6 +56,10 @@ typedef struct {
   const char *summary_path;
   int show_progress;
   dds_entity_t dp, ws, r_reg, r_prog, w_start, w_grant, w_stop, w_abort;
+  dds_entity_t r_request, w_reset; /* episodes: the client's requests, the master's resets */
+  cfs_scenario sc;                 /* as started: every episode's scenario derives from it */
+  uint32_t episode;                /* the episode being run */
+  int64_t ticks_done;              /* ticks of the episodes before this one */
   uint32_t base_rate;
   int64_t end_tick, window, horizon;
   double t_start;
@@ -82,12 +88,13 @@ static void write_summary(const master *M, const char *outcome, const char *reas
                    M->run.seed,
                    M->base_rate,
                    M->end_tick,
-                   tick < 0 ? 0 : tick,
+                   M->ticks_done + (tick < 0 ? 0 : tick),
                    M->t_start > 0 ? cfs_now_s() - M->t_start : 0,
                    M->lineup.n,
                    M->window,
                    outcome,
-                   reason};
+                   reason,
+                   M->episode + 1};
   if (cfs_summary_write(M->summary_path, &s) != 0)
     fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
 }
@@ -198,7 +205,9 @@ static int drain_progress(master *M) {
     if (info.valid_data) {
       const cfsim_Progress *p = s[0];
       int i = find_member(M, p->name);
-      if (i >= 0) {
+      if (i >= 0 && p->episode == M->episode + 1 && p->phase > M->m[i].reset_phase) {
+        M->m[i].reset_phase = p->phase; /* a step of the reset to the next episode is done */
+      } else if (i >= 0 && p->episode == M->episode && p->phase == 0) {
         member *m = &M->m[i];
         m->prog_handle = info.publication_handle;
         if (p->tick == -1) m->ready = 1;
@@ -437,11 +446,137 @@ static void show_progress(const master *M, int64_t tick, int final) {
 }
 
 static int publish_grant(master *M, int64_t h) {
-  cfsim_Grant g = {h};
+  cfsim_Grant g = {h, M->episode};
   dds_return_t rc = cfs_write_now(M->w_grant, &g);
   if (rc < 0) return fail(M, "", M->horizon, "publish grant: %s", dds_strretcode(rc));
   M->horizon = h;
   return 0;
+}
+
+/* ---- episodes (Reset and EpisodeRequest in cfsim.idl) ---------------------------------------- */
+
+static int publish_reset(master *M, const cfs_episode *e, int32_t phase, uint64_t digest) {
+  char *settings[CFS_EPISODE_MAX_SETTINGS];
+  for (int i = 0; i < e->n_settings; i++)
+    settings[i] = (char *)e->settings[i];
+  cfsim_Reset r = {
+      e->episode, phase,  e->end_tick,
+      e->seed,    digest, {(uint32_t)e->n_settings, (uint32_t)e->n_settings, settings, false}};
+  dds_return_t rc = cfs_write_now(M->w_reset, &r);
+  if (rc < 0) return fail(M, "", M->horizon, "publish reset: %s", dds_strretcode(rc));
+  return 0;
+}
+
+/* Wait until every participant did reset step `phase` for the next episode. */
+static int await_reset_phase(master *M, int32_t phase) {
+  double deadline = cfs_now_s() + M->run.stall_timeout_s;
+  for (;;) {
+    int rc = drain_registrations(M);
+    if (rc) return rc;
+    drain_progress(M);
+    int all = 1;
+    for (int i = 0; i < M->lineup.n; i++)
+      all &= M->m[i].reset_phase >= phase;
+    if (all) return 0;
+    if (interrupted) return fail(M, "", M->horizon, "interrupted");
+    if ((rc = check_liveliness(M, M->horizon))) return rc;
+    if (cfs_now_s() > deadline) {
+      char list[512] = "";
+      size_t used = 0;
+      for (int i = 0; i < M->lineup.n && used < sizeof list; i++)
+        if (M->m[i].reset_phase < phase)
+          used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", used ? ", " : "",
+                                   M->lineup.e[i].name);
+      return fail(M, "", M->horizon, "reset to episode %u: %s within %.1f s: %s", M->episode + 1,
+                  phase == 1 ? "not quiesced" : "not rebuilt", M->run.stall_timeout_s, list);
+    }
+    wait_any(M, 0.01);
+  }
+}
+
+/* The requested episode change: everyone steps through end_tick and quiesces; then the run
+ * stops there (finish) or everyone drops the old samples, rebuilds, and the new episode's first
+ * grant starts it. Returns 0 (new episode running), or an exit code (the run ended). */
+static int change_episode(master *M, const cfs_episode *e, const char *who) {
+  char err[600];
+  cfs_scenario esc;
+  if (cfs_episode_scenario(&M->sc, e, &esc, err, sizeof err) != 0 ||
+      cfs_registry_check(&esc, err, sizeof err) != 0) {
+    if (esc.entries) cfs_scenario_free(&esc);
+    return fail(M, who, e->end_tick, "episode request from '%s': %s", who, err);
+  }
+  uint64_t digest = cfs_scenario_digest(&esc);
+  cfs_scenario_free(&esc);
+  int rc = 0;
+  if (e->end_tick > M->horizon && (rc = publish_grant(M, e->end_tick))) return rc;
+  for (int i = 0; i < M->lineup.n; i++)
+    M->m[i].reset_phase = 0;
+  if ((rc = publish_reset(M, e, 1, digest)) || (rc = await_reset_phase(M, 1))) return rc;
+  if (e->finish) {
+    char reason[128];
+    snprintf(reason, sizeof reason, "finished by '%s' after tick %lld", who,
+             (long long)e->end_tick);
+    cfsim_Stop st = {e->end_tick, reason};
+    dds_return_t w = cfs_write_now(M->w_stop, &st);
+    if (w < 0) return fail(M, "", e->end_tick, "publish Stop: %s", dds_strretcode(w));
+    write_summary(M, "completed", reason, e->end_tick < 0 ? 0 : e->end_tick);
+    return CFS_EXIT_OK;
+  }
+  if ((rc = publish_reset(M, e, 2, digest)) || (rc = await_reset_phase(M, 2))) return rc;
+  M->ticks_done += e->end_tick + 1;
+  M->episode = e->episode;
+  M->horizon = -1;
+  M->t_start = cfs_now_s();
+  for (int i = 0; i < M->lineup.n; i++) {
+    M->m[i].progress = -1;
+    M->m[i].progress_wall = M->t_start;
+    M->m[i].reset_phase = 0;
+  }
+  return publish_grant(
+      M, cfs_grant_horizon(-1, -1, M->window, M->end_tick, M->run.realtime > 0 ? 0 : -1));
+}
+
+/* A request for the next episode, checked: 1 with e filled, 0 if none (a request that is not
+ * for the next episode, or from outside the run, is reported and ignored), or an exit code. */
+static int take_request(master *M, cfs_episode *e, char *who, size_t wholen) {
+  void *smp[1] = {NULL};
+  dds_sample_info_t info;
+  int got = 0;
+  while (!got && dds_take(M->r_request, smp, &info, 1, 1) > 0) {
+    const cfsim_EpisodeRequest *r = smp[0];
+    if (info.valid_data) {
+      if (find_member(M, r->name) < 0) {
+        fprintf(stderr, ME ": ignored an episode request from '%s', not in this run\n", r->name);
+      } else if (r->episode != M->episode + 1) {
+        fprintf(stderr, ME ": ignored a request from '%s' for episode %u (running %u)\n", r->name,
+                r->episode, M->episode);
+      } else if (r->end_tick < -1 || r->end_tick > M->end_tick ||
+                 r->settings._length > CFS_EPISODE_MAX_SETTINGS) {
+        char name[64];
+        snprintf(name, sizeof name, "%s", r->name);
+        int64_t end = r->end_tick;
+        dds_return_loan(M->r_request, smp, 1);
+        return fail(M, name, M->horizon,
+                    "episode request from '%s': end tick %lld outside -1..%lld or too many "
+                    "settings",
+                    name, (long long)end, (long long)M->end_tick);
+      } else {
+        memset(e, 0, sizeof *e);
+        e->episode = r->episode;
+        e->end_tick = r->end_tick;
+        e->finish = r->finish;
+        e->seed = r->seed;
+        for (uint32_t i = 0; i < r->settings._length; i++)
+          snprintf(e->settings[e->n_settings++], CFS_EPISODE_SETTING_LEN, "%s",
+                   r->settings._buffer[i]);
+        snprintf(who, wholen, "%s", r->name);
+        got = 1;
+      }
+    }
+    dds_return_loan(M->r_request, smp, 1);
+    smp[0] = NULL;
+  }
+  return got;
 }
 
 static int phase_run(master *M) {
@@ -456,6 +591,14 @@ static int phase_run(master *M) {
   if (rc) return rc;
   for (;;) {
     if ((rc = drain_registrations(M))) return rc;
+    cfs_episode next;
+    char who[64];
+    int req = take_request(M, &next, who, sizeof who);
+    if (req > 1) return req;
+    if (req == 1) {
+      if ((rc = change_episode(M, &next, who)) != 0 || next.finish) return rc;
+      continue;
+    }
     drain_progress(M);
     int64_t minp = INT64_MAX;
     for (int i = 0; i < M->lineup.n; i++)
@@ -575,7 +718,7 @@ int main(int argc, char **argv) {
     goto bad;
   M.digest = cfs_scenario_digest(&sc);
   snprintf(M.scenario_name, sizeof M.scenario_name, "%s", sc.name);
-  cfs_scenario_free(&sc);
+  M.sc = sc; /* kept: episodes derive from it */
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
 
@@ -593,8 +736,10 @@ int main(int argc, char **argv) {
   M.w_stop = endpoint(&M, "stop", &cfsim_Stop_desc, 1);
   M.w_abort = endpoint(&M, "abort", &cfsim_Abort_desc, 1);
   M.r_other = endpoint(&M, "start", &cfsim_Start_desc, 0);
+  M.r_request = endpoint(&M, "episode_request", &cfsim_EpisodeRequest_desc, 0);
+  M.w_reset = endpoint(&M, "reset", &cfsim_Reset_desc, 1);
   if (M.ws < 0 || M.r_reg < 0 || M.r_prog < 0 || M.w_start < 0 || M.w_grant < 0 || M.w_stop < 0 ||
-      M.w_abort < 0 || M.r_other < 0) {
+      M.w_abort < 0 || M.r_other < 0 || M.r_request < 0 || M.w_reset < 0) {
     fprintf(stderr, ME ": cannot create control endpoints\n");
     dds_delete(M.dp);
     return CFS_EXIT_ERROR;
@@ -603,6 +748,7 @@ int main(int argc, char **argv) {
   dds_entity_t rc_prog = dds_create_readcondition(M.r_prog, DDS_ANY_STATE);
   dds_waitset_attach(M.ws, rc_reg, 0);
   dds_waitset_attach(M.ws, rc_prog, 1);
+  dds_waitset_attach(M.ws, dds_create_readcondition(M.r_request, DDS_ANY_STATE), 2);
   /* liveliness is watched on the registration writers (one per participant) */
   pthread_mutex_init(&M.live_lock, NULL);
   dds_listener_t *live = dds_create_listener(&M);
@@ -625,6 +771,7 @@ int main(int argc, char **argv) {
   dds_delete(M.dp); /* no listener call after this returns */
   dds_delete_listener(live);
   pthread_mutex_destroy(&M.live_lock);
+  cfs_scenario_free(&M.sc);
   return rc;
 bad:
   fprintf(stderr, ME ": %s\n", err);
