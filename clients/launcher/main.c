@@ -763,6 +763,11 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; i < lineup.n; i++) {
     const cfs_lineup_entry *e = &lineup.e[i];
+    if (cfs_lineup_external(e)) { /* joins by itself, e.g. through libcfsim-client */
+      fprintf(stderr, ME ": waiting for the external participant '%s' (role %s) to join\n",
+              e->name, e->role);
+      continue;
+    }
     /* a client spec may carry arguments: "name:program --flag value" */
     char prog[sizeof e->program], bin[700];
     snprintf(prog, sizeof prog, "%s", e->program);

@@ -957,6 +957,24 @@ static void drop_held_samples(cfs_node *n) {
   }
 }
 
+int cfs_node_await_reset(cfs_node *n, char *err, size_t errlen) {
+  double deadline = cfs_now_s() + n->wait_timeout_s;
+  cfs_node_drain_control(n);
+  while (n->reset_phase < 1) {
+    if (check_run(n, err, errlen) != 0) return -1;
+    if (n->stopped) return 1;
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "no reset from the time-master within %.1f s", n->wait_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+  return 0;
+}
+
 int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen) {
   if (n->reset_phase < 1) {
     snprintf(err, errlen, "reset: no reset announced");
@@ -987,7 +1005,7 @@ int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen) {
   uint32_t next = n->reset.episode;
   n->episode = next;
   n->horizon = -1;
-  n->reported = -2;
+  n->reported = -1; /* the phase-2 report says "ready" for the new episode */
   n->stepping = 0;
   n->reset_phase = 0;
   return publish_phase(n, next, 2, err, errlen);

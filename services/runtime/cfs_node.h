@@ -126,6 +126,9 @@ void cfs_node_wake(cfs_node *n);
 const cfs_episode *cfs_node_reset_pending(const cfs_node *n); /* NULL: none */
 uint64_t cfs_node_reset_digest(const cfs_node *n); /* scenario digest of the new episode */
 uint32_t cfs_node_episode(const cfs_node *n);
+/* After a request: wait until the time-master announces the reset (0), the run stopped (1), or
+ * -1 with err. */
+int cfs_node_await_reset(cfs_node *n, char *err, size_t errlen);
 /* 0: rebuild now; 1: the run stopped instead (it finished after that tick); -1 with err. */
 int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen);
 int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen);

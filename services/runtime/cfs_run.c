@@ -146,6 +146,10 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
   return gateway_swap(out, run, err, errlen);
 }
 
+int cfs_lineup_external(const cfs_lineup_entry *e) {
+  return strcmp(e->program, CFS_LINEUP_EXTERNAL) == 0;
+}
+
 int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, size_t errlen) {
   if (cfs_scenario_apply(sc, &cfs_run_param_table, run, err, errlen) != 0) return -1;
   const char *rows = cfs_scenario_get(sc, "trajectory.rows");

@@ -60,6 +60,11 @@ typedef struct {
   cfs_lineup_entry e[CFS_MAX_LINEUP];
 } cfs_lineup;
 
+/* A client spec "name:external" names a participant nobody starts: it joins the run by itself
+ * (libcfsim-client, another DDS program). */
+#define CFS_LINEUP_EXTERNAL "external"
+int cfs_lineup_external(const cfs_lineup_entry *e);
+
 struct cfs_scenario;
 /* Last tick of a run at the given base rate: rows of row_rate_hz. */
 int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz);

@@ -205,8 +205,11 @@ static int drain_progress(master *M) {
     if (info.valid_data) {
       const cfsim_Progress *p = s[0];
       int i = find_member(M, p->name);
-      if (i >= 0 && p->episode == M->episode + 1 && p->phase > M->m[i].reset_phase) {
-        M->m[i].reset_phase = p->phase; /* a step of the reset to the next episode is done */
+      if (i >= 0 && p->episode == M->episode + 1) {
+        /* a step of the reset to the next episode is done; progress in the new episode (it
+         * may replace the phase-2 report in the history) means all of it is */
+        int phase = p->phase == 0 ? 2 : p->phase;
+        if (phase > M->m[i].reset_phase) M->m[i].reset_phase = phase;
       } else if (i >= 0 && p->episode == M->episode && p->phase == 0) {
         member *m = &M->m[i];
         m->prog_handle = info.publication_handle;

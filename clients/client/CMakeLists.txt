@@ -1,0 +1,14 @@
+# libcfsim-client: the agnostic participant as a shared library (C API in cfsim_client.h; the
+# Python binding in python/ loads it with ctypes).
+add_library(cfsim-client SHARED cfsim_client.c)
+target_include_directories(cfsim-client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cfsim-client PRIVATE cfsim_runtime cfsim_registry)
+set_target_properties(cfsim-client PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+  C_VISIBILITY_PRESET hidden)
+# only the cfsim_client_* API is exported, not the static libraries inside it
+target_link_options(cfsim-client PRIVATE -Wl,--exclude-libs,ALL)
+
+# A C example and test driver: flies a scripted action sequence and prints the observations.
+add_executable(cfsim-client-replay examples/replay.c)
+target_link_libraries(cfsim-client-replay PRIVATE cfsim-client m)

@@ -1,0 +1,98 @@
+/* cfsim-client-replay: fly a scripted action sequence through libcfsim-client and print every
+ * observation exactly (C99 hex floats), for tests and as a small example of the C API.
+ *
+ *   cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D] < script
+ *
+ * Script lines (vehicle 0 only; '#' starts a comment):
+ *   reset [seed=N] [key=value]...   start an episode (no options: episode 0 as started)
+ *   step ROLL PITCH YAW THRUST      one action, deg and PWM counts
+ * Output: one line per observation, "E K T x y z qx qy qz qw r p y vx vy vz wx wy wz"
+ * (episode, step, time). Exit status 0, or 1 with the library's message on stderr. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfsim_client.h"
+
+static void print_obs(unsigned episode, int step, double t, const cfsim_observation *o) {
+  printf("%u %d %a", episode, step, t);
+  const double *groups[] = {o->pos_m, o->quat_xyzw, o->rpy_deg, o->vel_ms, o->omega_rads};
+  const int sizes[] = {3, 4, 3, 3, 3};
+  for (int g = 0; g < 5; g++)
+    for (int i = 0; i < sizes[g]; i++)
+      printf(" %a", groups[g][i]);
+  printf("\n");
+}
+
+int main(int argc, char **argv) {
+  cfsim_client_config cfg = {0};
+  const char *sets[64];
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
+      cfg.scenario = argv[++i];
+    } else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc && cfg.n_sets < 64) {
+      sets[cfg.n_sets++] = argv[++i];
+    } else if (strcmp(argv[i], "--run-dir") == 0 && i + 1 < argc) {
+      cfg.run_dir = argv[++i];
+    } else {
+      fprintf(stderr, "usage: cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D]"
+                      " < script\n");
+      return 2;
+    }
+  }
+  cfg.sets = sets;
+  char err[1024];
+  cfsim_client *c = cfsim_client_open(&cfg, err, sizeof err);
+  if (!c) {
+    fprintf(stderr, "cfsim-client-replay: %s\n", err);
+    return 1;
+  }
+  cfsim_observation obs;
+  char line[1024];
+  int step = 0, rc = 0, lineno = 0;
+  while (rc == 0 && fgets(line, sizeof line, stdin)) {
+    lineno++;
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    char *save = NULL, *word = strtok_r(line, " \t\r\n", &save);
+    if (!word) continue;
+    double t = 0;
+    if (strcmp(word, "reset") == 0) {
+      cfsim_reset_options o = {0};
+      const char *settings[32];
+      int have = 0;
+      while ((word = strtok_r(NULL, " \t\r\n", &save)) != NULL && o.n_settings < 32) {
+        have = 1;
+        if (strncmp(word, "seed=", 5) == 0)
+          o.seed = strtoull(word + 5, NULL, 10);
+        else
+          settings[o.n_settings++] = word;
+      }
+      o.settings = settings;
+      rc = cfsim_client_reset(c, have ? &o : NULL, &obs, &t);
+      step = 0;
+    } else if (strcmp(word, "step") == 0) {
+      cfsim_action a = {{0}, 0, {0}};
+      double v[4];
+      for (int i = 0; i < 4; i++) {
+        word = strtok_r(NULL, " \t\r\n", &save);
+        v[i] = word ? strtod(word, NULL) : 0;
+      }
+      memcpy(a.rpy_deg, v, sizeof a.rpy_deg);
+      a.thrust_pwm = v[3];
+      int done = 0;
+      rc = cfsim_client_step(c, &a, &obs, &t, &done);
+      step++;
+    } else {
+      fprintf(stderr, "cfsim-client-replay: line %d: unknown command '%s'\n", lineno, word);
+      cfsim_client_close(c, NULL, 0);
+      return 2;
+    }
+    if (rc == 0) print_obs(cfsim_client_episode(c), step, t, &obs);
+  }
+  if (rc != 0) fprintf(stderr, "cfsim-client-replay: line %d: %s\n", lineno, cfsim_client_error(c));
+  fflush(stdout);
+  int crc = cfsim_client_close(c, err, sizeof err);
+  if (crc != 0) fprintf(stderr, "cfsim-client-replay: close: %s\n", err);
+  return rc == 0 && crc == 0 ? 0 : 1;
+}
