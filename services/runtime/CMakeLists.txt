@@ -24,7 +24,7 @@ target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_registry cfsim_idl C
 add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
 target_link_libraries(cfsim_registry PUBLIC cfsim_core cfsim_physics_model cfsim_controller_model
   cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model
-  cfsim_firmware_model cfsim_firmware_plant)
+  cfsim_firmware_model cfsim_firmware_plant cfsim_crtp_params)
 
 # Every built-in service in one library, for the fused runner (one process, no DDS).
 add_library(cfsim_services STATIC cfs_services.c)

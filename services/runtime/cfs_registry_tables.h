@@ -18,13 +18,14 @@ extern const cfs_param_table fw_sensors_param_table;
 extern const cfs_param_table fw_motor_param_table;
 extern const cfs_param_table fw_position_param_table;
 extern const cfs_param_table fw_trajectory_param_table;
+extern const cfs_param_table crtp_param_table;
 
 static const cfs_param_table *const cfs_registry_all[] = {
     &cfs_run_param_table,       &physics_param_table,   &controller_param_table,
     &sensors_param_table,       &estimator_param_table, &trajectory_param_table,
     &kooi_ode_param_table,      &cfs_test_param_table,  &fw_controller_param_table,
     &fw_sensors_param_table,    &fw_motor_param_table,  &fw_position_param_table,
-    &fw_trajectory_param_table,
+    &fw_trajectory_param_table, &crtp_param_table,
 };
 
 #endif

@@ -5,15 +5,16 @@
 
 #include "cfs_scenario.h"
 
-static const char *const object_choices[] = {"whitebox", "ode", "none", NULL};
+static const char *const object_choices[] = {"whitebox", "ode", "none", "crazyflie", NULL};
 static const char *const profile_choices[] = {"paper2022", "cf2firmware", NULL};
 static const char *const exec_choices[] = {"listener", "waitset", NULL};
 static const char *const bad_input_choices[] = {"abort", "drop", NULL};
 
 static const cfs_param_def run_defs[] = {
-    CFS_PARAM_E(cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
-                "engine-specific object: whitebox (physics, controller, sensors, estimator), "
-                "ode (odemodel) or none"),
+    CFS_PARAM_E(
+        cfs_run_params, object, "object", CFS_OBJECT_WHITEBOX, object_choices,
+        "engine-specific object: whitebox (physics, controller, sensors, estimator), "
+        "ode (odemodel), none, or crazyflie (cfsim-crtp: a Crazyflie over CRTP, real time)"),
     CFS_PARAM_E(cfs_run_params, profile, "profile", CFS_PROFILE_PAPER2022, profile_choices,
                 "models of the white-box services and the trajectory client: paper2022 (the "
                 "paper's) or cf2firmware (the Crazyflie firmware's, 1 kHz, services/firmware)"),
@@ -49,6 +50,9 @@ static const cfs_param_def run_defs[] = {
                 "run.gateway_device (empty: none)"),
     CFS_PARAM_S(cfs_run_params, gateway_device, "run.gateway_device", "",
                 "the gateway's device, udp://A.B.C.D:PORT (a cfsim-device or a board)"),
+    CFS_PARAM_S(cfs_run_params, crazyflie_uri, "run.crazyflie_uri", "udp://127.0.0.1:19850",
+                "object crazyflie: the Crazyflie's link, udp://A.B.C.D:PORT (CrazySim, "
+                "cfsim-fakecf) or radio://0/80/2M/E7E7E7E7E7"),
 };
 
 const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],
@@ -129,6 +133,17 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
                                                                  : NULL;
   for (int i = 0; object && object[i]; i++)
     if (add_role(out, object[i], err, errlen) != 0) return -1;
+  if (run->object == CFS_OBJECT_CRAZYFLIE) {
+    /* a Crazyflie flies on the wall clock: it cannot wait for a lockstep grant */
+    if (run->realtime != 1.0) {
+      snprintf(err, errlen,
+               "object: crazyflie needs run.realtime = 1 (cfsim-launch --realtime 1), not %g",
+               run->realtime);
+      return -1;
+    }
+    static const char name[] = "crazyflie";
+    if (add(out, name, strlen(name), name, strlen(name), "cfsim-crtp", err, errlen) != 0) return -1;
+  }
   /* client spec: "role", or "name:program" for a test or user participant */
   for (size_t i = 0; i < sc->n_clients; i++) {
     const char *spec = sc->clients[i];
@@ -169,9 +184,9 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
 
 int cfs_run_param_affects_results(const char *key) {
   static const char *const execution_only[] = {
-      "run.window",          "run.realtime",        "run.exec",    "run.bad_input",
-      "run.start_timeout_s", "run.stall_timeout_s", "run.lease_s", "run.record",
-      "run.gateway_for",     "run.gateway_device",  NULL};
+      "run.window",          "run.realtime",        "run.exec",          "run.bad_input",
+      "run.start_timeout_s", "run.stall_timeout_s", "run.lease_s",       "run.record",
+      "run.gateway_for",     "run.gateway_device",  "run.crazyflie_uri", NULL};
   for (int i = 0; execution_only[i]; i++)
     if (strcmp(key, execution_only[i]) == 0) return 0;
   return 1;

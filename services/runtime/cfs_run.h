@@ -10,7 +10,14 @@
  * 3 the run was aborted. */
 enum { CFS_EXIT_OK = 0, CFS_EXIT_ERROR = 1, CFS_EXIT_USAGE = 2, CFS_EXIT_ABORTED = 3 };
 
-typedef enum { CFS_OBJECT_WHITEBOX, CFS_OBJECT_ODE, CFS_OBJECT_NONE } cfs_object;
+/* crazyflie: cfsim-crtp flies a Crazyflie (or cfsim-fakecf) over CRTP in place of the white-box
+ * services, on the wall clock (run.realtime = 1). */
+typedef enum {
+  CFS_OBJECT_WHITEBOX,
+  CFS_OBJECT_ODE,
+  CFS_OBJECT_NONE,
+  CFS_OBJECT_CRAZYFLIE
+} cfs_object;
 
 /* Which models the white-box services and the trajectory client run: the paper's
  * (paper-2022.md) or the Crazyflie firmware's (services/firmware, cf2-firmware.md). */
@@ -43,6 +50,7 @@ typedef struct {
   double spacing_m;                   /* vehicle v starts and flies offset by v * spacing_m in y */
   char gateway_for[CFS_PARAM_STRLEN]; /* role run by cfsim-gateway instead ("": none) */
   char gateway_device[CFS_PARAM_STRLEN]; /* the gateway's device, udp://A.B.C.D:PORT */
+  char crazyflie_uri[CFS_PARAM_STRLEN];  /* object crazyflie: udp://A.B.C.D:PORT or radio://... */
 } cfs_run_params;
 
 extern const cfs_param_table cfs_run_param_table;

@@ -1,0 +1,25 @@
+#include "crtp_params.h"
+
+#include <stddef.h>
+
+#define P(field, key, def, help) CFS_PARAM_D(crtp_params, field, key, def, help)
+static const cfs_param_def defs[] = {
+    P(rate_hz, "crtp.rate_hz", 100, "legacy setpoints out and pose published at this rate, Hz"),
+    P(log_period_ms, "crtp.log_period_ms", 10, "period of the pose and attitude log blocks, ms"),
+    /* rLimit = pLimit = 20 deg: the firmware's own attitude limit (cf2-firmware.md 6.4) */
+    P(max_tilt_deg, "crtp.max_tilt_deg", 20, "largest |roll| and |pitch| sent, deg (clamped)"),
+    /* the firmware's largest yaw-rate command scale (CPPM, cf2-firmware.md 4.4) */
+    P(max_yaw_rate_dps, "crtp.max_yaw_rate_dps", 400, "largest |yaw rate| sent, deg/s"),
+    P(thrust_max, "crtp.thrust_max", 65535, "largest thrust sent, PWM (firmware caps at 60000)"),
+    P(connect_timeout_s, "crtp.connect_timeout_s", 3,
+      "each request while connecting is answered within this time, or the object refuses, s"),
+    P(watchdog_s, "crtp.watchdog_s", 0.1,
+      "no step from the run for this long: zero thrust until steps resume, s"),
+    P(zero_thrust_s, "crtp.zero_thrust_s", 0.1,
+      "zero thrust streamed when the run ends, before the stop setpoint, s"),
+    P(data_timeout_s, "crtp.data_timeout_s", 0.5,
+      "no log data for this long fails the step (lost Crazyflie), s"),
+};
+
+const cfs_param_table crtp_param_table = {"crtp", defs, sizeof defs / sizeof defs[0],
+                                          sizeof(crtp_params)};

@@ -1,0 +1,22 @@
+/* crtp_params: the settings of the CRTP object (section "crtp"); run.crazyflie_uri names the
+ * link (cfs_run.h). */
+#ifndef CRTP_PARAMS_H
+#define CRTP_PARAMS_H
+
+#include "cfs_param.h"
+
+typedef struct {
+  double rate_hz;           /* setpoints out, pose in: one task at this rate */
+  double log_period_ms;     /* period of the log blocks the Crazyflie streams */
+  double max_tilt_deg;      /* |roll|, |pitch| of a setpoint sent */
+  double max_yaw_rate_dps;  /* |yaw rate| of a setpoint sent */
+  double thrust_max;        /* highest thrust sent, PWM */
+  double connect_timeout_s; /* per request while connecting; no answer: refuse to fly */
+  double watchdog_s;        /* no step from the DDS side for this long: zero thrust */
+  double zero_thrust_s;     /* zero thrust streamed at the end before the stop setpoint */
+  double data_timeout_s;    /* no log data for this long fails the step */
+} crtp_params;
+
+extern const cfs_param_table crtp_param_table;
+
+#endif
