@@ -1,0 +1,5 @@
+# cmocka unit tests of the CRTP codec (services/crtp/crtp.c).
+add_executable(test_crtp test_crtp.c)
+target_link_libraries(test_crtp PRIVATE cfsim_crtp PkgConfig::CMOCKA)
+add_test(NAME crtp.test_crtp COMMAND test_crtp)
+set_tests_properties(crtp.test_crtp PROPERTIES TIMEOUT 60 LABELS unit)
