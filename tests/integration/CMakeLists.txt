@@ -49,11 +49,17 @@ cfsim_integration_test(gateway_lockstep test_gateway.sh 60)
 cfsim_integration_test(gateway_failures test_gateway_failures.sh 60)
 cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
 
+# Issue 6, the CRTP object: object crazyflie against cfsim-fakecf in real time; its safety
+# (zero thrust then stop when the run dies) and refusals.
+cfsim_integration_test(crtp_realtime test_crtp_realtime.sh 90)
+cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
+
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
 cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
 
 # Tests that measure wall-clock behaviour (detection within 1-2 s, real-time pacing) run alone,
 # so a neighbouring test cannot starve them on a 2-core machine.
-set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime
+set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime crtp_realtime
+                     crtp_safety
                      PROPERTIES RUN_SERIAL TRUE)

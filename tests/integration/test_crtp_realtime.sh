@@ -15,7 +15,7 @@ s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$port" --scenario paper/lemniscate \
   --events "$WORK/events.txt" --max-seconds 60
 "$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
-  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$port" \
+  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$port" $CRTP_EXTRA \
   >"$WORK/cf.log" 2>&1 || fail_show "the real-time crazyflie run failed"
 wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
 "$BIN/cfsim-launch" paper/lemniscate --out "$WORK/dds" >"$WORK/dds.log" 2>&1 ||
