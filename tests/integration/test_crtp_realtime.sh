@@ -8,6 +8,9 @@
 # real-time test. 15% rather than the gateway's 10%: on top of free running, this loop adds
 # the CRTP link's own latency -- the pose is the latest 100 Hz log packet (up to 10 ms old) and
 # the setpoint reaches the model at the next 100 Hz send -- which the lockstep run does not have.
+# crtp.max_tilt_deg = 30, the trajectory's own pitch limit (trajectory.pitch_max): the object's
+# default 20 deg (the firmware's rLimit/pLimit) clamps the take-off transient, and this test
+# compares the loop, not a different limit.
 . "$(dirname "$0")/lib.sh"
 
 port=$(python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -15,7 +18,8 @@ s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$port" --scenario paper/lemniscate \
   --events "$WORK/events.txt" --max-seconds 60
 "$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
-  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$port" $CRTP_EXTRA \
+  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$port" \
+  --set crtp.max_tilt_deg=30 \
   >"$WORK/cf.log" 2>&1 || fail_show "the real-time crazyflie run failed"
 wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
 "$BIN/cfsim-launch" paper/lemniscate --out "$WORK/dds" >"$WORK/dds.log" 2>&1 ||

@@ -95,7 +95,7 @@ static void test_wrong_type_and_enum(void **state) {
   expect_at(err, path, 2, "parameter 'run.rows': 'many' is not an integer");
   assert_int_equal(check_text("name: t\nobject: blackbox\n", path, sizeof path, err, sizeof err),
                    -1);
-  expect_at(err, path, 2, "parameter 'object': 'blackbox' is not one of: whitebox, ode, none");
+  expect_at(err, path, 2, "parameter 'object': 'blackbox' is not one of: whitebox, ode, none, crazyflie");
 }
 
 static void test_set_errors(void **state) {
