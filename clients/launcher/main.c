@@ -574,6 +574,28 @@ static int copy_run_dir(const host_plan *hp, const char *dir, const char *scn, c
   return 0;
 }
 
+/* --external P: P names a participant of the lineup or a role in it. */
+static int is_external(const cfs_lineup_entry *e, const char *const *external, int n_external) {
+  for (int i = 0; i < n_external; i++)
+    if (strcmp(e->name, external[i]) == 0 || strcmp(e->role, external[i]) == 0) return 1;
+  return 0;
+}
+
+static int check_external(const cfs_lineup *lineup, const char *const *external, int n_external,
+                          char *err, size_t errlen) {
+  for (int i = 0; i < n_external; i++) {
+    int found = 0;
+    for (int k = 0; k < lineup->n && !found; k++)
+      found = is_external(&lineup->e[k], &external[i], 1);
+    if (!found) {
+      snprintf(err, errlen, "--external %s: no participant of that name or role in this run",
+               external[i]);
+      return -1;
+    }
+  }
+  return 0;
+}
+
 static void usage(void) {
   fprintf(stderr,
           "usage: ./cfsim run NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
@@ -588,7 +610,10 @@ static void usage(void) {
           "  --hosts FILE   across machines: FILE places each process on a host (qos/README.md);\n"
           "                 starts them there over ssh\n"
           "  --print        with --hosts: write the per-host configurations and print the\n"
-          "                 commands to start each host's processes by hand\n");
+          "                 commands to start each host's processes by hand\n"
+          "  --external P   do not start participant P (a name or a role): another program\n"
+          "                 (e.g. another DDS vendor's client) takes its place; the run then\n"
+          "                 has no discovery tag (README: external DDS clients)\n");
 }
 
 int main(int argc, char **argv) {
@@ -596,13 +621,20 @@ int main(int argc, char **argv) {
   char *sets[80];
   int n_sets = 0, isolate = 0, fused = 0, print_only = 0;
   const char *hosts_file = NULL;
+  const char *external[8];
+  int n_external = 0;
   char window_set[64], realtime_set[64];
-  static const struct option opts[] = {
-      {"out", required_argument, 0, 'o'},    {"set", required_argument, 0, 's'},
-      {"window", required_argument, 0, 'w'}, {"realtime", required_argument, 0, 'r'},
-      {"isolate", no_argument, 0, 'i'},      {"fused", no_argument, 0, 'f'},
-      {"hosts", required_argument, 0, 'H'},  {"print", no_argument, 0, 'P'},
-      {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+  static const struct option opts[] = {{"out", required_argument, 0, 'o'},
+                                       {"set", required_argument, 0, 's'},
+                                       {"window", required_argument, 0, 'w'},
+                                       {"realtime", required_argument, 0, 'r'},
+                                       {"isolate", no_argument, 0, 'i'},
+                                       {"fused", no_argument, 0, 'f'},
+                                       {"hosts", required_argument, 0, 'H'},
+                                       {"print", no_argument, 0, 'P'},
+                                       {"external", required_argument, 0, 'x'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if ((c == 's' || c == 'w' || c == 'r') && n_sets >= 78) {
@@ -636,6 +668,13 @@ int main(int argc, char **argv) {
     case 'P':
       print_only = 1;
       break;
+    case 'x':
+      if (n_external == (int)(sizeof external / sizeof external[0])) {
+        fprintf(stderr, ME ": too many --external options\n");
+        return CFS_EXIT_USAGE;
+      }
+      external[n_external++] = optarg;
+      break;
     case 'h':
       usage();
       return 0;
@@ -652,6 +691,11 @@ int main(int argc, char **argv) {
     fprintf(stderr, ME ": --print needs --hosts; --hosts excludes --isolate and --fused\n");
     return CFS_EXIT_USAGE;
   }
+  if (n_external && (hosts_file || isolate || fused)) {
+    /* an external program must share the launcher's network and cannot run fused */
+    fprintf(stderr, ME ": --external excludes --hosts, --isolate and --fused\n");
+    return CFS_EXIT_USAGE;
+  }
   const char *scenario = argv[optind];
   char err[1024];
   cfs_scenario sc;
@@ -662,7 +706,8 @@ int main(int argc, char **argv) {
     if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto bad;
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
-      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
+      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
+      check_external(&lineup, external, n_external, err, sizeof err) != 0)
     goto bad;
 
   char dir[512], path[700], cfg[700], scn[700], summary[700], logp[700];
@@ -710,6 +755,10 @@ int main(int argc, char **argv) {
   snprintf(run_id, sizeof run_id, "%lx-%x-%08x", (long)ts.tv_sec, (unsigned)getpid(), rnd);
   char tag[80];
   snprintf(tag, sizeof tag, "cfsim-%s", run_id);
+  /* DDSI 2.3's domain tag is Cyclone's; a Cyclone participant ignores one that sends another
+   * tag or none, and other vendors (Fast DDS 2.9) send none: a run with an external
+   * participant is untagged, and only runs in the same network and domain see each other */
+  if (n_external) tag[0] = '\0';
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
     cfs_scenario_free(&sc);
@@ -762,6 +811,13 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; i < lineup.n; i++) {
     const cfs_lineup_entry *e = &lineup.e[i];
+    if (is_external(e, external, n_external)) {
+      fprintf(stderr,
+              ME ": not starting '%s' (%s): start it within %.0f s with --scenario %s --name %s "
+                 "(DDS domain 0, no discovery tag)\n",
+              e->name, e->role, run.start_timeout_s, scn, e->name);
+      continue;
+    }
     /* a client spec may carry arguments: "name:program --flag value" */
     char prog[sizeof e->program], bin[700];
     snprintf(prog, sizeof prog, "%s", e->program);
