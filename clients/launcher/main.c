@@ -611,9 +611,10 @@ static void usage(void) {
           "                 starts them there over ssh\n"
           "  --print        with --hosts: write the per-host configurations and print the\n"
           "                 commands to start each host's processes by hand\n"
+          "  --open         no discovery tag, so other DDS vendors' programs (which send none)\n"
+          "                 can join, e.g. observers (README: external DDS clients)\n"
           "  --external P   do not start participant P (a name or a role): another program\n"
-          "                 (e.g. another DDS vendor's client) takes its place; the run then\n"
-          "                 has no discovery tag (README: external DDS clients)\n");
+          "                 (e.g. another DDS vendor's client) takes its place; implies --open\n");
 }
 
 int main(int argc, char **argv) {
@@ -622,7 +623,7 @@ int main(int argc, char **argv) {
   int n_sets = 0, isolate = 0, fused = 0, print_only = 0;
   const char *hosts_file = NULL;
   const char *external[8];
-  int n_external = 0;
+  int n_external = 0, open_run = 0;
   char window_set[64], realtime_set[64];
   static const struct option opts[] = {{"out", required_argument, 0, 'o'},
                                        {"set", required_argument, 0, 's'},
@@ -674,6 +675,10 @@ int main(int argc, char **argv) {
         return CFS_EXIT_USAGE;
       }
       external[n_external++] = optarg;
+      open_run = 1;
+      break;
+    case 'O':
+      open_run = 1;
       break;
     case 'h':
       usage();
@@ -691,9 +696,9 @@ int main(int argc, char **argv) {
     fprintf(stderr, ME ": --print needs --hosts; --hosts excludes --isolate and --fused\n");
     return CFS_EXIT_USAGE;
   }
-  if (n_external && (hosts_file || isolate || fused)) {
+  if (open_run && (hosts_file || isolate || fused)) {
     /* an external program must share the launcher's network and cannot run fused */
-    fprintf(stderr, ME ": --external excludes --hosts, --isolate and --fused\n");
+    fprintf(stderr, ME ": --open and --external exclude --hosts, --isolate and --fused\n");
     return CFS_EXIT_USAGE;
   }
   const char *scenario = argv[optind];
@@ -758,7 +763,7 @@ int main(int argc, char **argv) {
   /* DDSI 2.3's domain tag is Cyclone's; a Cyclone participant ignores one that sends another
    * tag or none, and other vendors (Fast DDS 2.9) send none: a run with an external
    * participant is untagged, and only runs in the same network and domain see each other */
-  if (n_external) tag[0] = '\0';
+  if (open_run) tag[0] = '\0';
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
     cfs_scenario_free(&sc);
