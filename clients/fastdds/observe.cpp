@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <getopt.h>
+#include <algorithm>
+#include <set>
 #include <string>
 
 #include "cfsimPubSubTypes.h"
@@ -35,11 +37,12 @@ struct Readers {
   fd::DataReader *registration, *start, *grant, *stop, *abort, *state;
 };
 
-void print_registrations(fd::DataReader *r) {
+void print_registrations(fd::DataReader *r, std::set<std::string> *names) {
   cfsim::Registration s;
   fd::SampleInfo info;
   while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
+    names->insert(s.name());
     std::string reads;
     for (const auto &t : s.reads())
       reads += (reads.empty() ? "" : ",") + t;
@@ -54,7 +57,9 @@ void print_registrations(fd::DataReader *r) {
   }
 }
 
-void print_start(fd::DataReader *r) {
+// Returns true once a Start was printed; writers gets every topic's writer.
+bool print_start(fd::DataReader *r, std::set<std::string> *writers) {
+  bool seen = false;
   cfsim::Start s;
   fd::SampleInfo info;
   while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
@@ -64,11 +69,15 @@ void print_start(fd::DataReader *r) {
                 s.run_id().c_str(), (unsigned long long)s.seed(), (long long)s.end_tick(),
                 s.base_rate_hz(), (long long)s.window_ticks(),
                 (unsigned long long)s.config_digest(), s.topics().size());
+    seen = true;
+    for (const auto &t : s.topics())
+      writers->insert(t.writer());
     for (const auto &t : s.topics())
       std::printf("topic name=%s type=%s writer=%s period_ticks=%lld writers=%u readers=%u\n",
                   t.topic().c_str(), t.type_name().c_str(), t.writer().c_str(),
                   (long long)t.period_ticks(), t.writers(), t.readers());
   }
+  return seen;
 }
 
 // Prints only the first grant seen: where the run was when we joined.
@@ -87,7 +96,7 @@ void print_states(fd::DataReader *r, long every, long *count) {
   fd::SampleInfo info;
   while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data || (*count)++ % every != 0) continue;
-    std::printf("state vehicle=%u tick=%lld pos_m=%.6f,%.6f,%.6f rpy_deg=%.4f,%.4f,%.4f\n",
+    std::printf("state vehicle=%u tick=%lld pos_m=%.17g,%.17g,%.17g rpy_deg=%.17g,%.17g,%.17g\n",
                 s.vehicle(), (long long)s.tick(), s.pos_m()[0], s.pos_m()[1], s.pos_m()[2],
                 s.rpy_deg()[0], s.rpy_deg()[1], s.rpy_deg()[2]);
   }
@@ -191,18 +200,28 @@ int main(int argc, char **argv) {
   }
   std::fprintf(stderr, "%s: watching domain %d\n", kMe, domain);
   double deadline = fdds::now_s() + timeout_s;
-  bool grant_seen = false;
+  bool grant_seen = false, start_seen = false;
+  std::set<std::string> registered, writers;
+  double start_at = 0;
   long count = 0;
   int ended = 0;
   const eprosima::fastrtps::Duration_t poll(0, 50000000);
   while (!ended && fdds::now_s() < deadline) {
     (r.state ? r.state : r.grant)->wait_for_unread_message(poll);
-    print_registrations(r.registration);
-    print_start(r.start);
+    print_registrations(r.registration, &registered);
+    if (print_start(r.start, &writers) && !start_seen) {
+      start_seen = true;
+      start_at = fdds::now_s();
+    }
     print_grant(r.grant, &grant_seen);
     // The state reader appears only once the run is granted, i.e. after every participant
-    // matched the readers Start told it to expect: an observer is never counted as one of them.
-    if (grant_seen && !r.state &&
+    // matched the readers Start told it to expect: an observer is never counted as one of
+    // them. It also waits (up to a second) for the registration of every topic's writer, so
+    // the run's lineup is printed before its samples.
+    bool lineup_known = start_seen && (std::includes(registered.begin(), registered.end(),
+                                                     writers.begin(), writers.end()) ||
+                                       fdds::now_s() - start_at > 1.0);
+    if (grant_seen && lineup_known && !r.state &&
         !(r.state = sub->create_datareader(t_state, fdds::data_reader_qos(false)))) {
       std::fprintf(stderr, "%s: cannot create the state reader\n", kMe);
       return 1;

@@ -57,3 +57,9 @@ cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
 # so a neighbouring test cannot starve them on a 2-core machine.
 set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime
                      PROPERTIES RUN_SERIAL TRUE)
+
+# Issue 7: external DDS clients on Fast DDS (clients/fastdds; built when Fast DDS is found).
+cfsim_integration_test(fastdds_observe test_fastdds_observe.sh 120)
+cfsim_integration_test(fastdds_trajectory_identical_log test_fastdds_trajectory.sh 240)
+cfsim_integration_test(late_joiner test_late_joiner.sh 120)
+set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # paced to the wall clock
