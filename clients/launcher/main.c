@@ -625,17 +625,13 @@ int main(int argc, char **argv) {
   const char *external[8];
   int n_external = 0, open_run = 0;
   char window_set[64], realtime_set[64];
-  static const struct option opts[] = {{"out", required_argument, 0, 'o'},
-                                       {"set", required_argument, 0, 's'},
-                                       {"window", required_argument, 0, 'w'},
-                                       {"realtime", required_argument, 0, 'r'},
-                                       {"isolate", no_argument, 0, 'i'},
-                                       {"fused", no_argument, 0, 'f'},
-                                       {"hosts", required_argument, 0, 'H'},
-                                       {"print", no_argument, 0, 'P'},
-                                       {"external", required_argument, 0, 'x'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
+  static const struct option opts[] = {
+      {"out", required_argument, 0, 'o'},      {"set", required_argument, 0, 's'},
+      {"window", required_argument, 0, 'w'},   {"realtime", required_argument, 0, 'r'},
+      {"isolate", no_argument, 0, 'i'},        {"fused", no_argument, 0, 'f'},
+      {"hosts", required_argument, 0, 'H'},    {"print", no_argument, 0, 'P'},
+      {"external", required_argument, 0, 'x'}, {"open", no_argument, 0, 'O'},
+      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if ((c == 's' || c == 'w' || c == 'r') && n_sets >= 78) {

@@ -8,7 +8,9 @@ OBS="$BIN/cfsim-fastdds-observe"
 
 start observe "$OBS" --timeout 90
 sleep 0.5 # its readers exist before the run's writers: it must still see everything
-"$BIN/cfsim-launch" paper/line --open --out "$WORK/run" >"$WORK/launch.log" 2>&1 \
+# paced (7 s), so that on a loaded machine the run does not end before the observer's state
+# reader, created once the run is granted, has matched
+"$BIN/cfsim-launch" paper/line --open --realtime 1 --out "$WORK/run" >"$WORK/launch.log" 2>&1 \
   || fail_show "the run failed"
 wait_gone "$PID_observe" 30000 || fail_show "the observer did not end at the run's Stop"
 [ "$(exit_of "$PID_observe")" -eq 0 ] || fail_show "the observer failed"
@@ -27,7 +29,7 @@ expect_in "$out" "stop tick="
 awk '$1 == "state" { print "vehicle=" $2, "tick=" $3, $5, $7 }' \
   "$WORK/dump.txt" >"$WORK/logged.txt"
 # the log ends at the end tick; physics' last output is stamped one period later
-grep '^state ' "$out" | cut -d' ' -f2- | awk -v end="$end_tick" '{ t = $2; sub("tick=", "", t) }
+{ grep '^state ' "$out" || true; } | cut -d' ' -f2- | awk -v end="$end_tick" '{ t = $2; sub("tick=", "", t) }
   t + 0 <= end + 0' >"$WORK/seen.txt"
 seen=$(wc -l <"$WORK/seen.txt")
 [ "$seen" -ge 100 ] || fail_show "only $seen state samples printed"
