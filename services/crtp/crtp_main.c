@@ -352,7 +352,7 @@ int main(int argc, char **argv) {
   run.exec = CFS_EXEC_WAITSET; /* a step sleeps to its stamp: not in DDS's receive thread */
   uint64_t digest = cfs_scenario_digest(&sc);
   cfs_scenario_free(&sc);
-  rc = cfs_exec_dds(&p, &run, digest, CFS_TYPE_HASH);
+  rc = cfs_exec_dds(&p, &run, digest, CFS_TYPE_HASH, NULL);
   atomic_store(&o->end, 1);
   pthread_join(o->thread, NULL);
   print_counts(o, name);
