@@ -20,7 +20,17 @@ int main(int argc, char **argv) {
   }
   cfs_log_sample s;
   int rc;
+  uint32_t episode = 0;
   while ((rc = cfs_log_reader_next(r, &s, err, sizeof err)) == 1) {
+    if (s.episode != episode) { /* an episode item came before this sample */
+      const cfs_log_episode *e = cfs_log_reader_episode(r);
+      printf("# episode %u seed %llu after tick %lld", e->episode, (unsigned long long)e->seed,
+             (long long)e->after_tick);
+      for (int i = 0; i < e->n_settings; i++)
+        printf(" %s", e->settings[i]);
+      printf("\n");
+      episode = s.episode;
+    }
     printf("%s %u %lld %s", s.topic, s.vehicle, (long long)s.tick, s.writer);
     for (int f = 0; f < s.n_fields; f++) {
       printf(" %s=", s.fields[f].name);

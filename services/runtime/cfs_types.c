@@ -52,7 +52,11 @@ int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size
     const cfs_field_desc *d = &t->fields[f];
     const double *v = (const double *)((const char *)sample + d->offset);
     for (int k = 0; k < d->count; k++) {
-      if (!isfinite(v[k]) || v[k] < d->min || v[k] > d->max) {
+      if (!isfinite(v[k])) {
+        snprintf(why, whylen, "%s[%d] = %g is not a finite number", d->name, k, v[k]);
+        return -1;
+      }
+      if (v[k] < d->min || v[k] > d->max) {
         snprintf(why, whylen, "%s[%d] = %g outside [%g, %g]", d->name, k, v[k], d->min, d->max);
         return -1;
       }

@@ -68,4 +68,7 @@ set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime
 cfsim_integration_test(fastdds_observe test_fastdds_observe.sh 120)
 cfsim_integration_test(fastdds_trajectory_identical_log test_fastdds_trajectory.sh 240)
 cfsim_integration_test(late_joiner test_late_joiner.sh 120)
+
+# Issue 10: episodes, libcfsim-client and its Python binding.
+cfsim_integration_test(client_episodes test_client.sh 180)
 set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # joins 2.5 s into a paced run

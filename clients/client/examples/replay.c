@@ -1,5 +1,6 @@
 /* cfsim-client-replay: fly a scripted action sequence through libcfsim-client and print every
- * observation exactly (C99 hex floats), for tests and as a small example of the C API.
+ * observation exactly (%.17g round-trips a double), for tests and as a small example of the C
+ * API; clients/client/python/replay.py does the same through the Python binding.
  *
  *   cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D] < script
  *
@@ -15,12 +16,12 @@
 #include "cfsim_client.h"
 
 static void print_obs(unsigned episode, int step, double t, const cfsim_observation *o) {
-  printf("%u %d %a", episode, step, t);
+  printf("%u %d %.17g", episode, step, t);
   const double *groups[] = {o->pos_m, o->quat_xyzw, o->rpy_deg, o->vel_ms, o->omega_rads};
   const int sizes[] = {3, 4, 3, 3, 3};
   for (int g = 0; g < 5; g++)
     for (int i = 0; i < sizes[g]; i++)
-      printf(" %a", groups[g][i]);
+      printf(" %.17g", groups[g][i]);
   printf("\n");
 }
 
