@@ -73,10 +73,10 @@ static void put_value(FILE *out, const char *value, const char *indent, size_t i
 
 /* Write the Cyclone configuration qos/TEMPLATE with every key replaced by its value. One
  * function for every template (loopback, LAN), so they are filled the same way. */
-static int write_config(const char *template_name, const char *path, const tpl_subst *subs,
-                        int n_subs, char *err, size_t errlen) {
+static int write_config(const char *data_dir, const char *template_name, const char *path,
+                        const tpl_subst *subs, int n_subs, char *err, size_t errlen) {
   char tpl_path[1024];
-  snprintf(tpl_path, sizeof tpl_path, "%s/qos/%s", CFS_SOURCE_DIR, template_name);
+  snprintf(tpl_path, sizeof tpl_path, "%s/qos/%s", data_dir, template_name);
   FILE *in = fopen(tpl_path, "r");
   if (!in) {
     snprintf(err, errlen, "cannot read %s", tpl_path);
@@ -220,6 +220,42 @@ static void bin_dir(char *out, size_t outlen) {
   out[n] = '\0';
   char *slash = strrchr(out, '/');
   if (slash) *slash = '\0';
+}
+
+/* Configuration templates and built-in scenarios: an installed cfsim keeps them in
+ * <prefix>/share/cfsim beside <prefix>/bin; a build tree reads them from the sources. */
+static void data_dir(const char *bindir, char *out, size_t outlen) {
+  char probe[1200];
+  snprintf(probe, sizeof probe, "%s/../share/cfsim/qos/loopback.xml.in", bindir);
+  if (access(probe, R_OK) == 0)
+    snprintf(out, outlen, "%s/../share/cfsim", bindir);
+  else
+    snprintf(out, outlen, "%s", CFS_SOURCE_DIR);
+}
+
+/* The executable of a lineup entry: its first word, a path if it holds '/', else a program
+ * beside the launcher. */
+static void program_path(const cfs_lineup_entry *e, const char *bindir, char *out, size_t outlen) {
+  size_t len = strcspn(e->program, " ");
+  if (memchr(e->program, '/', len))
+    snprintf(out, outlen, "%.*s", (int)len, e->program);
+  else
+    snprintf(out, outlen, "%s/%.*s", bindir, (int)len, e->program);
+}
+
+/* Every program must exist before anything starts: a mistyped run.replace path is named here
+ * instead of surfacing as a registration timeout. */
+static int check_programs(const cfs_lineup *lineup, const char *bindir, char *err, size_t errlen) {
+  for (int i = 0; i < lineup->n; i++) {
+    char bin[700];
+    program_path(&lineup->e[i], bindir, bin, sizeof bin);
+    if (access(bin, X_OK) != 0) {
+      snprintf(err, errlen, "participant '%s': cannot execute %s: %s", lineup->e[i].name, bin,
+               strerror(errno));
+      return -1;
+    }
+  }
+  return 0;
 }
 
 /* --fused: every participant in this process, no DDS; same tick order, same log. */
@@ -428,8 +464,8 @@ static int hosts_load(const char *file, const cfs_lineup *lineup, host_plan *hp,
 }
 
 /* DIR/cyclonedds-NAME.xml for every host: its interface, every host a unicast peer. */
-static int hosts_write_configs(host_plan *hp, const char *dir, const char *tag, char *err,
-                               size_t errlen) {
+static int hosts_write_configs(host_plan *hp, const char *datadir, const char *dir, const char *tag,
+                               char *err, size_t errlen) {
   char peers[MAX_HOSTS * 160];
   size_t used = 0;
   for (int k = 0; k < hp->n; k++)
@@ -446,7 +482,7 @@ static int hosts_write_configs(host_plan *hp, const char *dir, const char *tag, 
       snprintf(iface, sizeof iface, "name=\"%s\"", h->interface);
     snprintf(h->config, sizeof h->config, "%s/cyclonedds-%s.xml", dir, h->name);
     const tpl_subst lan[] = {{"@TAG@", tag}, {"@INTERFACE@", iface}, {"@PEERS@", peers}};
-    if (write_config("lan.xml.in", h->config, lan, 3, err, errlen) != 0) return -1;
+    if (write_config(datadir, "lan.xml.in", h->config, lan, 3, err, errlen) != 0) return -1;
   }
   return 0;
 }
@@ -657,12 +693,22 @@ int main(int argc, char **argv) {
   cfs_scenario sc;
   cfs_run_params run;
   cfs_lineup lineup;
+  char bindir[512], datadir[600];
+  bin_dir(bindir, sizeof bindir);
+  data_dir(bindir, datadir, sizeof datadir);
+  if (!getenv("CFSIM_SCENARIO_DIR")) {
+    char scenario_dir[700];
+    snprintf(scenario_dir, sizeof scenario_dir, "%s/%s", datadir,
+             strcmp(datadir, CFS_SOURCE_DIR) == 0 ? "services/scenarios" : "scenarios");
+    setenv("CFSIM_SCENARIO_DIR", scenario_dir, 1);
+  }
   if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) goto bad_nofree;
   for (int i = 0; i < n_sets; i++)
     if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto bad;
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
-      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
+      cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
+      (!hosts_file && check_programs(&lineup, bindir, err, sizeof err) != 0))
     goto bad;
 
   char dir[512], path[700], cfg[700], scn[700], summary[700], logp[700];
@@ -720,14 +766,14 @@ int main(int argc, char **argv) {
   ps.dir = dir;
   if (hosts_file) {
     if (hosts_load(hosts_file, &lineup, &hp, err, sizeof err) != 0 ||
-        hosts_write_configs(&hp, dir, tag, err, sizeof err) != 0)
+        hosts_write_configs(&hp, datadir, dir, tag, err, sizeof err) != 0)
       goto bad;
     ps.hp = &hp;
     ps.print_only = print_only;
     if (!print_only && copy_run_dir(&hp, dir, scn, err, sizeof err) != 0) goto bad;
   } else {
     const tpl_subst loopback[] = {{"@TAG@", tag}};
-    if (write_config("loopback.xml.in", cfg, loopback, 1, err, sizeof err) != 0) goto bad;
+    if (write_config(datadir, "loopback.xml.in", cfg, loopback, 1, err, sizeof err) != 0) goto bad;
     snprintf(path, sizeof path, "file://%s", cfg);
     if (cfg[0] != '/') {
       char cwd[512];
@@ -749,8 +795,7 @@ int main(int argc, char **argv) {
   sigaction(SIGTERM, &sa, NULL);
   sigaction(SIGHUP, &sa, NULL);
 
-  char bindir[512], master_bin[600];
-  bin_dir(bindir, sizeof bindir);
+  char master_bin[600];
   snprintf(master_bin, sizeof master_bin, "%s/cfsim-timemaster", bindir);
   char *margv[] = {
       master_bin, "--scenario", scn,     "--run-id",
@@ -767,11 +812,10 @@ int main(int argc, char **argv) {
     snprintf(prog, sizeof prog, "%s", e->program);
     char *extra[16];
     int n_extra = 0;
-    char *save = NULL, *word = strtok_r(prog, " ", &save);
-    if (strchr(word, '/'))
-      snprintf(bin, sizeof bin, "%s", word);
-    else
-      snprintf(bin, sizeof bin, "%s/%s", bindir, word);
+    char *save = NULL;
+    strtok_r(prog, " ", &save);
+    program_path(e, bindir, bin, sizeof bin);
+    char *word;
     while ((word = strtok_r(NULL, " ", &save)) != NULL && n_extra < 16)
       extra[n_extra++] = word;
     char *pargv[32] = {bin, "--scenario", scn, "--name", (char *)e->name};

@@ -49,7 +49,21 @@ static const cfs_param_def run_defs[] = {
                 "run.gateway_device (empty: none)"),
     CFS_PARAM_S(cfs_run_params, gateway_device, "run.gateway_device", "",
                 "the gateway's device, udp://A.B.C.D:PORT (a cfsim-device or a board)"),
+#define REPLACE(i, role)                                                                           \
+  CFS_PARAM_S(cfs_run_params, replace[i], "run.replace." role, "",                                 \
+              "executable run instead of cfsim-" role ", with the same arguments (a path with "    \
+              "'/', else a name beside cfsim-launch; empty: the built-in service)")
+    REPLACE(0, "physics"),
+    REPLACE(1, "controller"),
+    REPLACE(2, "sensors"),
+    REPLACE(3, "estimator"),
+    REPLACE(4, "odemodel"),
+    REPLACE(5, "trajectory"),
+#undef REPLACE
 };
+
+const char *const cfs_run_replaceable_roles[CFS_RUN_N_REPLACEABLE + 1] = {
+    "physics", "controller", "sensors", "estimator", "odemodel", "trajectory", NULL};
 
 const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],
                                              sizeof(cfs_run_params)};
@@ -119,6 +133,39 @@ static int gateway_swap(cfs_lineup *l, const cfs_run_params *run, char *err, siz
   return 0;
 }
 
+/* run.replace.<role>: the service participant of that role runs the user's executable instead,
+ * keeping its name and role, so the time-master, the recorder and the log see the same lineup. */
+static int replace_swap(cfs_lineup *l, const cfs_run_params *run, char *err, size_t errlen) {
+  for (int r = 0; r < CFS_RUN_N_REPLACEABLE; r++) {
+    const char *role = cfs_run_replaceable_roles[r], *program = run->replace[r];
+    if (!program[0]) continue;
+    if (strchr(program, ' ')) {
+      snprintf(err, errlen, "run.replace.%s = '%s': the program path must not hold spaces", role,
+               program);
+      return -1;
+    }
+    if (strcmp(run->gateway_for, role) == 0) {
+      snprintf(err, errlen, "run.replace.%s and run.gateway_for = '%s' both replace it; pick one",
+               role, role);
+      return -1;
+    }
+    char service_program[sizeof l->e[0].program];
+    snprintf(service_program, sizeof service_program, "cfsim-%s", role);
+    int found = 0;
+    for (int i = 0; i < l->n; i++)
+      if (strcmp(l->e[i].role, role) == 0 && strcmp(l->e[i].program, service_program) == 0) {
+        snprintf(l->e[i].program, sizeof l->e[i].program, "%s", program);
+        found = 1;
+      }
+    if (!found) {
+      snprintf(err, errlen, "run.replace.%s = '%s': no service of that role in this run", role,
+               program);
+      return -1;
+    }
+  }
+  return 0;
+}
+
 int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out, char *err,
                      size_t errlen) {
   static const char *const whitebox[] = {"physics", "controller", "sensors", "estimator", NULL};
@@ -143,6 +190,7 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
     }
   }
   if (run->record && add_role(out, "recorder", err, errlen) != 0) return -1;
+  if (replace_swap(out, run, err, errlen) != 0) return -1;
   return gateway_swap(out, run, err, errlen);
 }
 
@@ -168,6 +216,9 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
 }
 
 int cfs_run_param_affects_results(const char *key) {
+  /* which executable runs a role is a fact of this machine (its path), not of the results:
+   * a golden log made here must match the same participant built elsewhere */
+  if (strncmp(key, "run.replace.", 12) == 0) return 0;
   static const char *const execution_only[] = {
       "run.window",          "run.realtime",        "run.exec",    "run.bad_input",
       "run.start_timeout_s", "run.stall_timeout_s", "run.lease_s", "run.record",

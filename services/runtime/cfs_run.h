@@ -24,6 +24,8 @@ typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
  * writer are always dropped. */
 typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 
+#define CFS_RUN_N_REPLACEABLE 6
+
 typedef struct {
   int object;                         /* cfs_object: which engine-specific participants run */
   int profile;                        /* cfs_profile: which models those participants run */
@@ -43,7 +45,13 @@ typedef struct {
   double spacing_m;                   /* vehicle v starts and flies offset by v * spacing_m in y */
   char gateway_for[CFS_PARAM_STRLEN]; /* role run by cfsim-gateway instead ("": none) */
   char gateway_device[CFS_PARAM_STRLEN]; /* the gateway's device, udp://A.B.C.D:PORT */
+  /* run.replace.<role>: an executable started instead of cfsim-<role>, with the same arguments
+   * ("": the built-in service); a user's participant built against the SDK */
+  char replace[CFS_RUN_N_REPLACEABLE][CFS_PARAM_STRLEN];
 } cfs_run_params;
+
+/* Roles run.replace.<role> can name, in the order of cfs_run_params.replace. */
+extern const char *const cfs_run_replaceable_roles[CFS_RUN_N_REPLACEABLE + 1];
 
 extern const cfs_param_table cfs_run_param_table;
 
@@ -52,7 +60,7 @@ extern const cfs_param_table cfs_run_param_table;
 typedef struct {
   char name[64];
   char role[32];
-  char program[96]; /* executable name, cfsim-<role> unless the client spec says otherwise */
+  char program[96]; /* cfsim-<role> unless a client spec or run.replace says otherwise */
 } cfs_lineup_entry;
 
 typedef struct {
@@ -89,7 +97,10 @@ int cfs_run_params_load(const struct cfs_scenario *sc, cfs_run_params *run, char
 
 /* Fails (err) on a malformed client spec or a duplicate name. With run.gateway_for set, the
  * participant of that role runs as "cfsim-gateway --role ROLE --device DEVICE" (same name and
- * role); fails if no service participant has that role or run.gateway_device is missing. */
+ * role); fails if no service participant has that role or run.gateway_device is missing.
+ * With run.replace.<role> = PROGRAM, the service participant of that role runs PROGRAM (same
+ * name, role and arguments); fails if the run has no such participant, PROGRAM holds a space,
+ * or the same role is also run.gateway_for. */
 int cfs_lineup_build(const struct cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out,
                      char *err, size_t errlen);
 

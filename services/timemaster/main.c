@@ -324,19 +324,60 @@ static int phase_register(master *M) {
   }
 }
 
+/* The base clock is the LCM of every declared task rate and run.row_rate_hz, so each rate's
+ * period is a whole number of ticks. A rate "does not divide the base clock" when no base clock
+ * of at most MAX_BASE_RATE_HZ (a tick of 1 us) is a multiple of it and of the others: 239 Hz
+ * beside 240 Hz would need 57360 Hz and is accepted; 999983 Hz beside 240 Hz is not. */
+#define MAX_BASE_RATE_HZ 1000000u
+
+/* LCM of the run's rates, leaving out member `skip` (-1: none); 0 above MAX_BASE_RATE_HZ. */
+static uint64_t rates_lcm(const master *M, int skip) {
+  uint64_t l = (uint64_t)M->run.row_rate_hz;
+  for (int i = 0; i < M->lineup.n; i++)
+    for (int k = 0; k < M->m[i].n_rates && i != skip; k++)
+      if (M->m[i].rates[k] && (l = cfs_lcm(l, M->m[i].rates[k], MAX_BASE_RATE_HZ)) == 0) return 0;
+  return l;
+}
+
+static void rates_text(const member *m, char *out, size_t outlen) {
+  size_t used = 0;
+  out[0] = '\0';
+  for (int k = 0; k < m->n_rates && used < outlen; k++)
+    used += (size_t)snprintf(out + used, outlen - used, "%s%u Hz", k ? ", " : "", m->rates[k]);
+  if (!used) snprintf(out, outlen, "none");
+}
+
+/* A base clock over the limit: blame the participant whose rates alone cause it. */
+static int fail_base_clock(master *M) {
+  for (int i = 0; i < M->lineup.n; i++) {
+    uint64_t others = rates_lcm(M, i);
+    if (others == 0) continue;
+    for (int k = 0; k < M->m[i].n_rates; k++) {
+      uint32_t r = M->m[i].rates[k];
+      if (r == 0 || cfs_lcm(others, r, MAX_BASE_RATE_HZ) != 0) continue;
+      return fail(M, M->lineup.e[i].name, -1,
+                  "participant '%s' declares a task rate of %u Hz that does not divide the "
+                  "base clock: with the other rates (base clock %" PRIu64
+                  " Hz) it would need a base clock above %u Hz; use a rate that divides %" PRIu64
+                  " Hz",
+                  M->lineup.e[i].name, r, others, MAX_BASE_RATE_HZ, others);
+    }
+  }
+  return fail(M, "", -1,
+              "the declared rates together need a base clock (their LCM with run.row_rate_hz = "
+              "%ld Hz) above %u Hz",
+              M->run.row_rate_hz, MAX_BASE_RATE_HZ);
+}
+
 static int plan(master *M) {
-  uint32_t rates[CFS_MAX_LINEUP * 16];
-  int n_rates = 0;
   uint32_t fastest = 0;
   for (int i = 0; i < M->lineup.n; i++)
-    for (int k = 0; k < M->m[i].n_rates; k++) {
-      rates[n_rates++] = M->m[i].rates[k];
+    for (int k = 0; k < M->m[i].n_rates; k++)
       if (M->m[i].rates[k] > fastest) fastest = M->m[i].rates[k];
-    }
-  rates[n_rates++] = (uint32_t)M->run.row_rate_hz;
-  M->base_rate = cfs_base_rate(rates, n_rates);
-  if (M->base_rate == 0 || fastest == 0)
-    return fail(M, "", -1, "no usable rates declared (base rate is the LCM of all rates)");
+  if (fastest == 0) return fail(M, "", -1, "no participant declared a task rate");
+  uint64_t base = rates_lcm(M, -1);
+  if (base == 0) return fail_base_clock(M);
+  M->base_rate = (uint32_t)base;
   M->end_tick = cfs_run_end_tick(&M->run, M->base_rate);
   M->window = M->run.window * (int64_t)(M->base_rate / fastest);
   cfs_start_info *s = &M->start;
@@ -371,10 +412,19 @@ static int plan(master *M) {
       int j;
       for (j = 0; j < s->n_topics; j++)
         if (strcmp(s->topics[j].topic, M->m[i].reads[k]) == 0) break;
-      if (j == s->n_topics)
+      if (j == s->n_topics) {
+        char rates[160], written[400] = "";
+        rates_text(&M->m[i], rates, sizeof rates);
+        size_t used = 0;
+        for (int w = 0; w < s->n_topics && used < sizeof written; w++)
+          used += (size_t)snprintf(written + used, sizeof written - used, "%s%s", w ? ", " : "",
+                                   s->topics[w].topic);
         return fail(M, M->lineup.e[i].name, -1,
-                    "participant '%s' reads topic '%s', which no participant writes",
-                    M->lineup.e[i].name, M->m[i].reads[k]);
+                    "participant '%s' (role %s, task rates %s) reads topic '%s', which no "
+                    "participant writes (written: %s)",
+                    M->lineup.e[i].name, M->lineup.e[i].role, rates, M->m[i].reads[k],
+                    used ? written : "none");
+      }
     }
   return 0;
 }
