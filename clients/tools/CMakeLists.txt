@@ -28,3 +28,7 @@ add_executable(cfsim-validate cfsim_validate.c validate_runner.c)
 target_link_libraries(cfsim-validate PRIVATE cfsim_run_compare)
 target_compile_definitions(cfsim-validate PRIVATE
   CFSIM_PAPER_TABLES_CSV="${CMAKE_SOURCE_DIR}/../shared/reference/paper-tables.csv")
+
+# Golden-log check for CI (`./cfsim check RUN --against GOLDEN`): exact or within tolerances.
+add_executable(cfsim-check cfsim_check.c)
+target_link_libraries(cfsim-check PRIVATE cfsim_core m)
