@@ -1,0 +1,78 @@
+# The cfsim SDK: what `cmake --install` puts under a prefix so that a participant written out of
+# tree (find_package(cfsim) or pkg-config cfsim) can run in place of a built-in one.
+#   lib/libcfsim.a                  one static library: runtime, every model and its parameter
+#                                   table, the built-in services, the IDL-generated types
+#   include/cfsim/                  the runtime headers (cfs_*.h), cfsim.h (IDL types),
+#                                   cfsim_version.h, sdk.h (umbrella)
+#   lib/cmake/cfsim/                CMake package (cfsim::runtime, cfsim_add_golden_test)
+#   lib/pkgconfig/cfsim.pc
+#   bin/                            cfsim-launch, the time-master, recorder, services, tools
+#   share/cfsim/{scenarios,qos}     built-in scenarios and Cyclone configuration templates
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+set(CFSIM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/cfsim)
+set(CFSIM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/cfsim)
+set(CFSIM_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/cfsim)
+
+configure_file(cfsim_version.h.in ${CMAKE_BINARY_DIR}/generated/cfsim_version.h @ONLY)
+
+# The aggregate: the objects of the in-tree static libraries, so the installed library has no
+# dependency on how the tree is split into libraries.
+set(CFSIM_SDK_PARTS cfsim_param cfsim_core cfsim_runtime cfsim_registry cfsim_services
+  cfsim_attitude_math cfsim_paper_pid cfsim_physics_model cfsim_controller_model
+  cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model
+  cfsim_firmware_model cfsim_firmware_plant cfsim_physics_service cfsim_controller_service
+  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service)
+set(sdk_objects "")
+foreach(part ${CFSIM_SDK_PARTS})
+  list(APPEND sdk_objects $<TARGET_OBJECTS:${part}>)
+endforeach()
+add_library(cfsim_sdk STATIC ${sdk_objects})
+set_target_properties(cfsim_sdk PROPERTIES OUTPUT_NAME cfsim EXPORT_NAME runtime
+  VERSION ${PROJECT_VERSION} LINKER_LANGUAGE CXX)
+# the IDL-generated cfsim.c comes with cfsim_idl's interface sources
+target_link_libraries(cfsim_sdk PRIVATE $<BUILD_INTERFACE:cfsim_idl>)
+target_link_libraries(cfsim_sdk PUBLIC CycloneDDS::ddsc
+  $<BUILD_INTERFACE:PkgConfig::CBOR> $<BUILD_INTERFACE:PkgConfig::YAML>
+  $<BUILD_INTERFACE:PkgConfig::BULLET> $<INSTALL_INTERFACE:PkgConfig::cfsim_deps> stdc++ m)
+target_include_directories(cfsim_sdk INTERFACE
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CFSIM_INSTALL_INCLUDEDIR}>)
+
+install(TARGETS cfsim_sdk EXPORT cfsimTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT cfsimTargets NAMESPACE cfsim:: DESTINATION ${CFSIM_INSTALL_CMAKEDIR})
+
+# Public headers: the runtime's own names (cfs_*.h), unchanged, under include/cfsim/.
+set(rt ${CMAKE_SOURCE_DIR}/services/runtime)
+install(FILES
+  ${rt}/cfs_participant.h ${rt}/cfs_run.h ${rt}/cfs_scenario.h ${rt}/cfs_param.h
+  ${rt}/cfs_services.h ${rt}/cfs_types.h ${rt}/cfs_log.h ${rt}/cfs_units.h ${rt}/cfs_sched.h
+  ${rt}/cfs_time.h ${rt}/cfs_node.h ${rt}/cfs_registry.h ${rt}/cfs_fused.h ${rt}/cfs_export.h
+  ${CMAKE_BINARY_DIR}/cfsim.h ${CMAKE_BINARY_DIR}/generated/cfsim_version.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/sdk.h
+  DESTINATION ${CFSIM_INSTALL_INCLUDEDIR})
+
+configure_package_config_file(cfsimConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cfsimConfig.cmake
+  INSTALL_DESTINATION ${CFSIM_INSTALL_CMAKEDIR}
+  PATH_VARS CMAKE_INSTALL_BINDIR CFSIM_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cfsimConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsimConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/cfsimConfigVersion.cmake cfsimGolden.cmake cfsim_golden_run.cmake
+  DESTINATION ${CFSIM_INSTALL_CMAKEDIR})
+
+configure_file(cfsim.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# The programs a run needs (cfsim-launch finds the others beside itself), and the tools.
+foreach(prog cfsim-launch cfsim-timemaster cfsim-recorder cfsim-physics cfsim-controller
+    cfsim-sensors cfsim-estimator cfsim-odemodel cfsim-trajectory cfsim-gateway cfsim-device
+    cfsim-check cfsim-logdump cfsim-export cfsim-compare)
+  if(TARGET ${prog})
+    install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/services/scenarios/ DESTINATION ${CFSIM_INSTALL_DATADIR}/scenarios
+  FILES_MATCHING PATTERN "*.yaml")
+install(FILES ${CMAKE_SOURCE_DIR}/qos/loopback.xml.in ${CMAKE_SOURCE_DIR}/qos/lan.xml.in
+  DESTINATION ${CFSIM_INSTALL_DATADIR}/qos)
