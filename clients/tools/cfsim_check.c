@@ -8,6 +8,8 @@
  * and topic.field wins over field. Samples are compared in log order (a lockstep run writes
  * them in a deterministic order), so the first difference is the first divergence in time.
  *
+ * --ignore-param KEY notes a parameter expected to differ instead of failing on it.
+ *
  * Exit status: 0 the logs match, 1 they differ (the first divergence and every header
  * difference are printed), 2 usage error or a log that cannot be read (missing, corrupt, cut
  * short). */
@@ -129,8 +131,23 @@ static const char *param_value(const cfs_log_header *h, const char *key) {
   return NULL;
 }
 
-/* Prints every header difference; returns how many. The run id always differs: not compared. */
-static int compare_headers(const cfs_log_header *run, const cfs_log_header *gold) {
+/* --ignore-param KEY: a parameter expected to differ (reported, not a mismatch). */
+#define MAX_IGNORED 64
+typedef struct {
+  const char *key[MAX_IGNORED];
+  int n;
+} ignored_params;
+
+static int is_ignored(const ignored_params *ig, const char *key) {
+  for (int i = 0; i < ig->n; i++)
+    if (strcmp(ig->key[i], key) == 0) return 1;
+  return 0;
+}
+
+/* Prints every header difference; returns how many count (ignored parameters are printed as
+ * notes). The run id always differs: not compared. */
+static int compare_headers(const cfs_log_header *run, const cfs_log_header *gold,
+                           const ignored_params *ig) {
   int n = 0;
   if (strcmp(run->scenario, gold->scenario) != 0)
     printf("header: scenario: run '%s', golden '%s'\n", run->scenario, gold->scenario), n++;
@@ -151,6 +168,9 @@ static int compare_headers(const cfs_log_header *run, const cfs_log_header *gold
       printf("header: parameter %s: only in golden (%s)\n", gold->params[i].key,
              gold->params[i].value),
           params++;
+    else if (strcmp(v, gold->params[i].value) != 0 && is_ignored(ig, gold->params[i].key))
+      printf("note: parameter %s: run %s, golden %s (--ignore-param)\n", gold->params[i].key, v,
+             gold->params[i].value);
     else if (strcmp(v, gold->params[i].value) != 0)
       printf("header: parameter %s: run %s, golden %s\n", gold->params[i].key, v,
              gold->params[i].value),
@@ -257,11 +277,12 @@ static int same_identity(const cfs_log_sample *a, const cfs_log_sample *b) {
 
 static void usage(void) {
   fprintf(stderr,
-          "usage: " ME " RUN --against GOLDEN [--tolerance KEY=ABS]...\n"
+          "usage: " ME " RUN --against GOLDEN [--tolerance KEY=ABS]... [--ignore-param KEY]...\n"
           "  RUN, GOLDEN   run directories (their run.cbor) or .cbor log files\n"
           "  --tolerance   accept |run - golden| <= ABS for the values of KEY, where KEY is\n"
           "                topic.field (state.pos_m) or field (rpy_deg, in every topic);\n"
           "                topic.field wins over field; everything else must be identical\n"
+          "  --ignore-param KEY  a difference in parameter KEY is noted, not a mismatch\n"
           "  exit status: 0 match, 1 the logs differ, 2 usage error or unreadable log\n");
 }
 
@@ -282,6 +303,7 @@ static int next_sample(log_in *in, cfs_log_sample *s) {
 int main(int argc, char **argv) {
   const char *run_arg = NULL, *gold_arg = NULL;
   static tolerance_set ts;
+  static ignored_params ig;
   char err[512];
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "--against") == 0 && i + 1 < argc) {
@@ -291,6 +313,12 @@ int main(int argc, char **argv) {
         fprintf(stderr, ME ": %s\n", err);
         return CHECK_BAD_INPUT;
       }
+    } else if (strcmp(argv[i], "--ignore-param") == 0 && i + 1 < argc) {
+      if (ig.n == MAX_IGNORED) {
+        fprintf(stderr, ME ": more than %d --ignore-param options\n", MAX_IGNORED);
+        return CHECK_BAD_INPUT;
+      }
+      ig.key[ig.n++] = argv[++i];
     } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
       usage();
       return CHECK_MATCH;
@@ -320,7 +348,7 @@ int main(int argc, char **argv) {
     return CHECK_BAD_INPUT;
   }
   int status = CHECK_MATCH;
-  int header_diffs = compare_headers(&run.h, &gold.h);
+  int header_diffs = compare_headers(&run.h, &gold.h, &ig);
   if (header_diffs) status = CHECK_MISMATCH;
 
   /* samples in order: the first difference is reported in full, later ones are counted while
