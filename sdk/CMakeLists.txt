@@ -61,6 +61,11 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsimConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/cfsimConfigVersion.cmake cfsimGolden.cmake cfsim_golden_run.cmake
   DESTINATION ${CFSIM_INSTALL_CMAKEDIR})
 
+set(CFSIM_PC_TO_PREFIX "")
+string(REPLACE "/" ";" pc_parts "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+foreach(part ${pc_parts})
+  string(APPEND CFSIM_PC_TO_PREFIX "/..")
+endforeach()
 configure_file(cfsim.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
