@@ -154,6 +154,8 @@ static int replace_swap(cfs_lineup *l, const cfs_run_params *run, char *err, siz
     int found = 0;
     for (int i = 0; i < l->n; i++)
       if (strcmp(l->e[i].role, role) == 0 && strcmp(l->e[i].program, service_program) == 0) {
+        /* cleared first: nothing of "cfsim-<role>" may remain past the new text */
+        memset(l->e[i].program, 0, sizeof l->e[i].program);
         snprintf(l->e[i].program, sizeof l->e[i].program, "%s", program);
         found = 1;
       }

@@ -75,6 +75,14 @@ replace_refusals_case() {
     >"$WORK/r3.log" 2>&1 || rc=$?
   [ "$rc" -eq 2 ] || fail_show "replacement of the recorder: launcher exit $rc, expected 2"
   expect_in "$WORK/r3.log" "run.replace.recorder"
+  # --fused has no in-process implementation of a replaced participant: refused, not swapped
+  # back to the built-in one (a short name, so no tail of "cfsim-controller" may show through)
+  ln -s "$BIN/cfsim-sdk-probe" "$WORK/p"
+  rc=0
+  (cd "$WORK" && "$BIN/cfsim-launch" paper/line --fused --out r4 --set run.replace.controller=./p) \
+    >"$WORK/r4.log" 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || fail_show "--fused with a replacement: launcher exit $rc, expected 2"
+  expect_in "$WORK/r4.log" "participant 'controller' (./p) has no in-process implementation"
 }
 
 run_case orphan orphan_case
