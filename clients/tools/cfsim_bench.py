@@ -73,6 +73,26 @@ def ddsperf_floor(src_dir, work):
     return medians[len(medians) // 2]
 
 
+def reset_times(src, work, resets=40):
+    """Wall time of a reset through libcfsim-client: from the request to the new episode's first
+    observation, every participant quiesced, flushed and rebuilt (measured, not asserted)."""
+    sys.path.insert(0, os.path.join(src, "clients", "client", "python"))
+    from cfsim_client import Env
+    times = []
+    with Env("policy/hover", run_dir=os.path.join(work, "episodes"),
+             sets=["run.record=1"]) as env:
+        obs, info = env.reset()
+        for k in range(resets):
+            for _ in range(3):
+                obs, done, info = env.step([0.0, 0.0, 0.0, 36000.0])
+            t0 = time.perf_counter()
+            env.reset(seed=k + 2)
+            times.append(1e3 * (time.perf_counter() - t0))
+    times.sort()
+    return {"resets": resets, "participants": 6, "median_ms": times[len(times) // 2],
+            "max_ms": times[-1], "all_ms": times}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="out/bench.json")
@@ -122,6 +142,8 @@ def main():
         "one_way_latencies_per_physics_step": step_us / (rtt_us / 2) if rtt_us else None,
     }
 
+    result["episode_reset"] = reset_times(src, work)
+
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:
         json.dump(result, f, indent=2)
@@ -141,6 +163,9 @@ def main():
     print("per service (lemniscate, default window): peak RSS, CPU s per simulated s")
     for name, p in result["runs"]["lemniscate distributed default window"]["processes"].items():
         print(f"  {name:12s} {p['max_rss_kb'] / 1024:7.1f} MiB {p['cpu_s_per_sim_s']:8.4f}")
+    er = result["episode_reset"]
+    print(f"episode reset (policy/hover, all {er['participants']} participants, loopback): "
+          f"median {er['median_ms']:.2f} ms, max {er['max_ms']:.2f} ms over {er['resets']} resets")
     print(f"written: {a.out}")
 
 

@@ -34,6 +34,7 @@ typedef struct {
   /* publications seen, and whether they belong to that participant */
   dds_instance_handle_t pub[MAX_PUBLICATIONS];
   int pub_ok[MAX_PUBLICATIONS], n_pub;
+  uint32_t end_marker; /* the latest episode whose end-of-previous-episode marker arrived */
 } in_port;
 
 /* Why a sample was refused, counted per reason. */
@@ -96,6 +97,7 @@ struct cfs_node {
   uint32_t episode; /* the episode being stepped */
   /* the reset the time-master announced for episode reset.episode (reset_phase 0: none) */
   int reset_phase;
+  void *marker; /* a zeroed sample buffer for end-of-episode markers */
   cfs_episode reset;
   uint64_t reset_digest;
 };
@@ -279,6 +281,10 @@ static void accept_sample(cfs_node *n, in_port *p, const void *s, dds_instance_h
   int64_t stamp = cfs_sample_tick(p->type, s);
   char why[160];
   if (!publication_owned(p, pub)) return reject(n, p, REJECT_FOREIGN, v, stamp, NULL);
+  if (stamp < 0 && v == 0 && -stamp == (int64_t)n->episode + 1) {
+    p->end_marker = (uint32_t)-stamp; /* the owner's last sample of this episode came before */
+    return;
+  }
   if ((int)v >= n->n_vehicles) return reject(n, p, REJECT_VEHICLE, v, stamp, NULL);
   if (stamp < 0 || (p->period > 0 && stamp % p->period != 0))
     return reject(n, p, REJECT_STAMP, v, stamp, NULL);
@@ -311,16 +317,17 @@ static int drain_data(cfs_node *n, in_port *p) {
 
 /* A Reset for the next episode: remember it (phase 1 before 2; a repeat changes nothing). */
 static void take_reset(cfs_node *n, const cfsim_Reset *r) {
-  if (r->episode != n->episode + 1 || r->phase <= n->reset_phase || r->phase > 2) return;
+  if (r->episode != n->episode + 1 || n->reset_phase) return;
   cfs_episode *e = &n->reset;
   memset(e, 0, sizeof *e);
   e->episode = r->episode;
   e->end_tick = r->end_tick;
+  e->finish = r->finish;
   e->seed = r->seed;
   for (uint32_t i = 0; i < r->settings._length && i < CFS_EPISODE_MAX_SETTINGS; i++)
     snprintf(e->settings[e->n_settings++], CFS_EPISODE_SETTING_LEN, "%s", r->settings._buffer[i]);
   n->reset_digest = r->config_digest;
-  n->reset_phase = r->phase;
+  n->reset_phase = 1;
 }
 
 void cfs_node_drain_control(cfs_node *n) {
@@ -440,6 +447,7 @@ void cfs_node_destroy(cfs_node *n) {
     free(n->in[i].rings);
   }
   if (n->dp > 0) dds_delete(n->dp);
+  free(n->marker);
   free(n);
 }
 
@@ -925,18 +933,20 @@ static int publish_phase(cfs_node *n, uint32_t episode, int32_t phase, char *err
   return rc < 0 ? dds_fail(err, errlen, "publish reset progress", rc) : 0;
 }
 
-/* Everything this participant wrote has reached every reader: no sample of the old episode is
- * still on its way once every participant said so. */
-static int await_acks(cfs_node *n, char *err, size_t errlen) {
+/* The end-of-episode marker on every data writer: vehicle 0, stamped -(new episode). */
+static int write_markers(cfs_node *n, uint32_t episode, char *err, size_t errlen) {
+  size_t max = 0;
+  for (int i = 0; i < n->n_out; i++)
+    if (n->out[i].type->size > max) max = n->out[i].type->size;
+  if (!n->marker && max && !(n->marker = calloc(1, max))) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
   for (int i = 0; i < n->n_out; i++) {
-    dds_return_t rc =
-        dds_wait_for_acks(n->out[i].writer, (dds_duration_t)(n->wait_timeout_s * 1e9));
-    if (rc == DDS_RETCODE_TIMEOUT) {
-      snprintf(err, errlen, "reset: the readers of '%s' did not acknowledge within %.1f s",
-               n->out[i].topic, n->wait_timeout_s);
+    memset(n->marker, 0, max);
+    cfs_sample_stamp(n->out[i].type, n->marker, 0, -(int64_t)episode);
+    if (cfs_node_write(n, i, n->marker, err, errlen) != 0 || cfs_node_flush(n, i, err, errlen) != 0)
       return -1;
-    }
-    if (rc < 0) return dds_fail(err, errlen, "reset: wait for acknowledgements", rc);
   }
   return 0;
 }
@@ -981,14 +991,19 @@ int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen) {
     return -1;
   }
   uint32_t next = n->reset.episode;
-  if (await_acks(n, err, errlen) != 0 || publish_phase(n, next, 1, err, errlen) != 0) return -1;
+  if (write_markers(n, next, err, errlen) != 0) return -1;
+  /* every input's owner has written its last sample of the episode once its marker is here */
   double deadline = cfs_now_s() + n->wait_timeout_s;
-  while (n->reset_phase < 2) {
+  for (;;) {
+    const char *missing = NULL;
+    for (int i = 0; i < n->n_in && !missing; i++)
+      if (n->in[i].end_marker != next) missing = n->in[i].topic;
+    if (!missing) break;
     if (check_run(n, err, errlen) != 0) return -1;
     if (n->stopped) return 1;
     if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "reset to episode %u: no flush from the time-master within %.1f s",
-               next, n->wait_timeout_s);
+      snprintf(err, errlen, "reset to episode %u: no end-of-episode marker on '%s' within %.1f s",
+               next, missing, n->wait_timeout_s);
       return -1;
     }
     if (pump(n, DDS_MSECS(100)) < 0) {
@@ -996,19 +1011,33 @@ int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen) {
       return -1;
     }
   }
-  /* every participant has quiesced: what is held now is all of the old episode */
+  /* what is held now is all of the old episode: nobody writes the new one before its grant */
   drop_held_samples(n);
-  return 0;
+  if (!n->reset.finish) return 0;
+  /* the run ends after this episode: say so and wait for the Stop */
+  if (publish_phase(n, next, 1, err, errlen) != 0) return -1;
+  while (!n->stopped) {
+    if (check_run(n, err, errlen) != 0) return -1;
+    if (cfs_now_s() > deadline) {
+      snprintf(err, errlen, "no Stop from the time-master within %.1f s", n->wait_timeout_s);
+      return -1;
+    }
+    if (pump(n, DDS_MSECS(100)) < 0) {
+      snprintf(err, errlen, "waitset failed");
+      return -1;
+    }
+  }
+  return 1;
 }
 
 int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen) {
   uint32_t next = n->reset.episode;
   n->episode = next;
   n->horizon = -1;
-  n->reported = -1; /* the phase-2 report says "ready" for the new episode */
+  n->reported = -1; /* the phase-1 report says "ready" for the new episode */
   n->stepping = 0;
   n->reset_phase = 0;
-  return publish_phase(n, next, 2, err, errlen);
+  return publish_phase(n, next, 1, err, errlen);
 }
 
 int cfs_node_enable_episode_requests(cfs_node *n, char *err, size_t errlen) {

@@ -119,10 +119,10 @@ void cfs_node_wake(cfs_node *n);
 
 /* ---- episodes (see Reset and EpisodeRequest in cfsim.idl) ----
  * When await_grant or read returns CFS_NODE_RESET, every step through the ending episode's
- * last tick is done: call cfs_node_reset_quiesce (waits until all readers have this
- * participant's samples, then for every participant to do the same, then drops every sample
- * held); rebuild the model for the new episode; call cfs_node_reset_done; step again from tick
- * 0 (await_grant waits for the new episode's first grant). */
+ * last tick is done: call cfs_node_reset_quiesce (writes this participant's end-of-episode
+ * markers, waits for those of all its inputs, drops every sample held); rebuild the model for
+ * the new episode; call cfs_node_reset_done; step again from tick 0 (await_grant waits for the
+ * new episode's first grant). */
 const cfs_episode *cfs_node_reset_pending(const cfs_node *n); /* NULL: none */
 uint64_t cfs_node_reset_digest(const cfs_node *n); /* scenario digest of the new episode */
 uint32_t cfs_node_episode(const cfs_node *n);

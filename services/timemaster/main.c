@@ -206,9 +206,9 @@ static int drain_progress(master *M) {
       const cfsim_Progress *p = s[0];
       int i = find_member(M, p->name);
       if (i >= 0 && p->episode == M->episode + 1) {
-        /* a step of the reset to the next episode is done; progress in the new episode (it
-         * may replace the phase-2 report in the history) means all of it is */
-        int phase = p->phase == 0 ? 2 : p->phase;
+        /* ready for the next episode; progress in it (which may replace the phase-1 report
+         * in the keep-last-1 history) means the same */
+        int phase = p->phase == 0 ? 1 : p->phase;
         if (phase > M->m[i].reset_phase) M->m[i].reset_phase = phase;
       } else if (i >= 0 && p->episode == M->episode && p->phase == 0) {
         member *m = &M->m[i];
@@ -508,20 +508,24 @@ static int publish_grant(master *M, int64_t h) {
 
 /* ---- episodes (Reset and EpisodeRequest in cfsim.idl) ---------------------------------------- */
 
-static int publish_reset(master *M, const cfs_episode *e, int32_t phase, uint64_t digest) {
+static int publish_reset(master *M, const cfs_episode *e, uint64_t digest) {
   char *settings[CFS_EPISODE_MAX_SETTINGS];
   for (int i = 0; i < e->n_settings; i++)
     settings[i] = (char *)e->settings[i];
-  cfsim_Reset r = {
-      e->episode, phase,  e->end_tick,
-      e->seed,    digest, {(uint32_t)e->n_settings, (uint32_t)e->n_settings, settings, false}};
+  cfsim_Reset r = {.episode = e->episode,
+                   .end_tick = e->end_tick,
+                   .finish = e->finish != 0,
+                   .seed = e->seed,
+                   .config_digest = digest,
+                   .settings = {(uint32_t)e->n_settings, (uint32_t)e->n_settings, settings, false}};
   dds_return_t rc = cfs_write_now(M->w_reset, &r);
   if (rc < 0) return fail(M, "", M->horizon, "publish reset: %s", dds_strretcode(rc));
   return 0;
 }
 
-/* Wait until every participant did reset step `phase` for the next episode. */
-static int await_reset_phase(master *M, int32_t phase) {
+/* Wait until every participant is ready for the next episode (or, finishing, done). */
+static int await_reset(master *M) {
+  const int phase = 1;
   double deadline = cfs_now_s() + M->run.stall_timeout_s;
   for (;;) {
     int rc = drain_registrations(M);
@@ -540,31 +544,30 @@ static int await_reset_phase(master *M, int32_t phase) {
         if (M->m[i].reset_phase < phase)
           used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", used ? ", " : "",
                                    M->lineup.e[i].name);
-      return fail(M, "", M->horizon, "reset to episode %u: %s within %.1f s: %s", M->episode + 1,
-                  phase == 1 ? "not quiesced" : "not rebuilt", M->run.stall_timeout_s, list);
+      return fail(M, "", M->horizon, "reset to episode %u: not done within %.1f s: %s",
+                  M->episode + 1, M->run.stall_timeout_s, list);
     }
     wait_any(M, 0.01);
   }
 }
 
-/* The requested episode change: everyone steps through end_tick and quiesces; then the run
- * stops there (finish) or everyone drops the old samples, rebuilds, and the new episode's first
- * grant starts it. Returns 0 (new episode running), or an exit code (the run ended). */
+/* The requested episode change: everyone steps through end_tick, ends the episode (markers),
+ * drops the old samples and rebuilds; then the new episode's first grant starts it, or a Stop
+ * ends the run (finish). Returns 0 (new episode running), or an exit code (the run ended). */
 static int change_episode(master *M, const cfs_episode *e, const char *who) {
   char err[600];
   cfs_scenario esc;
-  if (cfs_episode_scenario(&M->sc, e, &esc, err, sizeof err) != 0 ||
-      cfs_registry_check(&esc, err, sizeof err) != 0) {
-    if (esc.entries) cfs_scenario_free(&esc);
+  if (cfs_episode_scenario(&M->sc, e, &esc, err, sizeof err) != 0)
     return fail(M, who, e->end_tick, "episode request from '%s': %s", who, err);
-  }
+  int bad = cfs_registry_check(&esc, err, sizeof err);
   uint64_t digest = cfs_scenario_digest(&esc);
   cfs_scenario_free(&esc);
+  if (bad) return fail(M, who, e->end_tick, "episode request from '%s': %s", who, err);
   int rc = 0;
   if (e->end_tick > M->horizon && (rc = publish_grant(M, e->end_tick))) return rc;
   for (int i = 0; i < M->lineup.n; i++)
     M->m[i].reset_phase = 0;
-  if ((rc = publish_reset(M, e, 1, digest)) || (rc = await_reset_phase(M, 1))) return rc;
+  if ((rc = publish_reset(M, e, digest)) || (rc = await_reset(M))) return rc;
   if (e->finish) {
     char reason[128];
     snprintf(reason, sizeof reason, "finished by '%s' after tick %lld", who,
@@ -575,7 +578,6 @@ static int change_episode(master *M, const cfs_episode *e, const char *who) {
     write_summary(M, "completed", reason, e->end_tick < 0 ? 0 : e->end_tick);
     return CFS_EXIT_OK;
   }
-  if ((rc = publish_reset(M, e, 2, digest)) || (rc = await_reset_phase(M, 2))) return rc;
   M->ticks_done += e->end_tick + 1;
   M->episode = e->episode;
   M->horizon = -1;
