@@ -1000,19 +1000,18 @@ static int read_file(const char *path, unsigned char **data, size_t *size, char 
   return 0;
 }
 
-cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, char *err,
-                                    size_t errlen) {
+/* Takes ownership of data (size bytes, malloc'd) and decodes the header. */
+static cfs_log_reader *reader_start(const char *path, unsigned char *data, size_t size,
+                                    cfs_log_header *h_out, char *err, size_t errlen) {
   cfs_log_reader *r = calloc(1, sizeof *r);
   if (r == NULL || (r->path = strdup(path)) == NULL) {
     format_message(err, errlen, "%s: out of memory", path);
     free(r);
+    free(data);
     return NULL;
   }
-  if (read_file(path, &r->data, &r->size, err, errlen) != 0) {
-    free(r->path);
-    free(r);
-    return NULL;
-  }
+  r->data = data;
+  r->size = size;
   log_item it = {0};
   int rc;
   if (r->size == 0)
@@ -1028,6 +1027,26 @@ cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, cha
   r->pos = it.end;
   r->status = CFS_LOG_READING;
   return r;
+}
+
+cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, char *err,
+                                    size_t errlen) {
+  unsigned char *data;
+  size_t size;
+  if (read_file(path, &data, &size, err, errlen) != 0) return NULL;
+  return reader_start(path, data, size, h_out, err, errlen);
+}
+
+cfs_log_reader *cfs_log_reader_open_memory(const void *data, size_t size, const char *name,
+                                           cfs_log_header *h_out, char *err, size_t errlen) {
+  /* a copy of exactly size bytes: the reader owns it, and a read past the end is caught */
+  unsigned char *copy = malloc(size > 0 ? size : 1);
+  if (copy == NULL) {
+    format_message(err, errlen, "%s: out of memory for %zu bytes", name, size);
+    return NULL;
+  }
+  if (size > 0) memcpy(copy, data, size);
+  return reader_start(name, copy, size, h_out, err, errlen);
 }
 
 int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, size_t errlen) {

@@ -143,6 +143,11 @@ typedef struct cfs_log_reader cfs_log_reader;
 cfs_log_reader *cfs_log_reader_open(const char *path, cfs_log_header *h_out, char *err,
                                     size_t errlen);
 
+/* As cfs_log_reader_open, for a log already in memory (size bytes at data, copied); name stands
+ * for the path in messages. */
+cfs_log_reader *cfs_log_reader_open_memory(const void *data, size_t size, const char *name,
+                                           cfs_log_header *h_out, char *err, size_t errlen);
+
 /* Returns 1 with the next sample in s_out, 0 at the clean end (trailer seen), or -1 with err
  * set. Samples returned before an error remain valid (the valid prefix); after the end or an
  * error, every later call returns the same result and message. */
