@@ -16,6 +16,14 @@ option(CFSIM_TESTS "Build the test suite" ON)
 # snprintf into fixed buffers truncates by design; the warning would flag every one of them.
 add_compile_options(-Wall -Wextra -Werror -Wno-format-truncation)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
+# Fuzzing build (tests/fuzz, ./cfsim fuzz): every library gets libFuzzer's coverage
+# instrumentation and the sanitizers; the fuzz executables add the libFuzzer runtime.
+option(CFSIM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(CFSIM_FUZZ AND CMAKE_C_COMPILER_ID STREQUAL "Clang")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(CFSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
