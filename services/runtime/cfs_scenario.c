@@ -64,8 +64,8 @@ void cfs_scenario_free(cfs_scenario *sc) {
 }
 
 typedef struct {
-  char key[MAX_DEPTH][CFS_SCN_KEYLEN];
-  int depth; /* number of open mappings */
+  char key[MAX_DEPTH + 1][CFS_SCN_KEYLEN]; /* key[d]: current key of the mapping at depth d */
+  int depth;                               /* number of open mappings */
   int expect_key[MAX_DEPTH + 1];
   int in_clients; /* inside the clients sequence */
 } parse_ctx;
