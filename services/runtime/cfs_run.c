@@ -1,5 +1,6 @@
 #include "cfs_run.h"
 
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -162,6 +163,12 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
   }
   if (run->rows < 1 || run->window < 1 || run->row_rate_hz < 1) {
     snprintf(err, errlen, "run.rows, run.window and run.row_rate_hz must be >= 1");
+    return -1;
+  }
+  /* each is multiplied by a tick ratio below 2^32 (cfs_run_end_tick, the time-master's window):
+   * at most 2^31 - 1 keeps the product inside int64 */
+  if (run->rows > INT32_MAX || run->window > INT32_MAX || run->row_rate_hz > INT32_MAX) {
+    snprintf(err, errlen, "run.rows, run.window and run.row_rate_hz must be at most %d", INT32_MAX);
     return -1;
   }
   return 0;

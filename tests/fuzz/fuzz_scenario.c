@@ -49,7 +49,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   } else if (cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0) {
     require_message("lineup", err);
   } else {
-    (void)cfs_run_end_tick(&run, 1200);
+    /* any base rate: the run length in ticks must not overflow */
+    if (cfs_run_end_tick(&run, UINT32_MAX) < run.rows) abort();
     size_t n_resolved = 0;
     if (cfs_registry_resolve(&sc, count_resolved, &n_resolved, err, sizeof err) != 0) {
       fprintf(stderr, "fuzz_scenario: resolve failed after a passing check: %s\n", err);

@@ -1,0 +1,3 @@
+#t/chai   d:c#fsim-testchain"]
+run:
+  rows: 00000000004210592024325259264     # fw_trae4
