@@ -207,6 +207,39 @@ static void test_round_trip(void **state) {
   cfs_log_reader_close(r);
 }
 
+/* A log in memory reads as from its file; the reader keeps its own copy of the bytes. */
+static void test_open_memory(void **state) {
+  log_fixture *f = *state;
+  char path[128], err[256];
+  size_t bounds[N_SAMPLES + 2], size;
+  snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
+  write_test_log(path, bounds);
+  unsigned char *data = read_all(path, &size);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open_memory(data, size, "in-memory", &h, err, sizeof err);
+  assert_non_null(r);
+  memset(data, 0, size); /* the caller's bytes are no longer needed */
+  assert_string_equal(cfs_log_reader_path(r), "in-memory");
+  assert_int_equal(h.n_params, 3);
+  assert_string_equal(h.params[0].key, "physics.mass");
+  for (int i = 0; i < N_SAMPLES; i++) {
+    cfs_log_sample got, want = make_sample(i);
+    assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 1);
+    assert_sample_equal(&got, &want);
+  }
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 0);
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_COMPLETE);
+  assert_int_equal(cfs_log_reader_valid_bytes(r), size);
+  cfs_log_reader_close(r);
+
+  /* errors name the buffer as they would name the file */
+  assert_null(cfs_log_reader_open_memory(data, 0, "in-memory", &h, err, sizeof err));
+  assert_string_equal(err, "in-memory: empty file, no header (run was cut short)");
+  free(data);
+}
+
 /* Reads the samples a cut log should still give and checks them. */
 static void expect_prefix(cfs_log_reader *r, int n) {
   char err[256];
@@ -499,6 +532,7 @@ static void test_writer_rejects_bad_samples(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_round_trip, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_open_memory, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_truncated_at_every_byte, fixture_setup,
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_missing_trailer, fixture_setup, fixture_teardown),
