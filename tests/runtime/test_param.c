@@ -241,6 +241,16 @@ static void test_run_load_errors(void **state) {
   assert_string_equal(err, "run.vehicles = 257: must be 1..256");
   assert_int_equal(load_run("run: {window: 0}\n", &r, err, sizeof err), -1);
   assert_string_equal(err, "run.rows, run.window and run.row_rate_hz must be >= 1");
+  /* bounded so the run length in ticks fits int64 (found by fuzz_scenario) */
+  assert_int_equal(load_run("run: {rows: 2147483647}\n", &r, err, sizeof err), 0);
+  assert_int_equal(cfs_run_end_tick(&r, UINT32_MAX), 2147483647LL * (UINT32_MAX / 240));
+  const char *too_large[] = {"run: {rows: 2147483648}\n",
+                             "trajectory: {rows: 4210592024325259264}\n",
+                             "run: {window: 2147483648}\n", "run: {row_rate_hz: 4294967296}\n"};
+  for (size_t i = 0; i < sizeof too_large / sizeof too_large[0]; i++) {
+    assert_int_equal(load_run(too_large[i], &r, err, sizeof err), -1);
+    assert_string_equal(err, "run.rows, run.window and run.row_rate_hz must be at most 2147483647");
+  }
   assert_int_equal(load_run("trajectory: {rows: x}\n", &r, err, sizeof err), -1);
   assert_string_equal(err, "trajectory.rows: parameter 'run.rows': 'x' is not an integer");
 }

@@ -266,6 +266,23 @@ static uint64_t digest_of(const char *yaml) {
   return d;
 }
 
+/* Eight levels is the limit and keeps every key (the eighth once overwrote the parser's depth;
+ * found with fuzz_scenario); a ninth is refused. */
+static void test_nesting_limit(void **state) {
+  (void)state;
+  cfs_scenario sc = {0};
+  char err[1024] = "";
+  const char *eight = "a: {b: {c: {d: {e: {f: {g: {h: 1}}}}}}}\nz: 2\n";
+  assert_int_equal(cfs_scenario_parse(&sc, eight, strlen(eight), "deep.yaml", err, sizeof err), 0);
+  assert_int_equal(sc.n_entries, 2);
+  assert_string_equal(cfs_scenario_get(&sc, "a.b.c.d.e.f.g.h"), "1");
+  assert_string_equal(cfs_scenario_get(&sc, "z"), "2");
+  cfs_scenario_free(&sc);
+  const char *nine = "a: {b: {c: {d: {e: {f: {g: {h: {i: 1}}}}}}}}\n";
+  assert_int_equal(cfs_scenario_parse(&sc, nine, strlen(nine), "deep.yaml", err, sizeof err), -1);
+  assert_string_equal(err, "deep.yaml:1: nested deeper than 8 levels");
+}
+
 static void test_digest(void **state) {
   (void)state;
   uint64_t base = digest_of("name: d\nclients: [a, b]\nrun: {rows: 10, seed: 3}\n"
@@ -302,17 +319,12 @@ static void test_digest(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_yaml_syntax_errors),
-      cmocka_unit_test(test_wrong_shapes),
-      cmocka_unit_test(test_unknown_key),
-      cmocka_unit_test(test_wrong_type_and_enum),
-      cmocka_unit_test(test_set_errors),
-      cmocka_unit_test(test_set_overrides),
-      cmocka_unit_test(test_unknown_builtin),
-      cmocka_unit_test(test_builtin_dir_override),
-      cmocka_unit_test(test_builtin_chain),
-      cmocka_unit_test(test_nested_keys_and_clients),
-      cmocka_unit_test(test_digest),
+      cmocka_unit_test(test_yaml_syntax_errors), cmocka_unit_test(test_wrong_shapes),
+      cmocka_unit_test(test_unknown_key),        cmocka_unit_test(test_wrong_type_and_enum),
+      cmocka_unit_test(test_set_errors),         cmocka_unit_test(test_set_overrides),
+      cmocka_unit_test(test_unknown_builtin),    cmocka_unit_test(test_builtin_dir_override),
+      cmocka_unit_test(test_builtin_chain),      cmocka_unit_test(test_nested_keys_and_clients),
+      cmocka_unit_test(test_nesting_limit),      cmocka_unit_test(test_digest),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
