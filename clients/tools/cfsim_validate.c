@@ -110,31 +110,6 @@ static void usage(void) {
           CFSIM_PAPER_TABLES_CSV);
 }
 
-static int mkdirs(const char *path) {
-  char tmp[PATH_MAX];
-  if (snprintf(tmp, sizeof tmp, "%s", path) >= (int)sizeof tmp) return -1;
-  for (char *p = tmp + 1; *p; p++) {
-    if (*p != '/') continue;
-    *p = '\0';
-    if (mkdir(tmp, 0755) != 0 && errno != EEXIST) return -1;
-    *p = '/';
-  }
-  return mkdir(tmp, 0755) != 0 && errno != EEXIST ? -1 : 0;
-}
-
-/* cfsim-launch beside this executable. */
-static int find_launcher(char *path, size_t size) {
-  char self[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  if (n <= 0) return -1;
-  self[n] = '\0';
-  char *slash = strrchr(self, '/');
-  if (slash == NULL) return -1;
-  *slash = '\0';
-  if (snprintf(path, size, "%s/cfsim-launch", self) >= (int)size) return -1;
-  return access(path, X_OK);
-}
-
 /* ---- running ------------------------------------------------------------------------------ */
 
 typedef struct {
@@ -164,7 +139,7 @@ static int run_all(const validate_options *opt, const char *launcher, validate_j
       fprintf(stderr, ME ": output path too long: %s\n", opt->out_dir);
       return 1;
     }
-    if (mkdirs(p->dir) != 0) {
+    if (validate_runner_mkdirs(p->dir) != 0) {
       fprintf(stderr, ME ": cannot create %s: %s\n", p->dir, strerror(errno));
       return 1;
     }
@@ -450,11 +425,11 @@ int main(int argc, char **argv) {
     return 1;
   }
   char launcher[PATH_MAX];
-  if (find_launcher(launcher, sizeof launcher) != 0) {
+  if (validate_runner_sibling("cfsim-launch", launcher, sizeof launcher) != 0) {
     fprintf(stderr, ME ": cfsim-launch not found beside this program (%s)\n", launcher);
     return 1;
   }
-  if (mkdirs(opt.out_dir) != 0) {
+  if (validate_runner_mkdirs(opt.out_dir) != 0) {
     fprintf(stderr, ME ": cannot create %s: %s\n", opt.out_dir, strerror(errno));
     return 1;
   }

@@ -24,6 +24,9 @@ static const rgb colour_ink = {0.0, 0.0, 0.0};
 
 void paper_plot_style_default(paper_plot_style *style) {
   style->title = "white-box vs ODE";
+  style->label_wb = "white-box model (Bullet)";
+  style->label_ode = "black-box model (Kooi ODE)";
+  style->panel_b = PAPER_PLOT_PANEL_PITCH;
   style->bar_every_rows = 24;
   style->bar_length_px = 26.0;
   style->width_px = 1600;
@@ -342,8 +345,8 @@ static void draw_path_panel(const canvas *cv, const paper_plot_series *s,
   snprintf(every_text, sizeof every_text, "vehicle every %zu rows", every);
   const legend_entry legend[] = {
       {LEGEND_LINE, colour_setpoint, "commanded set point"},
-      {LEGEND_VEHICLE, colour_wb, "white-box model (Bullet)"},
-      {LEGEND_VEHICLE, colour_ode, "black-box model (Kooi ODE)"},
+      {LEGEND_VEHICLE, colour_wb, st->label_wb ? st->label_wb : ""},
+      {LEGEND_VEHICLE, colour_ode, st->label_ode ? st->label_ode : ""},
   };
   draw_legend(cv, &a, legend, 3);
   set_colour(cr, colour_ink);
@@ -351,8 +354,9 @@ static void draw_path_panel(const canvas *cv, const paper_plot_series *s,
 }
 
 /* Panel (b): pitch against time. */
-static void draw_pitch_panel(const canvas *cv, const paper_plot_series *s, double left, double top,
-                             double width, double height) {
+static void draw_pitch_panel(const canvas *cv, const paper_plot_series *s,
+                             const paper_plot_style *st, double left, double top, double width,
+                             double height) {
   cairo_t *cr = cv->cr;
   const double u = cv->unit;
   axes a = {
@@ -382,8 +386,52 @@ static void draw_pitch_panel(const canvas *cv, const paper_plot_series *s, doubl
   cairo_restore(cr);
 
   const legend_entry legend[] = {
-      {LEGEND_LINE, colour_wb, "white-box model (Bullet)"},
-      {LEGEND_LINE, colour_ode, "black-box model (Kooi ODE)"},
+      {LEGEND_LINE, colour_wb, st->label_wb ? st->label_wb : ""},
+      {LEGEND_LINE, colour_ode, st->label_ode ? st->label_ode : ""},
+  };
+  draw_legend(cv, &a, legend, 2);
+}
+
+static double xz_distance(const double *x, const double *z, const paper_plot_series *s, size_t i) {
+  return hypot(x[i] - s->setpoint_x_m[i], z[i] - s->setpoint_z_m[i]);
+}
+
+/* Panel (b), alternative: each run's x-z distance to the commanded position against time. */
+static void draw_error_panel(const canvas *cv, const paper_plot_series *s,
+                             const paper_plot_style *st, double left, double top, double width,
+                             double height) {
+  cairo_t *cr = cv->cr;
+  const double u = cv->unit;
+  axes a = {
+      left + 90.0 * u, top + 40.0 * u, width - 120.0 * u, height - 115.0 * u, 0, 0, 0, 0, 0, 0};
+  double tlo = s->time_s[0], thi = tlo, elo = 0.0, ehi = 0.0;
+  range_of(s->time_s, s->n_rows, &tlo, &thi);
+  for (size_t i = 0; i < s->n_rows; i++) {
+    const double e[2] = {xz_distance(s->wb_x_m, s->wb_z_m, s, i),
+                         xz_distance(s->ode_x_m, s->ode_z_m, s, i)};
+    range_of(e, 2, &elo, &ehi);
+  }
+  axes_fit(&a, tlo, thi, elo, ehi + 0.22 * (ehi - elo + 1e-3), 10, 8);
+
+  draw_text(cv, a.x0, top + 14.0 * u, 16.0, 1, 0.0, 0.5, "(b) distance to the set point");
+  draw_axes(cv, &a, "time [s]", "|(x, z) - set point| [m]");
+
+  clip_to(cr, &a);
+  cairo_set_line_width(cr, 1.8 * u);
+  const double *xs[2] = {s->wb_x_m, s->ode_x_m}, *zs[2] = {s->wb_z_m, s->ode_z_m};
+  const rgb colours[2] = {colour_wb, colour_ode};
+  for (int k = 0; k < 2; k++) {
+    set_colour(cr, colours[k]);
+    cairo_move_to(cr, axes_px(&a, s->time_s[0]), axes_py(&a, xz_distance(xs[k], zs[k], s, 0)));
+    for (size_t i = 1; i < s->n_rows; i++)
+      cairo_line_to(cr, axes_px(&a, s->time_s[i]), axes_py(&a, xz_distance(xs[k], zs[k], s, i)));
+    cairo_stroke(cr);
+  }
+  cairo_restore(cr);
+
+  const legend_entry legend[] = {
+      {LEGEND_LINE, colour_wb, st->label_wb ? st->label_wb : ""},
+      {LEGEND_LINE, colour_ode, st->label_ode ? st->label_ode : ""},
   };
   draw_legend(cv, &a, legend, 2);
 }
@@ -399,7 +447,10 @@ static void draw_figure(cairo_t *cr, const paper_plot_series *s, const paper_plo
   draw_text(&cv, w / 2.0, 26.0 * cv.unit, 20.0, 1, 0.5, 0.5, st->title ? st->title : "");
   const double top = 50.0 * cv.unit;
   draw_path_panel(&cv, s, st, 0.0, top, w / 2.0, h - top);
-  draw_pitch_panel(&cv, s, w / 2.0, top, w / 2.0, h - top);
+  if (st->panel_b == PAPER_PLOT_PANEL_ERROR)
+    draw_error_panel(&cv, s, st, w / 2.0, top, w / 2.0, h - top);
+  else
+    draw_pitch_panel(&cv, s, st, w / 2.0, top, w / 2.0, h - top);
 }
 
 /* ---- output ----------------------------------------------------------------------------- */

@@ -44,4 +44,11 @@ int validate_runner_run(validate_job *jobs, size_t n_jobs, int max_parallel,
 /* Monotonic clock, s. */
 double validate_runner_now_s(void);
 
+/* mkdir -p. Returns 0, or -1 with errno set. */
+int validate_runner_mkdirs(const char *path);
+
+/* The executable `program` in this executable's own directory (cfsim-launch beside
+ * cfsim-validate). Returns 0 when it exists and is executable, else -1. */
+int validate_runner_sibling(const char *program, char *path, size_t size);
+
 #endif

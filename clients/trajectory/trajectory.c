@@ -7,6 +7,7 @@
 #define PI 3.14159265358979323846
 
 static const char *const shape_choices[] = {"lemniscate", "line", "triangle", "rectangle", NULL};
+static const char *const client_choices[] = {"profile", "paper", NULL};
 
 #define P(field, key, def, help) CFS_PARAM_D(trajectory_params, field, key, def, help)
 static const cfs_param_def trajectory_defs[] = {
@@ -36,6 +37,11 @@ static const cfs_param_def trajectory_defs[] = {
     P(ftp_c0, "trajectory.ftp_c0", 5.485e-4, "force_to_pwm fit constant (not x4), N"),
     CFS_PARAM_I(trajectory_params, pitch_sign, "trajectory.pitch_sign", 1,
                 "sign of the output pitch: +1 white-box object, -1 ODE object"),
+    CFS_PARAM_E(trajectory_params, client, "trajectory.client", TRAJECTORY_CLIENT_PROFILE,
+                client_choices,
+                "under profile cf2firmware: profile = the firmware's position PIDs on "
+                "fw_trajectory, paper = this x-z force PID on trajectory.shape (same path as "
+                "paper2022)"),
 };
 #undef P
 

@@ -22,6 +22,12 @@ typedef enum {
   TRAJECTORY_RECTANGLE = 3
 } trajectory_shape;
 
+/* Which agnostic client flies under profile cf2firmware: the profile's own (the firmware's
+ * position PIDs on an fw_trajectory shape) or the paper's (this x-z force PID on
+ * trajectory.shape, feeding the firmware's attitude and rate loops). Under paper2022 both are
+ * the paper's. */
+typedef enum { TRAJECTORY_CLIENT_PROFILE = 0, TRAJECTORY_CLIENT_PAPER = 1 } trajectory_client;
+
 typedef struct {
   int shape;               /* trajectory_shape */
   long rows;               /* run length in 240 Hz output rows (max_steps + 1) */
@@ -36,6 +42,7 @@ typedef struct {
   double pwm_fz_nonpositive;     /* thrust command when Fz <= 0, PWM counts */
   double ftp_c2, ftp_c1, ftp_c0; /* force_to_pwm fit: F = 4 (c2 p^2 + c1 p) + c0 (c0 not x4) */
   long pitch_sign;               /* +1 white-box, -1 ODE */
+  int client;                    /* trajectory_client */
 } trajectory_params;
 
 extern const cfs_param_table trajectory_param_table;

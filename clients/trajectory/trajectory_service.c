@@ -11,7 +11,10 @@
  * yaw setpoint, thrust_pwm = the thrust command, target_pos_m = the trajectory point at the
  * step's time t. Step j is the firmware's tick 10j (ticks from 1 at 1 ms): step 0 is power-on,
  * it resets the PIDs to the start position and sends thrust 0, as the firmware's first
- * position update is at tick 10. Vehicle v flies the shape offset by v * run.spacing_m in y. */
+ * position update is at tick 10. Vehicle v flies the shape offset by v * run.spacing_m in y.
+ * trajectory.client = paper keeps the paper's client under cf2firmware: the firmware's attitude
+ * and rate loops, mixer, motors, sensors and estimator then fly the paper's set points with
+ * the paper's position law, so a paper2022 run and a cf2firmware run differ only below it. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -138,12 +141,15 @@ static int fw_trajectory_create(cfs_participant *p, const cfs_scenario *sc,
 
 static int trajectory_service_create(cfs_participant *p, const cfs_scenario *sc,
                                      const cfs_run_params *run, char *err, size_t errlen) {
-  if (run->profile == CFS_PROFILE_CF2FIRMWARE) return fw_trajectory_create(p, sc, run, err, errlen);
+  trajectory_params params;
+  if (cfs_scenario_apply(sc, &trajectory_param_table, &params, err, errlen) != 0) return -1;
+  if (run->profile == CFS_PROFILE_CF2FIRMWARE && params.client == TRAJECTORY_CLIENT_PROFILE)
+    return fw_trajectory_create(p, sc, run, err, errlen);
   trajectory_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
   p->destroy = trajectory_service_destroy;
-  if (cfs_scenario_apply(sc, &trajectory_param_table, &s->p, err, errlen) != 0) return -1;
+  s->p = params;
   if (!cfs_scenario_get(sc, "trajectory.pitch_sign"))
     s->p.pitch_sign = run->object == CFS_OBJECT_ODE ? -1 : 1;
   s->state = calloc((size_t)run->vehicles, sizeof *s->state);
