@@ -13,7 +13,8 @@ static void usage(void) {
   fprintf(stderr,
           "usage: ./cfsim compare RUN_A RUN_B [--csv]\n"
           "  RUN is a run directory or its run.cbor; statistics are of A - B.\n"
-          "  --csv  print quantity,max_signed,mean_abs,std_abs lines instead of the table\n");
+          "  --csv  print quantity,max_signed,mean_abs,std_abs lines instead of the table\n"
+          "       ./cfsim compare --profiles [--out DIR]  (cfsim-compare-profiles --help)\n");
 }
 
 static void print_table(const char *name_a, const char *name_b, const run_compare_result *r,

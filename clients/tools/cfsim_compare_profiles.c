@@ -353,6 +353,18 @@ static int trajectory_lines(const profiles_data d[PROFILE_COUNT], profiles_line 
     snprintf(err, errlen, "the runs have %zu and %zu rows", n, d[PROFILE_FIRMWARE].rows.rows);
     return -1;
   }
+  /* the comparison means something only if both flew the same commanded path */
+  for (size_t i = 0; i < n; i++)
+    if (fabs(d[PROFILE_FIRMWARE].target_x[i] - d[PROFILE_PAPER].target_x[i]) > 1e-9 ||
+        fabs(d[PROFILE_FIRMWARE].target_z[i] - d[PROFILE_PAPER].target_z[i]) > 1e-9) {
+      snprintf(err, errlen,
+               "the profiles flew different set points: row %zu (%.3f s): cf2firmware (%g, %g), "
+               "paper2022 (%g, %g) m",
+               i + 1, d[PROFILE_PAPER].rows.time_s[i], d[PROFILE_FIRMWARE].target_x[i],
+               d[PROFILE_FIRMWARE].target_z[i], d[PROFILE_PAPER].target_x[i],
+               d[PROFILE_PAPER].target_z[i]);
+      return -1;
+    }
   /* rows are at m / 240 s in both runs whatever their base rates, so row m of one is compared
    * with row m of the other */
   double *scratch = malloc(2 * n * sizeof *scratch);

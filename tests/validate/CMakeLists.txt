@@ -13,3 +13,5 @@ function(cfsim_validate_test name script)
 endfunction()
 cfsim_validate_test(validate.paper_tables test_paper_tables.sh)
 cfsim_validate_test(validate.failures test_failures.sh)
+# ./cfsim compare --profiles: paper-2022 vs cf2-firmware on the four paper trajectories (fused).
+cfsim_validate_test(validate.compare_profiles test_compare_profiles.sh)
