@@ -72,3 +72,7 @@ cfsim_integration_test(late_joiner test_late_joiner.sh 120)
 # Issue 10: episodes, libcfsim-client and its Python binding.
 cfsim_integration_test(client_episodes test_client.sh 180)
 set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # joins 2.5 s into a paced run
+# Issue 10: the example policy search learns a hover and flies it on the ODE object and, over
+# CRTP, against cfsim-fakecf (a small search budget; real time for the Crazyflie flight).
+cfsim_integration_test(client_hover_search test_hover_search.sh 240)
+set_tests_properties(client_hover_search PROPERTIES RUN_SERIAL TRUE)
