@@ -136,12 +136,15 @@ static void isolate_network(void) {
   if (fd >= 0) close(fd);
 }
 
-static pid_t spawn(const char *name, char *const argv[]) {
+/* dds_uri: the child's CYCLONEDDS_URI (--secure: each process its own identity); NULL keeps
+ * the launcher's. */
+static pid_t spawn(const char *name, char *const argv[], const char *dds_uri) {
   pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
+    if (dds_uri && setenv("CYCLONEDDS_URI", dds_uri, 1) != 0) _exit(127);
     execvp(argv[0], argv); /* a path, or ssh found on PATH */
     fprintf(stderr, ME ": cannot start %s (%s): %s\n", name, argv[0], strerror(errno));
     _exit(127);
@@ -501,8 +504,9 @@ typedef struct {
   char cmd[CFS_MAX_LINEUP + 1][2048];
 } process_start;
 
-static pid_t start_process(process_start *ps, int host, const char *name, char *const argv[]) {
-  if (!ps->hp) return spawn(name, argv);
+static pid_t start_process(process_start *ps, int host, const char *name, char *const argv[],
+                           const char *dds_uri) {
+  if (!ps->hp) return spawn(name, argv, dds_uri);
   char cmd[sizeof ps->cmd[0]];
   if (host_command(cmd, sizeof cmd, ps->dir, &ps->hp->h[host], argv) != 0) {
     errno = ENAMETOOLONG;
@@ -519,7 +523,7 @@ static pid_t start_process(process_start *ps, int host, const char *name, char *
    * when this ssh goes away (Ctrl-C or a kill here stops the remote side too) */
   char *ssh[] = {"ssh", "-n", "-tt", "-o", "BatchMode=yes", (char *)ps->hp->h[host].address,
                  cmd,   NULL};
-  return spawn(name, ssh);
+  return spawn(name, ssh, NULL);
 }
 
 /* --print: per host, the commands that start its processes by hand. */
@@ -574,10 +578,42 @@ static int copy_run_dir(const host_plan *hp, const char *dir, const char *scn, c
   return 0;
 }
 
+/* --secure: DDS Security material for the run's roles in DIR/secure (made by
+ * qos/secure/cfsim-secure.sh, which keeps what is already there and valid). */
+static int secure_prepare(const char *dir, const cfs_lineup *lineup, char *err, size_t errlen) {
+  char script[1024], out[700];
+  snprintf(script, sizeof script, "%s/qos/secure/cfsim-secure.sh", CFS_SOURCE_DIR);
+  snprintf(out, sizeof out, "%s/secure", dir);
+  char *argv[CFS_MAX_LINEUP + 5] = {"bash", script, out, "timemaster"};
+  int k = 4;
+  for (int i = 0; i < lineup->n; i++) {
+    int seen = 0;
+    for (int j = 3; j < k && !seen; j++)
+      seen = strcmp(argv[j], lineup->e[i].role) == 0;
+    if (!seen) argv[k++] = (char *)lineup->e[i].role;
+  }
+  argv[k] = NULL;
+  if (run_to_end(argv) != 0) {
+    snprintf(err, errlen, "--secure: cannot make the security material in %s (%s failed)", out,
+             script);
+    return -1;
+  }
+  return 0;
+}
+
+/* A role's CYCLONEDDS_URI under --secure: the run's configuration plus the role's identity,
+ * permissions and security plugins (Cyclone merges the list). */
+static int secure_uri(char *out, size_t outlen, const char *run_uri, const char *dir_abs,
+                      const char *role) {
+  int n = snprintf(out, outlen, "%s,file://%s/secure/%s/cyclonedds.xml", run_uri, dir_abs, role);
+  return n > 0 && (size_t)n < outlen ? 0 : -1;
+}
+
 static void usage(void) {
   fprintf(stderr,
           "usage: ./cfsim run NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
           "                   [--realtime F] [--isolate] [--fused] [--hosts FILE [--print]]\n"
+          "                   [--secure]\n"
           "  NAME is a built-in scenario (e.g. paper/line), FILE a scenario YAML file.\n"
           "  --out DIR      run directory (default out/<scenario>): run.cbor, summary.json\n"
           "  --set k=v      override a parameter (e.g. physics.mass=0.03303)\n"
@@ -588,21 +624,29 @@ static void usage(void) {
           "  --hosts FILE   across machines: FILE places each process on a host (qos/README.md);\n"
           "                 starts them there over ssh\n"
           "  --print        with --hosts: write the per-host configurations and print the\n"
-          "                 commands to start each host's processes by hand\n");
+          "                 commands to start each host's processes by hand\n"
+          "  --secure       DDS Security: every process authenticates with its role's\n"
+          "                 certificate, all topics encrypted and access-controlled\n"
+          "                 (material in DIR/secure, made once by qos/secure/cfsim-secure.sh)\n");
 }
 
 int main(int argc, char **argv) {
   const char *out_dir = NULL;
   char *sets[80];
-  int n_sets = 0, isolate = 0, fused = 0, print_only = 0;
+  int n_sets = 0, isolate = 0, fused = 0, print_only = 0, secure = 0;
   const char *hosts_file = NULL;
   char window_set[64], realtime_set[64];
-  static const struct option opts[] = {
-      {"out", required_argument, 0, 'o'},    {"set", required_argument, 0, 's'},
-      {"window", required_argument, 0, 'w'}, {"realtime", required_argument, 0, 'r'},
-      {"isolate", no_argument, 0, 'i'},      {"fused", no_argument, 0, 'f'},
-      {"hosts", required_argument, 0, 'H'},  {"print", no_argument, 0, 'P'},
-      {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+  static const struct option opts[] = {{"out", required_argument, 0, 'o'},
+                                       {"set", required_argument, 0, 's'},
+                                       {"window", required_argument, 0, 'w'},
+                                       {"realtime", required_argument, 0, 'r'},
+                                       {"isolate", no_argument, 0, 'i'},
+                                       {"fused", no_argument, 0, 'f'},
+                                       {"hosts", required_argument, 0, 'H'},
+                                       {"print", no_argument, 0, 'P'},
+                                       {"secure", no_argument, 0, 'S'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if ((c == 's' || c == 'w' || c == 'r') && n_sets >= 78) {
@@ -636,6 +680,9 @@ int main(int argc, char **argv) {
     case 'P':
       print_only = 1;
       break;
+    case 'S':
+      secure = 1;
+      break;
     case 'h':
       usage();
       return 0;
@@ -652,6 +699,11 @@ int main(int argc, char **argv) {
     fprintf(stderr, ME ": --print needs --hosts; --hosts excludes --isolate and --fused\n");
     return CFS_EXIT_USAGE;
   }
+  if (secure && (fused || hosts_file)) {
+    /* --fused has no DDS; across hosts the material would have to be copied (not done) */
+    fprintf(stderr, ME ": --secure excludes --fused and --hosts\n");
+    return CFS_EXIT_USAGE;
+  }
   const char *scenario = argv[optind];
   char err[1024];
   cfs_scenario sc;
@@ -665,7 +717,8 @@ int main(int argc, char **argv) {
       cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
     goto bad;
 
-  char dir[512], path[700], cfg[700], scn[700], summary[700], logp[700];
+  char dir[512], path[700], cfg[700], scn[700], summary[700], logp[700], dir_abs[512] = "";
+  char uri[1400]; /* --secure: one process's CYCLONEDDS_URI */
   if (out_dir) {
     snprintf(dir, sizeof dir, "%s", out_dir);
   } else {
@@ -739,6 +792,17 @@ int main(int argc, char **argv) {
       goto bad;
     }
     setenv("CYCLONEDDS_URI", path, 1);
+    if (secure) {
+      char *abs = realpath(dir, NULL);
+      int bad = !abs || strlen(abs) >= sizeof dir || strchr(abs, ',');
+      if (!bad) snprintf(dir_abs, sizeof dir_abs, "%s", abs);
+      free(abs);
+      if (bad) {
+        snprintf(err, sizeof err, "run directory %s: no usable absolute path for --secure", dir);
+        goto bad;
+      }
+      if (secure_prepare(dir_abs, &lineup, err, sizeof err) != 0) goto bad;
+    }
     if (isolate) isolate_network();
   }
 
@@ -756,7 +820,12 @@ int main(int argc, char **argv) {
       master_bin, "--scenario", scn,     "--run-id",
       run_id,     "--summary",  summary, isatty(2) && !print_only ? "--progress" : NULL,
       NULL};
-  if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv) < 0) {
+  if (secure && secure_uri(uri, sizeof uri, path, dir_abs, "timemaster") != 0) {
+    snprintf(err, sizeof err, "run directory %s: path too long for --secure", dir);
+    goto bad;
+  }
+  if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv, secure ? uri : NULL) <
+      0) {
     snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
     goto bad;
   }
@@ -783,7 +852,13 @@ int main(int argc, char **argv) {
     for (int j = 0; j < n_extra; j++)
       pargv[k++] = extra[j];
     pargv[k] = NULL;
-    if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv) < 0) {
+    if (secure && secure_uri(uri, sizeof uri, path, dir_abs, e->role) != 0) {
+      snprintf(err, sizeof err, "run directory %s: path too long for --secure", dir);
+      signal_all(SIGKILL);
+      wait_all(1.0);
+      goto bad;
+    }
+    if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv, secure ? uri : NULL) < 0) {
       snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
       signal_all(SIGKILL);
       wait_all(1.0);
