@@ -100,6 +100,55 @@ static int dds_fail(char *err, size_t errlen, const char *what, dds_return_t rc)
   return -1;
 }
 
+/* An endpoint the DDS Security permissions refuse (--secure) says so, naming the participant. */
+static int endpoint_fail(const cfs_node *n, char *err, size_t errlen, const char *topic,
+                         const char *what, dds_return_t rc) {
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+    snprintf(err, errlen,
+             "%s '%s': not allowed by security: the permissions of participant '%s' (role "
+             "%s) do not grant it",
+             what, topic, n->name, n->role);
+  else
+    snprintf(err, errlen, "%s '%s': %s", what, topic, dds_strretcode(rc));
+  return -1;
+}
+
+/* While the participant is created, Cyclone's log messages pass through here: errors are kept
+ * (the first one says why, e.g. a refused certificate), the rest go to stderr as usual. */
+typedef struct {
+  char first_error[512];
+} dds_error_capture;
+
+static void capture_error(void *arg, const dds_log_data_t *d) {
+  dds_error_capture *c = arg;
+  if (!(d->priority & (DDS_LC_ERROR | DDS_LC_FATAL))) {
+    fprintf(stderr, "%.*s%s", (int)d->size, d->message,
+            d->size && d->message[d->size - 1] == '\n' ? "" : "\n");
+    return;
+  }
+  if (c->first_error[0]) return;
+  snprintf(c->first_error, sizeof c->first_error, "%.*s", (int)d->size, d->message);
+  for (char *p = c->first_error; *p; p++)
+    if (*p == '\n') *p = ' ';
+  size_t len = strlen(c->first_error);
+  while (len && c->first_error[len - 1] == ' ')
+    c->first_error[--len] = '\0';
+}
+
+dds_entity_t cfs_dds_participant(char *err, size_t errlen) {
+  dds_error_capture capture = {{0}};
+  dds_set_log_sink(capture_error, &capture);
+  dds_entity_t dp = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
+  dds_set_log_sink(NULL, NULL);
+  if (dp < 0) {
+    const char *uri = getenv("CYCLONEDDS_URI");
+    snprintf(err, errlen, "cannot create the DDS participant: %s%s%s (CYCLONEDDS_URI=%s)",
+             dds_strretcode(dp), capture.first_error[0] ? ": Cyclone: " : "", capture.first_error,
+             uri ? uri : "unset");
+  }
+  return dp;
+}
+
 static dds_entity_t get_topic(cfs_node *n, const char *name, const dds_topic_descriptor_t *desc,
                               char *err, size_t errlen) {
   char full[80];
@@ -112,7 +161,7 @@ static dds_entity_t get_topic(cfs_node *n, const char *name, const dds_topic_des
   }
   dds_entity_t t = dds_create_topic(n->dp, desc, full, NULL, NULL);
   if (t < 0) {
-    dds_fail(err, errlen, full, t);
+    endpoint_fail(n, err, errlen, full, "topic", t);
     return -1;
   }
   snprintf(n->topics[n->n_topics].name, sizeof n->topics[0].name, "%s", full);
@@ -130,7 +179,7 @@ static dds_entity_t control_endpoint(cfs_node *n, const char *name,
       writer ? dds_create_writer(n->dp, t, q, NULL) : dds_create_reader(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (e < 0) {
-    dds_fail(err, errlen, name, e);
+    endpoint_fail(n, err, errlen, name, writer ? "writer of" : "reader of", e);
     return -1;
   }
   return e;
@@ -369,9 +418,8 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen) 
   n->horizon = -1;
   n->reported = -2;
   n->wait_timeout_s = cfg->run->stall_timeout_s + 5.0;
-  n->dp = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
+  n->dp = cfs_dds_participant(err, errlen);
   if (n->dp < 0) {
-    dds_fail(err, errlen, "create DDS participant (check CYCLONEDDS_URI)", n->dp);
     free(n);
     return NULL;
   }
@@ -435,7 +483,7 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
   dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, NULL);
   p->reader = dds_create_reader(n->dp, t, q, NULL);
   dds_delete_qos(q);
-  if (p->reader < 0) return dds_fail(err, errlen, topic, p->reader);
+  if (p->reader < 0) return endpoint_fail(n, err, errlen, topic, "reader of", p->reader);
   p->rings = calloc((size_t)n->n_vehicles, sizeof *p->rings);
   if (!p->rings) {
     snprintf(err, errlen, "out of memory");
@@ -469,7 +517,7 @@ int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32
   dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name);
   p->writer = dds_create_writer(n->dp, t, q, NULL);
   dds_delete_qos(q);
-  if (p->writer < 0) return dds_fail(err, errlen, topic, p->writer);
+  if (p->writer < 0) return endpoint_fail(n, err, errlen, topic, "writer of", p->writer);
   return n->n_out++;
 }
 

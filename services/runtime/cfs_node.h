@@ -13,6 +13,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <dds/dds.h>
+
 #include "cfs_run.h"
 #include "cfs_types.h"
 
@@ -48,6 +50,10 @@ typedef struct {
 } cfs_start_info;
 
 cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen);
+/* The process's DDS participant (configuration from CYCLONEDDS_URI), or < 0 with err saying why:
+ * Cyclone's own reason (e.g. an expired or foreign certificate under --secure) and the
+ * configuration used. cfs_node_create and the time-master create theirs with it. */
+dds_entity_t cfs_dds_participant(char *err, size_t errlen);
 void cfs_node_destroy(cfs_node *n);
 
 /* Endpoints, before cfs_node_register. Return a small index, or -1 with err. */

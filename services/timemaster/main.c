@@ -579,10 +579,10 @@ int main(int argc, char **argv) {
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
 
-  M.dp = dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL);
+  char dp_err[1024];
+  M.dp = cfs_dds_participant(dp_err, sizeof dp_err);
   if (M.dp < 0) {
-    fprintf(stderr, ME ": create DDS participant: %s (check CYCLONEDDS_URI)\n",
-            dds_strretcode(M.dp));
+    fprintf(stderr, ME ": %s\n", dp_err);
     return CFS_EXIT_ERROR;
   }
   M.ws = dds_create_waitset(M.dp);
