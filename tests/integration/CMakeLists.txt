@@ -53,6 +53,10 @@ cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
 cfsim_integration_test(signals test_signals.sh 60)
 cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
 
+# Issue 9 (DDS Security): --secure equals the plain run; outsiders, under-privileged, expired and
+# foreign identities are refused, the run unaffected.
+cfsim_integration_test(secure_dds test_secure.sh 240)
+
 # Tests that measure wall-clock behaviour (detection within 1-2 s, real-time pacing) run alone,
 # so a neighbouring test cannot starve them on a 2-core machine.
 set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime

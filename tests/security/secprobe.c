@@ -4,7 +4,8 @@
  * can see: other participants, their publications, the samples of each read topic, and the
  * readers each of its writers reaches (it writes a zeroed sample every 10 ms). Then it prints
  *
- *   secprobe LABEL: participants N publications N
+ *   secprobe LABEL: participants N               (their announcements: plain by the standard)
+ *   secprobe LABEL: publications N               (discovered topics of other participants)
  *   secprobe LABEL: read TOPIC samples N
  *   secprobe LABEL: write TOPIC matched_readers N written N
  *   secprobe LABEL: refused: ...                      (an endpoint security did not allow)
@@ -199,7 +200,8 @@ int main(int argc, char **argv) {
     dds_sleepfor(DDS_MSECS(10));
   }
 
-  printf(ME " %s: participants %ld publications %ld\n", label, participants, publications);
+  printf(ME " %s: participants %ld\n" ME " %s: publications %ld\n", label, participants, label,
+         publications);
   for (int i = 0; i < n_ep; i++) {
     probe_endpoint *e = &ep[i];
     if (e->entity < 0) continue;
