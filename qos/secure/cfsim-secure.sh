@@ -18,6 +18,7 @@
 # CFSIM_SECURE_DAYS (identity validity, default 365), CFSIM_DDS_SECURITY_DIR (the directory of
 # libdds_security_{auth,ac,crypto}.so, default: found beside the installed libddsc).
 set -euo pipefail
+export TZ=UTC # the documents' dates are UTC (printf %(...)T follows TZ)
 
 ME="cfsim-secure"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)"
@@ -91,26 +92,39 @@ plugin_dir() {
   done
   return 1
 }
-PLUGINS="$(plugin_dir)" ||
-  die "Cyclone DDS security plugins (libdds_security_auth.so, _ac.so, _crypto.so) not found beside libddsc; set CFSIM_DDS_SECURITY_DIR"
-case "$PLUGINS" in *[\<\>\&\"\',]*) die "$PLUGINS: unusable path for XML" ;; esac
+PLUGINS="" # found when a role's fragment is written (reusing material needs no search)
+need_plugins() {
+  [ -n "$PLUGINS" ] && return 0
+  PLUGINS="$(plugin_dir)" ||
+    die "Cyclone DDS security plugins (libdds_security_auth.so, _ac.so, _crypto.so) not found beside libddsc; set CFSIM_DDS_SECURITY_DIR"
+  case "$PLUGINS" in *[\<\>\&\"\',]*) die "$PLUGINS: unusable path for XML" ;; esac
+}
 
 # ---- one lock, one version: a second launcher waits; a changed script or policy remakes all --
 exec 9>"$OUT/.lock"
 flock 9
 VERSION="$(cat "${BASH_SOURCE[0]}" "$POLICY" | sha256sum | cut -c1-16)"
-valid_a_day() { [ -s "$1" ] && openssl x509 -in "$1" -noout -checkend 86400 >/dev/null 2>&1; }
-if [ "$(cat "$OUT/.version" 2>/dev/null)" != "$VERSION" ] || ! valid_a_day "$OUT/ca.pem" ||
-  [ ! -s "$OUT/ca.key" ]; then
+# Each certificate has FILE.expires (seconds since 1970, when it and its grant end), so checking
+# material that exists costs no openssl start.
+printf -v NOW '%(%s)T' -1
+valid_a_day() {
+  local expires=0
+  [ -s "$1" ] && [ -r "$1.expires" ] && read -r expires <"$1.expires" || return 1
+  [[ "$expires" =~ ^[0-9]+$ ]] && [ $((expires - NOW)) -gt 86400 ]
+}
+version=""
+[ -r "$OUT/.version" ] && read -r version <"$OUT/.version"
+if [ "$version" != "$VERSION" ] || ! valid_a_day "$OUT/ca.pem" || [ ! -s "$OUT/ca.key" ]; then
   for role in "${ROLES_ALL[@]}"; do rm -rf "${OUT:?}/$role"; done
-  rm -f "$OUT/ca.pem" "$OUT/ca.key" "$OUT/ca.srl" "$OUT/governance.xml" "$OUT/governance.p7s" \
-    "$OUT/.version"
-  (umask 077 && openssl ecparam -name prime256v1 -genkey -noout -out "$OUT/ca.key") ||
-    die "cannot make the CA key"
-  openssl req -x509 -new -key "$OUT/ca.key" -sha256 -days $((DAYS + 365)) \
-    -subj "/O=cfsim/CN=cfsim run CA" \
-    -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" \
-    -out "$OUT/ca.pem" 2>/dev/null || die "cannot make the CA certificate"
+  rm -f "$OUT/ca.pem" "$OUT/ca.pem.expires" "$OUT/ca.key" "$OUT/ca.srl" "$OUT/governance.xml" \
+    "$OUT/governance.p7s" "$OUT/.version"
+  # digitalSignature: the CA also signs the S/MIME documents (OpenSSL checks the purpose)
+  (umask 077 && exec openssl req -x509 -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 \
+    -nodes -keyout "$OUT/ca.key" -sha256 -days $((DAYS + 365)) -subj "/O=cfsim/CN=cfsim run CA" \
+    -addext "basicConstraints=critical,CA:TRUE" \
+    -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" \
+    -out "$OUT/ca.pem" 2>/dev/null) || die "cannot make the CA"
+  echo $((NOW + (DAYS + 365) * 86400)) >"$OUT/ca.pem.expires"
   echo "$VERSION" >"$OUT/.version"
 fi
 
@@ -157,26 +171,25 @@ XML
 fi
 
 make_role() {
+  need_plugins
   local role="$1" dir="$OUT/$1" pub="${PUB[$1]}" sub="${SUB[$1]}"
   mkdir -p "$dir"
   if [ "$role" != timemaster ]; then # the participant side of the control protocol
     pub="$([ "$pub" = - ] && echo "" || echo "$pub,")registration,progress"
     sub="$([ "$sub" = - ] && echo "" || echo "$sub,")start,grant,stop,abort"
   fi
-  (umask 077 && openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem") ||
+  # the grant is valid as long as the certificate (which starts a moment after NOW)
+  local not_before not_after
+  printf -v not_before '%(%Y-%m-%dT%H:%M:%S)T' "$NOW"
+  printf -v not_after '%(%Y-%m-%dT%H:%M:%S)T' $((NOW + DAYS * 86400))
+  (umask 077 && exec openssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes \
+    -keyout "$dir/key.pem" -subj "/O=cfsim/CN=$role" -out "$dir/cert.csr" 2>/dev/null) ||
     die "cannot make the key of $role"
-  openssl req -new -key "$dir/key.pem" -subj "/O=cfsim/CN=$role" -out "$dir/cert.csr" ||
-    die "cannot make the certificate request of $role"
   openssl x509 -req -in "$dir/cert.csr" -CA "$OUT/ca.pem" -CAkey "$OUT/ca.key" \
     -CAcreateserial -CAserial "$OUT/ca.srl" -sha256 -days "$DAYS" -out "$dir/cert.pem" \
     2>/dev/null || die "cannot sign the certificate of $role"
   rm -f "$dir/cert.csr"
-  # the grant is valid exactly as long as the certificate
-  local not_before not_after
-  not_before="$(date -u -d "$(openssl x509 -in "$dir/cert.pem" -noout -startdate | cut -d= -f2)" \
-    +%Y-%m-%dT%H:%M:%S)"
-  not_after="$(date -u -d "$(openssl x509 -in "$dir/cert.pem" -noout -enddate | cut -d= -f2)" \
-    +%Y-%m-%dT%H:%M:%S)"
+  echo $((NOW + DAYS * 86400)) >"$dir/cert.pem.expires"
   {
     cat <<XML
 <?xml version="1.0" encoding="utf-8"?>

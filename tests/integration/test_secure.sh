@@ -224,8 +224,9 @@ service_refused_case() {
   CFSIM_SECURE_POLICY="$WORK/policy.txt" "$BIN/cfsim-launch" "${SCN[@]}" --secure \
     --out "$WORK/run" >"$WORK/launcher.log" 2>&1 || rc=$?
   [ "$rc" -ne 0 ] || fail_show "the run completed although chain_b may not write chain_b"
-  expect_in "$WORK/launcher.log" \
-    "cfsim-chain_b (chain_b): topic 'cfsim_chain_b': not allowed by security: the permissions of participant 'chain_b' (role chain_b) do not grant it"
+  echo "launcher exit $rc"
+  grep -qF "cfsim-chain_b (chain_b): topic 'cfsim_chain_b': not allowed by security: the permissions of participant 'chain_b' (role chain_b) do not grant it" \
+    "$WORK/launcher.log" || fail_show "chain_b did not say why (launcher exit $rc)"
 }
 
 run_case secure_equals_plain secure_equals_plain_case
