@@ -4,7 +4,7 @@
 #  - a participant without a certificate (plain configuration, the run's discovery tag) sees no
 #    endpoint and no sample of the run, and its writes reach no reader;
 #  - a valid identity without the right to write (the recorder's) is refused the setpoint
-#    writer, while it may still read;
+#    writer, while it may still read (test/chain, and a paper/line run where set points flow);
 #  - an expired certificate and one from a foreign CA cannot create a participant, with
 #    Cyclone's reason;
 #  - a service whose permissions lack its own output topic fails, naming itself.
@@ -98,16 +98,29 @@ secure_equals_plain_case() {
   expect_in "$WORK/gen.log" "is inside the source tree"
 }
 
-# A paper scenario (white-box object, every service its own identity), shortened.
+# A paper scenario (white-box object, every service its own identity), shortened; while it runs
+# (paced), the recorder's identity tries to write set points: refused, the log unchanged.
 paper_case() {
-  local rows=(--set trajectory.rows=480 "${LIVE[@]}")
+  local rows=(--set trajectory.rows=480 "${LIVE[@]}") run="$WORK/secure"
   "$BIN/cfsim-launch" paper/line "${rows[@]}" --out "$WORK/plain" >/dev/null 2>&1 ||
     fail "plain paper/line failed"
-  "$BIN/cfsim-launch" paper/line "${rows[@]}" --secure --out "$WORK/secure" \
-    >"$WORK/launcher.log" 2>&1 || fail_show "secure paper/line failed"
-  cmp "$WORK/plain/run.cbor" "$WORK/secure/run.cbor" ||
+  track_pid_file "$run/pids"
+  start launcher "$BIN/cfsim-launch" paper/line "${rows[@]}" "${PACED[@]}" --secure --out "$run"
+  wait_growing "$run/run.cbor" 30000 || fail_show "secure paper/line did not start stepping"
+  probe recorder "file://$run/cyclonedds.xml,file://$run/secure/recorder/cyclonedds.xml" \
+    --read state --write setpoint --seconds 2
+  probe_done recorder 4
+  wait_gone "$PID_launcher" 30000 || fail_show "launcher still running after 30 s"
+  local rc
+  rc=$(exit_of "$PID_launcher")
+  [ "$rc" -eq 0 ] || fail_show "secure paper/line failed (launcher exit $rc)"
+  cmp "$WORK/plain/run.cbor" "$run/run.cbor" ||
     fail "paper/line: the secure log differs from the plain log"
-  grep -q "<topic>cfsim_setpoint</topic>" "$WORK/secure/secure/trajectory/permissions.xml" ||
+  expect_in "$WORK/recorder.log" \
+    "secprobe recorder: refused: cannot create the writer of cfsim_setpoint: Not Allowed By Security"
+  [ "$(field recorder "read state samples")" -gt 0 ] ||
+    fail_show "the recorder's identity could not read state (it is allowed to)"
+  grep -q "<topic>cfsim_setpoint</topic>" "$run/secure/trajectory/permissions.xml" ||
     fail "the trajectory may not publish setpoint"
 }
 
