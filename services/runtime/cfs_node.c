@@ -114,7 +114,11 @@ static int endpoint_fail(const cfs_node *n, char *err, size_t errlen, const char
 }
 
 /* While the participant is created, Cyclone's log messages pass through here: errors are kept
- * (the first one says why, e.g. a refused certificate), the rest go to stderr as usual. */
+ * (the first one says why, e.g. a refused certificate), the rest go to stderr as usual, except
+ * "Remote secure participant ... not allowed": under DDS Security, Cyclone receives before the
+ * local participant exists and drops the announcements of that moment, with this warning; the
+ * next announcement matches (qos/secure/README.md). Once the participant exists, the warning
+ * is Cyclone's again. */
 typedef struct {
   char first_error[512];
 } dds_error_capture;
@@ -122,6 +126,9 @@ typedef struct {
 static void capture_error(void *arg, const dds_log_data_t *d) {
   dds_error_capture *c = arg;
   if (!(d->priority & (DDS_LC_ERROR | DDS_LC_FATAL))) {
+    char text[256]; /* the message has a size, not necessarily a terminating NUL */
+    snprintf(text, sizeof text, "%.*s", (int)d->size, d->message);
+    if (strstr(text, "Remote secure participant ") && strstr(text, " not allowed")) return;
     fprintf(stderr, "%.*s%s", (int)d->size, d->message,
             d->size && d->message[d->size - 1] == '\n' ? "" : "\n");
     return;
