@@ -8,6 +8,7 @@
 #  - an expired certificate and one from a foreign CA cannot create a participant, with
 #    Cyclone's reason;
 #  - a service whose permissions lack its own output topic fails, naming itself.
+#  - on the wire, discovery and data are encrypted (no type name readable in any packet).
 # In each case the run itself completes with the same log. Positive controls show the probe
 # does see and reach a plain run, so the secure assertions can fail.
 . "$(dirname "$0")/lib.sh"
@@ -242,7 +243,48 @@ service_refused_case() {
     "$WORK/launcher.log" || fail_show "chain_b did not say why (launcher exit $rc)"
 }
 
+# On the wire: plain DDS carries the type names (discovery) and the registrations' port types
+# ("Scalar") in the clear; under --secure none of them appears in any packet on lo.
+wire_case() {
+  local mode rc
+  for mode in plain secure; do
+    local run="$WORK/$mode" raw="$WORK/$mode.raw" extra=()
+    [ "$mode" = secure ] && extra=(--secure)
+    start "capture_$mode" python3 "$SRC/tests/security/capture_lo.py" --ready "$WORK/$mode.ready" \
+      --out "$raw" --timeout 120
+    local pid_var="PID_capture_$mode" deadline=$(($(now_ms) + 10000))
+    until [ -f "$WORK/$mode.ready" ]; do
+      if ! kill -0 "${!pid_var}" 2>/dev/null; then
+        rc=$(exit_of "${!pid_var}")
+        if [ "$rc" -eq 3 ]; then # the kernel refused the packet socket: say so, check nothing
+          echo "note: $(cat "$WORK/capture_$mode.log"); wire case not checked"
+          return 0
+        fi
+        fail_show "capture_lo.py ended with $rc"
+      fi
+      [ "$(now_ms)" -lt "$deadline" ] || fail_show "capture_lo.py not ready within 10 s"
+      sleep 0.02
+    done
+    "$BIN/cfsim-launch" "${SCN[@]}" "${extra[@]}" --out "$run" >"$WORK/launcher-$mode.log" 2>&1 ||
+      fail_show "$mode run failed"
+    kill -TERM "${!pid_var}"
+    wait_gone "${!pid_var}" 5000 || fail_show "capture_lo.py did not stop"
+    rc=$(exit_of "${!pid_var}")
+    [ "$rc" -eq 0 ] || fail_show "capture_lo.py exit $rc"
+    cmp "$run/run.cbor" "$REF" || fail "$mode run: log differs from the reference"
+  done
+  local plain_n secure_n secure_reg
+  plain_n=$(grep -c -aF Scalar "$WORK/plain.raw" || true)
+  secure_n=$(grep -c -aF Scalar "$WORK/secure.raw" || true)
+  secure_reg=$(grep -c -aF cfsim::Registration "$WORK/secure.raw" || true)
+  echo "plain: $(cat "$WORK/capture_plain.log"), 'Scalar' in $plain_n; secure: $(cat "$WORK/capture_secure.log"), 'Scalar' in $secure_n, 'cfsim::Registration' in $secure_reg"
+  [ "$plain_n" -gt 0 ] || fail "control: the plain run's packets do not show 'Scalar'"
+  [ "$secure_n" -eq 0 ] || fail "'Scalar' is readable in $secure_n places of the secure run's packets"
+  [ "$secure_reg" -eq 0 ] || fail "'cfsim::Registration' is readable in the secure run's packets"
+}
+
 run_case secure_equals_plain secure_equals_plain_case
+run_case wire wire_case
 run_case paper_line paper_case
 run_case outsider outsider_case
 run_case underprivileged underprivileged_case
