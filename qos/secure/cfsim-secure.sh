@@ -176,7 +176,7 @@ make_role() {
   mkdir -p "$dir"
   if [ "$role" != timemaster ]; then # the participant side of the control protocol
     pub="$([ "$pub" = - ] && echo "" || echo "$pub,")registration,progress"
-    sub="$([ "$sub" = - ] && echo "" || echo "$sub,")start,grant,stop,abort"
+    sub="$([ "$sub" = - ] && echo "" || echo "$sub,")start,grant,stop,abort,reset"
   fi
   # the grant is valid as long as the certificate (which starts a moment after NOW)
   local not_before not_after

@@ -182,11 +182,15 @@ static void policy_matches_declarations(void **state) {
     assert_non_null(r);
     if (!r->seen) fail_msg("no built-in scenario runs the %s service", roles[i]);
   }
-  /* only the trajectory writes setpoints, only physics and the ODE model write state */
+  /* only the agnostic client (the trajectory client or a policy through libcfsim-client)
+   * writes setpoints; only an object (physics, the ODE model, a Crazyflie) writes state */
   for (int i = 0; i < p.n; i++) {
-    if (set_has(&p.r[i].pub, "setpoint")) assert_string_equal(p.r[i].role, "trajectory");
+    const char *role = p.r[i].role;
+    if (set_has(&p.r[i].pub, "setpoint"))
+      assert_true(strcmp(role, "trajectory") == 0 || strcmp(role, "policy") == 0);
     if (set_has(&p.r[i].pub, "state"))
-      assert_true(strcmp(p.r[i].role, "physics") == 0 || strcmp(p.r[i].role, "odemodel") == 0);
+      assert_true(strcmp(role, "physics") == 0 || strcmp(role, "odemodel") == 0 ||
+                  strcmp(role, "crazyflie") == 0);
   }
 }
 
