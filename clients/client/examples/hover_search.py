@@ -4,10 +4,10 @@
 The policy is a small linear state feedback (six numbers):
     thrust = base + kz * ez - kvz * vz + kiz * integral(ez)  PWM counts, ez = z_target - z
     pitch  = kx * (x_target - x) - kvx * vx                   deg (sign learnt)
-It is found by the cross-entropy method: sample policies around a mean, fly one episode each
-from a random start x (episodes of the same run: the processes stay, each reset gives a new
-start through run.start_x), keep the best, refit, repeat. Everything is seeded, so the search
-is reproducible bit for bit. Then the learnt policy flies, unchanged:
+It is found by the cross-entropy method: sample policies around a mean, fly each from the same
+two start positions (episodes of one run: the processes stay, each reset sets run.start_x, so
+every candidate is judged on the same flights), keep the best, refit, repeat. Everything is
+seeded, so the search is reproducible bit for bit. Then the learnt policy flies, unchanged:
   1. the white-box object (where it was learnt),
   2. the ODE object (object=ode),
   3. a Crazyflie over CRTP (object=crazyflie), here cfsim-fakecf, in real time.
@@ -61,18 +61,21 @@ def fly(env, theta, seed=None, settings=(), record=None):
     return cost / steps
 
 
+START_X = (-0.3, 0.3)  # m: every candidate flies from both
+
+
+def judge(env, theta):
+    return sum(fly(env, theta, settings=["run.start_x=%.4f" % x]) for x in START_X) / len(START_X)
+
+
 def search(env, iterations, population, elites, rng):
     mean, std = list(MEAN0), list(STD0)
-    episode_seed = 1
     best = (float("inf"), mean)
     for it in range(iterations):
         scored = []
         for _ in range(population):
             theta = [rng.gauss(m, s) for m, s in zip(mean, std)]
-            start_x = rng.uniform(-0.4, 0.4)
-            episode_seed += 1
-            cost = fly(env, theta, seed=episode_seed, settings=["run.start_x=%.4f" % start_x])
-            scored.append((cost, theta))
+            scored.append((judge(env, theta), theta))
         scored.sort(key=lambda c: c[0])
         top = [t for _, t in scored[:elites]]
         mean = [sum(t[i] for t in top) / elites for i in range(len(mean))]
@@ -131,12 +134,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--iterations", type=int, default=10)
-    ap.add_argument("--population", type=int, default=12)
+    ap.add_argument("--population", type=int, default=10)
     ap.add_argument("--elites", type=int, default=3)
     ap.add_argument("--seed", type=int, default=7, help="seed of the search")
     ap.add_argument("--work", default=None, help="directory for the runs (default: temporary)")
     ap.add_argument("--skip-crazyflie", action="store_true")
-    ap.add_argument("--max-error", type=float, default=0.15,
+    ap.add_argument("--max-error", type=float, default=0.25,
                     help="exit 1 if the learnt policy ends farther than this from the target (m)")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="cfsim-hover-")

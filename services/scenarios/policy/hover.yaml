@@ -10,7 +10,9 @@ run:
   start_x: 0
   start_y: 0
   start_z: 0.5
-  # a training loop may think between steps: allow it a minute
+  # a training loop may think between steps: allow it a minute; and a long training run on a
+  # busy machine should not end because a process missed one 0.25 s liveliness lease
   stall_timeout_s: 60
+  lease_s: 1
 controller:
   attitude_source: estimator
