@@ -10,15 +10,14 @@ static void liveliness(dds_qos_t *q, double lease_s) {
  * window of 32 steps for 64 vehicles is 2048), far below what would exhaust memory. */
 #define CFS_READER_MAX_SAMPLES 65536
 
-dds_qos_t *cfs_qos_data(double lease_s, const char *owner) {
+dds_qos_t *cfs_qos_data(double lease_s, const char *participant, int writer) {
   dds_qos_t *q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
   dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   liveliness(q, lease_s);
-  if (owner)
-    dds_qset_userdata(q, owner, strlen(owner));
-  else
+  if (participant) dds_qset_userdata(q, participant, strlen(participant));
+  if (!writer)
     dds_qset_resource_limits(q, CFS_READER_MAX_SAMPLES, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   return q;
 }

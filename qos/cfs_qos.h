@@ -5,11 +5,13 @@
 
 #include <dds/dds.h>
 
-/* Per-tick data: reliable, keep-all, volatile; writer liveliness with the given lease. A writer
- * carries its participant's name as user data (owner), so readers accept samples of a topic only
- * from the participant the time-master assigned it to; readers (owner NULL) get resource limits
- * so a flooding writer cannot grow them without bound. */
-dds_qos_t *cfs_qos_data(double lease_s, const char *owner);
+/* Per-tick data: reliable, keep-all, volatile; writer liveliness with the given lease. Every
+ * endpoint carries its participant's name as user data (NULL: none): readers accept samples of a
+ * topic only from the participant the time-master assigned it to, and a writer counts as its
+ * readers only endpoints of named participants, so an observer cannot stand in for one that has
+ * not matched yet. Readers get resource limits so a flooding writer cannot grow them without
+ * bound. */
+dds_qos_t *cfs_qos_data(double lease_s, const char *participant, int writer);
 /* Control state that late joiners need (registration, start, grant, progress, stop, abort):
  * reliable, keep-last 1 per key, transient-local (durability service history set too). */
 dds_qos_t *cfs_qos_control(double lease_s);

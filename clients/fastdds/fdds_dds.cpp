@@ -77,11 +77,14 @@ fd::DataWriterQos data_writer_qos(double lease_s, const std::string &owner) {
   return q;
 }
 
-fd::DataReaderQos data_reader_qos(bool reliable) {
+fd::DataReaderQos data_reader_qos(bool reliable, const std::string &participant) {
   fd::DataReaderQos q = fd::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = reliable ? fd::RELIABLE_RELIABILITY_QOS : fd::BEST_EFFORT_RELIABILITY_QOS;
   q.history().kind = fd::KEEP_ALL_HISTORY_QOS;
   q.durability().kind = fd::VOLATILE_DURABILITY_QOS;
+  if (!participant.empty())
+    q.user_data().data_vec(
+        std::vector<eprosima::fastrtps::rtps::octet>(participant.begin(), participant.end()));
   return q;
 }
 

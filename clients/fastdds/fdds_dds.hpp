@@ -31,8 +31,9 @@ fd::DataReaderQos control_reader_qos(double lease_s);
 // data, which the Cyclone readers check against the topic's owner.
 fd::DataWriterQos data_writer_qos(double lease_s, const std::string &owner);
 // reliable: a lockstep consumer; otherwise best effort, for observers that must never hold
-// back the run's writers.
-fd::DataReaderQos data_reader_qos(bool reliable);
+// back the run's writers. participant: the consumer's name as user data (the run's writers
+// count only named readers as theirs); empty for an observer.
+fd::DataReaderQos data_reader_qos(bool reliable, const std::string &participant = "");
 
 // Seconds of a monotonic clock.
 double now_s();

@@ -168,7 +168,7 @@ bool Client::create_entities(int domain) {
   r_grant_ = sub_->create_datareader(t_grant, rctl);
   r_stop_ = sub_->create_datareader(t_stop, rctl);
   r_abort_ = sub_->create_datareader(t_abort, rctl);
-  r_state_ = sub_->create_datareader(t_state, fdds::data_reader_qos(true));
+  r_state_ = sub_->create_datareader(t_state, fdds::data_reader_qos(true, info_.name));
   if (!w_reg_ || !w_prog_ || !w_sp_ || !r_start_ || !r_grant_ || !r_stop_ || !r_abort_ || !r_state_)
     return fail("cannot create the readers and writers");
   rings_.resize((size_t)info_.n_vehicles);

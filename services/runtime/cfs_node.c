@@ -523,7 +523,7 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
   memset(p, 0, sizeof *p);
   snprintf(p->topic, sizeof p->topic, "%s", topic);
   p->type = ti;
-  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, NULL);
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 0);
   p->reader = dds_create_reader(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (p->reader < 0) return endpoint_fail(n, err, errlen, topic, "reader of", p->reader);
@@ -557,7 +557,7 @@ int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32
   p->type = ti;
   p->rate_hz = rate_hz;
   p->offset_periods = offset_periods;
-  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name);
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 1);
   p->writer = dds_create_writer(n->dp, t, q, NULL);
   dds_delete_qos(q);
   if (p->writer < 0) return endpoint_fail(n, err, errlen, topic, "writer of", p->writer);
@@ -673,6 +673,33 @@ static const cfs_topic_info *find_topic(const cfs_node *n, const char *topic) {
   return NULL;
 }
 
+/* Matched readers of a writer that belong to a named participant (user data set, each name
+ * once): the run's participants, not an observer that happens to be there. */
+static uint32_t named_readers(dds_entity_t writer) {
+  dds_instance_handle_t hs[64];
+  dds_return_t n = dds_get_matched_subscriptions(writer, hs, 64);
+  char names[64][64];
+  uint32_t count = 0;
+  for (int i = 0; i < n && i < 64; i++) {
+    dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(writer, hs[i]);
+    if (!ep) continue;
+    void *ud = NULL;
+    size_t sz = 0;
+    if (dds_qget_userdata(ep->qos, &ud, &sz) && sz > 0 && sz < sizeof names[0]) {
+      int seen = 0;
+      for (uint32_t k = 0; k < count && !seen; k++)
+        seen = strlen(names[k]) == sz && memcmp(names[k], ud, sz) == 0;
+      if (!seen) {
+        memcpy(names[count], ud, sz);
+        names[count++][sz] = '\0';
+      }
+    }
+    dds_free(ud);
+    dds_builtintopic_free_endpoint(ep);
+  }
+  return count;
+}
+
 int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
   for (int i = 0; i < n->n_in; i++) {
     const cfs_topic_info *ti = find_topic(n, n->in[i].topic);
@@ -701,11 +728,10 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       }
     }
     for (int i = 0; i < n->n_out && !missing; i++) {
-      dds_publication_matched_status_t st;
-      if (dds_get_publication_matched_status(n->out[i].writer, &st) == 0 &&
-          st.current_count < n->out[i].expect_readers) {
+      uint32_t named = named_readers(n->out[i].writer);
+      if (named < n->out[i].expect_readers) {
         missing = n->out[i].topic;
-        have = st.current_count;
+        have = named;
         want = n->out[i].expect_readers;
       }
     }

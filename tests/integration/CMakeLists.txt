@@ -57,6 +57,7 @@ cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
 cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
+cfsim_integration_test(observer_at_startup test_observer_startup.sh 180)
 
 # Issue 9 (DDS Security): --secure equals the plain run; outsiders, under-privileged, expired and
 # foreign identities are refused, the run unaffected.

@@ -145,7 +145,8 @@ int main(int argc, char **argv) {
     snprintf(full, sizeof full, "cfsim_%s", e->topic);
     const cfs_type_info *ti;
     dds_entity_t t = dds_create_topic(dp, topic_type(e->topic, &ti), full, NULL, NULL);
-    dds_qos_t *q = ti ? cfs_qos_data(1.0, e->writer ? label : NULL) : cfs_qos_control(1.0);
+    dds_qos_t *q =
+        ti ? cfs_qos_data(1.0, e->writer ? label : NULL, e->writer) : cfs_qos_control(1.0);
     e->entity = t < 0       ? t
                 : e->writer ? dds_create_writer(dp, t, q, NULL)
                             : dds_create_reader(dp, t, q, NULL);
