@@ -9,8 +9,14 @@ target_include_directories(cfsim_crtp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cfsim_crtp PUBLIC m)
 
 # The host side of a connection and the links (UDP through the gateway's socket helpers).
-add_library(cfsim_crtp_session STATIC crtp_session.c crtp_link.c)
+# radio:// needs libusb (the driver installs it; without it radio links are refused, named).
+add_library(cfsim_crtp_session STATIC crtp_session.c crtp_link.c crtp_radio.c)
 target_link_libraries(cfsim_crtp_session PUBLIC cfsim_crtp cfsim_gateway_wire)
+pkg_check_modules(LIBUSB IMPORTED_TARGET libusb-1.0)
+if(LIBUSB_FOUND)
+  target_compile_definitions(cfsim_crtp_session PRIVATE CRTP_HAVE_LIBUSB)
+  target_link_libraries(cfsim_crtp_session PUBLIC PkgConfig::LIBUSB)
+endif()
 
 find_package(Threads REQUIRED)
 add_executable(cfsim-crtp crtp_main.c)

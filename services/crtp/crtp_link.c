@@ -5,6 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "crtp_radio.h"
 #include "gw_udp.h"
 
 static int udp_send(crtp_link *l, const crtp_packet *p) {
@@ -47,18 +48,8 @@ int crtp_link_open(const char *uri, crtp_link *out, char *err, size_t errlen) {
     out->close = udp_close;
     return 0;
   }
-  if (strncmp(uri, "radio://", 8) == 0) {
-    /* The reference (cf2-firmware.md 11.1) gives the radio's nRF24 side (address E7E7E7E7E7,
-     * downlink on ACK payloads, null-packet polling) but not the Crazyradio's USB protocol
-     * (vendor/product ids, control requests, endpoints), so there is no driver to write from
-     * it; a guessed one could not be tested here either. */
-    snprintf(err, errlen,
-             "'%s': radio links not supported in this build: the Crazyradio USB protocol is not "
-             "documented in the references this build follows; use a udp://A.B.C.D:PORT link "
-             "(CrazySim, cfsim-fakecf, or a UDP bridge to the radio)",
-             uri);
-    return -1;
-  }
+  if (strncmp(uri, "radio://", 8) == 0)
+    return crtp_radio_open(uri, crtp_radio_libusb(), out, err, errlen);
   snprintf(err, errlen, "'%s': unknown link; expected udp://A.B.C.D:PORT or radio://...", uri);
   return -1;
 }

@@ -1,7 +1,7 @@
 /* crtp_link: how CRTP packets reach a Crazyflie. One interface, two URIs:
  *   udp://A.B.C.D:PORT   one packet per datagram, header byte then payload (cflib's udpdriver,
  *                        CrazySim, cfsim-fakecf); the socket is connected, so a closed port shows.
- *   radio://0/80/2M/E7E7E7E7E7  a Crazyradio: refused in this build (see crtp_link.c).
+ *   radio://0/80/2M/E7E7E7E7E7  a Crazyradio USB dongle (crtp_radio.h; needs libusb).
  * send and recv may be called from two threads at once (one sender, one receiver). */
 #ifndef CRTP_LINK_H
 #define CRTP_LINK_H
@@ -23,6 +23,7 @@ struct crtp_link {
   char uri[96];
   int fd;
   unsigned long malformed; /* datagrams that were no CRTP packet */
+  void *impl;              /* the link's own state (radio) */
 };
 
 /* Opens the link named by uri into *out. 0, or -1 with err saying what was wrong with the URI or
