@@ -3,14 +3,16 @@
  *   - before it joins the run it connects: log and param TOCs, the gains (printed), log blocks
  *     of the pose and attitude created and started, first data of each; no answer within
  *     crtp.connect_timeout_s: it refuses to fly (exit 1, the reason on stderr);
- *   - one task at crtp.rate_hz: the trajectory's Setpoint in, sent as a legacy RPYT setpoint
- *     (clamped to the firmware's limits and counted); out the State and Attitude stamped one
- *     period ahead, made from the latest log data that arrived by the wall-clock time of that
- *     stamp (real time: the time-master paces the run, run.realtime = 1);
- *   - a link thread streams the setpoint at crtp.rate_hz (zero thrust until the first step: the
- *     thrust unlock), and zero thrust when the run's steps stop coming for crtp.watchdog_s; when
- *     the run ends (Stop, Abort, a signal) it streams zero thrust for crtp.zero_thrust_s, then
- *     the stop setpoint. */
+ *   - one task at crtp.rate_hz (400 Hz: a setpoint of the 48 Hz trajectory is picked up within
+ *     2.5 ms): the trajectory's Setpoint in, clamped to the firmware's limits (counted) and sent
+ *     as a legacy RPYT setpoint at once when it differs from the last one sent; out the State
+ *     and Attitude stamped one period ahead, made from the latest log data that arrived by the
+ *     wall-clock time of that stamp (real time: the time-master paces the run, run.realtime = 1);
+ *   - a link thread streams the setpoint at crtp.stream_hz as the firmware's keep-alive (zero
+ *     thrust until the first step: the thrust unlock), and zero thrust when the run's steps stop
+ *     coming for crtp.watchdog_s; when the run ends (Stop, Abort, a signal) it streams zero
+ *     thrust for crtp.zero_thrust_s, then the stop setpoint. No two packets go out closer than
+ *     1 / crtp.max_send_hz: a new setpoint due sooner waits for that (in the link thread). */
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
@@ -38,30 +40,55 @@
 #define STOP_COPIES 3 /* the stop setpoint is sent this often, 10 ms apart (UDP may drop one) */
 
 typedef struct {
-  uint64_t steps, clamped_steps, clamped_fields, yaw_ignored, watchdog_trips, sent, late_steps;
+  uint64_t steps, clamped_steps, clamped_fields, yaw_ignored, watchdog_trips, late_steps;
+  uint64_t sent, sent_new, sent_deferred; /* all packets; new setpoints at once; after a wait */
   double behind_max_s;
 } crtp_counts;
+
+/* How old what crosses the link is: a mean and a maximum, s. */
+typedef struct {
+  double sum_s, max_s;
+  uint64_t n;
+} crtp_age;
+
+static void age_add(crtp_age *a, double age_s) {
+  a->sum_s += age_s;
+  if (age_s > a->max_s) a->max_s = age_s;
+  a->n++;
+}
+static double age_mean_ms(const crtp_age *a) {
+  return a->n ? 1e3 * a->sum_s / (double)a->n : 0;
+}
 
 typedef struct {
   crtp_params p;
   crtp_rpyt_limits limits;
+  double stream_period_s, min_gap_s; /* keep-alive period; least time between two packets */
   crtp_link link;
   crtp_session session; /* the link thread's once connected */
   pthread_t thread;
   int thread_started;
-  pthread_mutex_t mu;
+  pthread_mutex_t mu; /* held around every send, so the two threads' packets keep the rules */
   /* step -> link thread, under mu */
   crtp_rpyt cmd;
-  int cmd_new, flying;
-  double cmd_wall;
+  int cmd_pending, flying;         /* cmd_pending: a new setpoint not sent yet (min gap) */
+  double cmd_wall, cmd_stamp_wall; /* when the step gave it; wall time of its Setpoint's stamp */
+  /* the link thread's, under mu: the step sends nothing once ending */
+  int ending;
+  crtp_rpyt last_sent;
+  double last_send_wall;
+  crtp_age setpoint_age; /* a new setpoint sent, from the wall time of its Setpoint's stamp */
   /* link thread -> step, under mu */
   crtp_pose pose;
-  double pose_wall;
+  double pose_wall, position_wall; /* arrival of the latest log data, of the position block */
   atomic_int end;
   /* the step's own */
   int started;
   double t0_wall;
-  crtp_counts n; /* watchdog_trips and sent are the link thread's (under mu) */
+  crtp_age pose_age; /* position block at the stamp it is published with */
+  crtp_age pickup;   /* a new Setpoint's stamp to the step that takes it, simulated time */
+  int64_t last_sp_tick;
+  crtp_counts n; /* watchdog_trips and sent* under mu */
 } crtp_object;
 
 static volatile sig_atomic_t got_signal;
@@ -69,21 +96,33 @@ static void on_signal(int sig) {
   got_signal = sig;
 }
 
-static void send_or_count(crtp_object *o, const crtp_packet *pk) {
-  /* a refused or failed send is a lost packet: the stream goes on, the next one may pass */
-  if (o->link.send(&o->link, pk) == 0) {
-    pthread_mutex_lock(&o->mu);
-    o->n.sent++;
-    pthread_mutex_unlock(&o->mu);
-  }
+static int same_rpyt(const crtp_rpyt *a, const crtp_rpyt *b) {
+  return a->roll_deg == b->roll_deg && a->pitch_deg == b->pitch_deg && a->yaw == b->yaw &&
+         a->thrust == b->thrust;
+}
+
+/* Under mu. A refused or failed send is a lost packet: the stream goes on, the next may pass. */
+static void send_locked(crtp_object *o, const crtp_rpyt *sp, double now) {
+  crtp_packet pk;
+  crtp_rpyt_encode(&pk, sp);
+  o->last_send_wall = now;
+  o->last_sent = *sp;
+  if (o->link.send(&o->link, &pk) == 0) o->n.sent++;
+}
+
+/* Under mu: the step's setpoint goes out now unless the last packet was too recent. */
+static void send_new_locked(crtp_object *o, double now) {
+  if (o->ending || now - o->last_send_wall < o->min_gap_s) return;
+  send_locked(o, &o->cmd, now);
+  age_add(&o->setpoint_age, now - o->cmd_stamp_wall);
+  o->cmd_pending = 0;
 }
 
 static void *link_thread(void *arg) {
   crtp_object *o = arg;
-  const double period_s = 1.0 / o->p.rate_hz;
   const crtp_rpyt zero = {0, 0, 0, 0};
-  double next_send = 0, end_start = 0;
-  int ending = 0, tripped = 0;
+  double end_start = 0;
+  int tripped = 0, zero_due = 0;
   crtp_packet pk;
   for (;;) {
     int got = o->link.recv(&o->link, &pk, 0.001);
@@ -92,35 +131,47 @@ static void *link_thread(void *arg) {
     if (got == 1 && crtp_session_take(&o->session, &pk) == 1) {
       o->pose = o->session.pose;
       o->pose_wall = now;
+      if (pk.len >= 1 && pk.data[0] == 0) o->position_wall = now;
     }
-    if (!ending && (got_signal || atomic_load(&o->end))) {
-      ending = 1;
+    if (!o->ending && (got_signal || atomic_load(&o->end))) {
+      o->ending = 1;
+      o->cmd_pending = 0;
       end_start = now;
+      zero_due = 1; /* zero thrust as soon as the gap allows, not at the next keep-alive */
     }
-    crtp_rpyt sp = zero;
-    int send_now = 0;
-    if (!ending && o->flying) {
+    if (o->ending && now - end_start >= o->p.zero_thrust_s) {
+      pthread_mutex_unlock(&o->mu);
+      break;
+    }
+    const crtp_rpyt *sp = &zero;
+    if (!o->ending && o->flying) {
       if (now - o->cmd_wall > o->p.watchdog_s) {
-        if (!tripped) o->n.watchdog_trips++; /* the run stopped stepping: zero thrust */
+        if (!tripped) { /* the run stopped stepping: zero thrust */
+          o->n.watchdog_trips++;
+          zero_due = 1;
+        }
         tripped = 1;
+        o->cmd_pending = 0;
       } else {
         tripped = 0;
-        sp = o->cmd;
+        sp = &o->cmd;
       }
-      send_now = o->cmd_new;
-      o->cmd_new = 0;
+    }
+    double since = now - o->last_send_wall;
+    if (o->cmd_pending) {
+      if (since >= o->min_gap_s) o->n.sent_deferred++;
+      send_new_locked(o, now);
+    } else if (since >= o->stream_period_s || (zero_due && since >= o->min_gap_s)) {
+      send_locked(o, sp, now); /* the keep-alive, or the first zero thrust */
+      zero_due = 0;
     }
     pthread_mutex_unlock(&o->mu);
-    if (ending && now - end_start >= o->p.zero_thrust_s) break;
-    if (send_now || now >= next_send) {
-      crtp_rpyt_encode(&pk, ending ? &zero : &sp);
-      send_or_count(o, &pk);
-      next_send = now + period_s;
-    }
   }
   crtp_stop_encode(&pk);
   for (int i = 0; i < STOP_COPIES; i++) {
-    send_or_count(o, &pk);
+    pthread_mutex_lock(&o->mu);
+    if (o->link.send(&o->link, &pk) == 0) o->n.sent++;
+    pthread_mutex_unlock(&o->mu);
     struct timespec ts = {0, 10 * 1000 * 1000};
     nanosleep(&ts, NULL);
   }
@@ -206,11 +257,23 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
     o->n.clamped_fields += (uint64_t)changed;
   }
   if (fabs(sp->rpy_deg[2]) > 0.1) o->n.yaw_ignored++;
+  /* wall time of the Setpoint's stamp: for the age of what is sent (s per base tick from the
+   * task's own period; unknown at tick 0) */
+  double tick_s = ctx->tick > 0 ? ctx->dt_s * (double)ctx->index / (double)ctx->tick : 0;
+  double stamp_of_sp = tick_s > 0 ? o->t0_wall + (double)sp->tick * tick_s : now;
+  if (tick_s > 0 && sp->tick != o->last_sp_tick) /* a new Setpoint: how long it waited */
+    age_add(&o->pickup, (double)(ctx->tick - sp->tick) * tick_s);
+  o->last_sp_tick = sp->tick;
   pthread_mutex_lock(&o->mu);
   o->cmd = cmd;
-  o->cmd_new = 1;
   o->cmd_wall = now;
   o->flying = 1;
+  if (!same_rpyt(&cmd, &o->last_sent)) { /* a new setpoint: on the link now, not at the stream */
+    o->cmd_pending = 1;
+    o->cmd_stamp_wall = stamp_of_sp;
+    if (!o->ending && now - o->last_send_wall >= o->min_gap_s) o->n.sent_new++;
+    send_new_locked(o, now);
+  }
   pthread_mutex_unlock(&o->mu);
   /* the outputs are stamped one period ahead: what has arrived by the wall-clock time of that
    * stamp is the pose at it */
@@ -221,6 +284,10 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
     sleep_until(stamp_wall);
   crtp_pose pose;
   if (fresh_pose(o, &pose, ctx->tick, err, errlen) != 0) return -1;
+  pthread_mutex_lock(&o->mu);
+  double position_wall = o->position_wall;
+  pthread_mutex_unlock(&o->mu);
+  age_add(&o->pose_age, stamp_wall - position_wall);
   fill_outputs(&pose, out[0], out[1]);
   return 0;
 }
@@ -229,16 +296,26 @@ static void print_counts(crtp_object *o, const char *name) {
   pthread_mutex_lock(&o->mu);
   crtp_counts n = o->n;
   crtp_session s = o->session;
+  crtp_age sp_age = o->setpoint_age;
   pthread_mutex_unlock(&o->mu);
   fprintf(stderr,
-          ME " (%s -> %s): %" PRIu64 " steps, %" PRIu64 " packets sent; setpoints clamped %" PRIu64
-             " (%" PRIu64 " fields), yaw set points not sent %" PRIu64
-             ", watchdog zero-thrust %" PRIu64 "; log data %" PRIu64 " (bad %" PRIu64
-             "), other packets %" PRIu64 ", malformed %lu; steps late %" PRIu64
-             ", behind the wall clock at most %.1f ms\n",
-          name, o->link.uri, n.steps, n.sent, n.clamped_steps, n.clamped_fields, n.yaw_ignored,
-          n.watchdog_trips, s.pose.packets, s.bad_data, s.other_packets, o->link.malformed,
-          n.late_steps, 1e3 * n.behind_max_s);
+          ME " (%s -> %s): %" PRIu64 " steps, %" PRIu64 " packets sent (%" PRIu64
+             " new setpoints at once, %" PRIu64 " after the %.1f ms gap)"
+             "; setpoints clamped %" PRIu64 " (%" PRIu64
+             " fields), yaw set points not sent %" PRIu64 ", watchdog zero-thrust %" PRIu64
+             "; log data %" PRIu64 " (bad %" PRIu64 "), other packets %" PRIu64
+             ", malformed %lu; steps late %" PRIu64 ", behind the wall clock at most %.1f ms\n",
+          name, o->link.uri, n.steps, n.sent, n.sent_new, n.sent_deferred, 1e3 * o->min_gap_s,
+          n.clamped_steps, n.clamped_fields, n.yaw_ignored, n.watchdog_trips, s.pose.packets,
+          s.bad_data, s.other_packets, o->link.malformed, n.late_steps, 1e3 * n.behind_max_s);
+  /* where the loop's delay is: the Crazyflie's log period, the task's grid, the link */
+  fprintf(stderr,
+          ME
+          " (%s): latency: position log data %.2f ms old at the stamp it is published with "
+          "(mean; max %.2f); a new Setpoint taken %.2f ms after its stamp (simulated; max %.2f); "
+          "a new setpoint sent %.2f ms after its stamp's wall time (mean; max %.2f)\n",
+          name, age_mean_ms(&o->pose_age), 1e3 * o->pose_age.max_s, age_mean_ms(&o->pickup),
+          1e3 * o->pickup.max_s, age_mean_ms(&sp_age), 1e3 * sp_age.max_s);
 }
 
 static void usage(void) {
@@ -298,6 +375,14 @@ int main(int argc, char **argv) {
              run.vehicles, run.realtime);
     goto fail;
   }
+  if (!(o->p.stream_hz > 0) || !(o->p.max_send_hz >= o->p.stream_hz)) {
+    snprintf(err, sizeof err,
+             "crtp.stream_hz must be positive and at most crtp.max_send_hz (got %g and %g)",
+             o->p.stream_hz, o->p.max_send_hz);
+    goto fail;
+  }
+  o->stream_period_s = 1.0 / o->p.stream_hz;
+  o->min_gap_s = 1.0 / o->p.max_send_hz;
   o->limits = (crtp_rpyt_limits){o->p.max_tilt_deg, o->p.max_yaw_rate_dps, o->p.thrust_max};
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);

@@ -4,7 +4,17 @@
 
 #define P(field, key, def, help) CFS_PARAM_D(crtp_params, field, key, def, help)
 static const cfs_param_def defs[] = {
-    P(rate_hz, "crtp.rate_hz", 100, "legacy setpoints out and pose published at this rate, Hz"),
+    /* 400 Hz: the trajectory's 48 Hz setpoints are taken within 2.5 ms and the base clock
+     * stays LCM(400, 48, 240) = 1200 Hz, that of the white-box run */
+    P(rate_hz, "crtp.rate_hz", 400,
+      "setpoints taken (a new one sent at once) and pose published at this rate, Hz"),
+    /* the supervisor levels out a setpoint older than 0.5 s (cf2-firmware.md 4.2): a stream at
+     * 50-100 Hz as a ground station sends (11, item 8) */
+    P(stream_hz, "crtp.stream_hz", 100, "the current setpoint is resent at this rate, Hz"),
+    /* a Crazyradio link polls with null packets about this often anyway (cf2-firmware.md 11.1):
+     * a cap for bursts; 1 ms keeps a new setpoint right after a keep-alive from waiting long */
+    P(max_send_hz, "crtp.max_send_hz", 1000,
+      "no two setpoint packets closer than 1/this (a new setpoint sooner waits), Hz"),
     P(log_period_ms, "crtp.log_period_ms", 10, "period of the pose and attitude log blocks, ms"),
     /* rLimit = pLimit = 20 deg: the firmware's own attitude limit (cf2-firmware.md 6.4) */
     P(max_tilt_deg, "crtp.max_tilt_deg", 20, "largest |roll| and |pitch| sent, deg (clamped)"),

@@ -6,7 +6,9 @@
 #include "cfs_param.h"
 
 typedef struct {
-  double rate_hz;           /* setpoints out, pose in: one task at this rate */
+  double rate_hz;           /* setpoints taken, pose published: one task at this rate */
+  double stream_hz;         /* the setpoint resent at least this often (firmware keep-alive) */
+  double max_send_hz;       /* no two packets closer than 1 / this */
   double log_period_ms;     /* period of the log blocks the Crazyflie streams */
   double max_tilt_deg;      /* |roll|, |pitch| of a setpoint sent */
   double max_yaw_rate_dps;  /* |yaw rate| of a setpoint sent */

@@ -62,6 +62,21 @@ typedef struct {
       resumed_after_zero;
 } fake_counts;
 
+/* A mean and a maximum of delays, s. */
+typedef struct {
+  double sum_s, max_s;
+  uint64_t n;
+} fake_age;
+
+static void age_add(fake_age *a, double age_s) {
+  a->sum_s += age_s;
+  if (age_s > a->max_s) a->max_s = age_s;
+  a->n++;
+}
+static double age_mean_ms(const fake_age *a) {
+  return a->n ? 1e3 * a->sum_s / (double)a->n : 0;
+}
+
 typedef struct {
   int fd;
   gw_udp_addr listen;
@@ -85,6 +100,8 @@ typedef struct {
   double vars[CRTP_N_VARS];
   int over;
   fake_counts n;
+  fake_age behind;  /* the bridge's step after its model time on the wall clock (pacing) */
+  fake_age log_age; /* log data sent after the wall time of the model step it is of */
 } fakecf;
 
 static volatile sig_atomic_t got_signal;
@@ -426,9 +443,12 @@ static void serve(fakecf *f, double wait_s) {
   }
 }
 
-static void send_due_blocks(fakecf *f) {
+/* The blocks due by now, with the variables of the model step just taken, stamped with that
+ * step's time on the firmware's clock (ms since it started): data_wall, the wall-clock time the
+ * data is of (now on the pad). */
+static void send_due_blocks(fakecf *f, double data_wall) {
   double now = cfs_now_s();
-  uint32_t ms = (uint32_t)lrint((now - f->start_wall) * 1e3) & 0xFFFFFF;
+  uint32_t ms = (uint32_t)lrint((data_wall - f->start_wall) * 1e3) & 0xFFFFFF;
   for (int id = 0; id < MAX_BLOCKS; id++) {
     fake_block *b = &f->block[id];
     if (!b->used || !b->started || now < b->next_due) continue;
@@ -446,6 +466,7 @@ static void send_due_blocks(fakecf *f) {
     crtp_packet_init(&r, CRTP_PORT_LOG, CRTP_CH_LOG_DATA, d, at);
     reply(f, &r);
     f->n.log_sent++;
+    if (f->flying) age_add(&f->log_age, now - data_wall);
   }
 }
 
@@ -481,13 +502,18 @@ static int bridge_step(void *self, const cfs_step_ctx *ctx, const void *const *i
   if (!f->flying) { /* on the pad (at the start position): serve until the first thrust */
     while (!f->flying && !f->stopped && !got_signal) {
       serve(f, 0.001);
-      send_due_blocks(f);
+      send_due_blocks(f, cfs_now_s());
     }
     f->t0_wall = cfs_now_s() - (double)ctx->tick / (double)f->base_rate_hz;
   } else {
-    sleep_until(f->t0_wall + (double)ctx->tick / (double)f->base_rate_hz);
+    /* this step's model time on the wall clock: the log data of it goes out then, and what
+     * arrived by then is the setpoint the controller takes at this tick (it runs after the
+     * bridge, data order); nothing is held back longer */
+    double tick_wall = f->t0_wall + (double)ctx->tick / (double)f->base_rate_hz;
+    sleep_until(tick_wall);
+    age_add(&f->behind, cfs_now_s() - tick_wall);
     serve(f, 0);
-    send_due_blocks(f);
+    send_due_blocks(f, tick_wall);
   }
   double now = cfs_now_s(), age = now - f->last_setpoint_wall;
   if (f->flying && !f->stopped && !f->locked_by_supervisor && age > LOCK_S) {
@@ -638,6 +664,11 @@ int main(int argc, char **argv) {
           got_signal ? "signal" : (f->stopped ? "stop setpoint" : "supervisor lock"), f->n.packets,
           f->n.setpoints, f->n.clamped, f->n.log_sent, f->n.malformed, f->n.unsupported,
           f->n.resumed_after_zero, f->n.after_stop_thrust);
+  fprintf(stderr,
+          ME ": pacing: a model step ran %.3f ms after its wall-clock time (mean; max %.2f); log "
+             "data sent %.3f ms after the model step it is of (mean; max %.2f)\n",
+          age_mean_ms(&f->behind), 1e3 * f->behind.max_s, age_mean_ms(&f->log_age),
+          1e3 * f->log_age.max_s);
   err[0] = '\0';
 out:
   if (err[0]) fprintf(stderr, ME ": %s\n", err);
