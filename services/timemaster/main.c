@@ -341,6 +341,7 @@ static int phase_register(master *M) {
  * of at most MAX_BASE_RATE_HZ (a tick of 1 us) is a multiple of it and of the others: 239 Hz
  * beside 240 Hz would need 57360 Hz and is accepted; 999983 Hz beside 240 Hz is not. */
 #define MAX_BASE_RATE_HZ 1000000u
+#define REALTIME_WINDOW_S 0.32 /* least lockstep window of a paced run (32 periods of 100 Hz) */
 
 /* LCM of the run's rates, leaving out member `skip` (-1: none); 0 above MAX_BASE_RATE_HZ. */
 static uint64_t rates_lcm(const master *M, int skip) {
@@ -392,6 +393,11 @@ static int plan(master *M) {
   M->base_rate = (uint32_t)base;
   M->end_tick = cfs_run_end_tick(&M->run, M->base_rate);
   M->window = M->run.window * (int64_t)(M->base_rate / fastest);
+  /* In real time the wall clock bounds everyone's lead; the window only has to ride out lags.
+   * One shorter than a participant's start-up lag (~0.2 s measured) stalls the whole run while
+   * a real vehicle flies on (object crazyflie, 400 Hz: 32 periods are 80 ms). */
+  int64_t realtime_floor = (int64_t)(REALTIME_WINDOW_S * M->base_rate);
+  if (M->run.realtime > 0 && M->window < realtime_floor) M->window = realtime_floor;
   cfs_start_info *s = &M->start;
   memset(s, 0, sizeof *s);
   for (int i = 0; i < M->lineup.n; i++) {
