@@ -42,7 +42,7 @@
 typedef struct {
   uint64_t steps, clamped_steps, clamped_fields, yaw_ignored, watchdog_trips, late_steps;
   uint64_t sent, sent_new, sent_deferred; /* all packets; new setpoints at once; after a wait */
-  double behind_max_s;
+  double behind_max_s, behind_max_at_s;   /* and the simulated time of that step */
 } crtp_counts;
 
 /* How old what crosses the link is: a mean and a maximum, s. */
@@ -246,7 +246,10 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
     o->t0_wall = now - sim_s;
   }
   double behind = now - (o->t0_wall + sim_s);
-  if (behind > o->n.behind_max_s) o->n.behind_max_s = behind;
+  if (behind > o->n.behind_max_s) {
+    o->n.behind_max_s = behind;
+    o->n.behind_max_at_s = sim_s;
+  }
   /* the legacy packet's yaw is a rate in the firmware's default mode: the heading is held */
   crtp_rpyt cmd;
   int changed =
@@ -304,10 +307,12 @@ static void print_counts(crtp_object *o, const char *name) {
              "; setpoints clamped %" PRIu64 " (%" PRIu64
              " fields), yaw set points not sent %" PRIu64 ", watchdog zero-thrust %" PRIu64
              "; log data %" PRIu64 " (bad %" PRIu64 "), other packets %" PRIu64
-             ", malformed %lu; steps late %" PRIu64 ", behind the wall clock at most %.1f ms\n",
+             ", malformed %lu; steps late %" PRIu64
+             ", behind the wall clock at most %.1f ms (at %.3f s)\n",
           name, o->link.uri, n.steps, n.sent, n.sent_new, n.sent_deferred, 1e3 * o->min_gap_s,
           n.clamped_steps, n.clamped_fields, n.yaw_ignored, n.watchdog_trips, s.pose.packets,
-          s.bad_data, s.other_packets, o->link.malformed, n.late_steps, 1e3 * n.behind_max_s);
+          s.bad_data, s.other_packets, o->link.malformed, n.late_steps, 1e3 * n.behind_max_s,
+          n.behind_max_at_s);
   /* where the loop's delay is: the Crazyflie's log period, the task's grid, the link */
   fprintf(stderr,
           ME

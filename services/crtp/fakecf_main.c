@@ -83,6 +83,7 @@ typedef struct {
   struct sockaddr_in peer;
   int have_peer;
   int refuse_log;
+  double log_period_ms; /* > 0: every block at this period, whatever the host asked */
   FILE *events;
   double start_wall;
   /* log and param TOCs */
@@ -282,6 +283,7 @@ static void on_log_control(fakecf *f, const crtp_packet *q) {
     }
     double ms =
         cmd == CRTP_LOG_START ? 10.0 * q->data[2] : (double)(q->data[2] | (q->data[3] << 8));
+    if (f->log_period_ms > 0) ms = f->log_period_ms; /* --log-period-ms: a measurement aid */
     b->period_s = (ms < 1 ? 1 : ms) * 1e-3;
     b->next_due = cfs_now_s();
     b->started = 1;
@@ -541,19 +543,26 @@ static void usage(void) {
   fprintf(stderr,
           "usage: " ME " --listen udp://A.B.C.D:PORT --scenario NAME|FILE [--set key=value]...\n"
           "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
+          "                    [--log-period-ms MS]\n"
           "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
-          "  time; one flight, ended by the stop setpoint. --refuse-log refuses log blocks.\n");
+          "  time; one flight, ended by the stop setpoint. --refuse-log refuses log blocks.\n"
+          "  --log-period-ms streams every log block at MS whatever the host asked (cflib's\n"
+          "  START is in 10 ms units): to measure what the 10 ms log period costs the loop.\n");
 }
 
 int main(int argc, char **argv) {
   const char *scenario = NULL, *listen = NULL, *events = NULL, *sets[64];
   int n_sets = 0, c, refuse_log = 0;
-  double max_seconds = 3600;
-  static const struct option opts[] = {
-      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
-      {"listen", required_argument, 0, 'l'},   {"events", required_argument, 0, 'e'},
-      {"refuse-log", no_argument, 0, 'r'},     {"max-seconds", required_argument, 0, 'm'},
-      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+  double max_seconds = 3600, log_period_ms = 0;
+  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
+                                       {"set", required_argument, 0, 'S'},
+                                       {"listen", required_argument, 0, 'l'},
+                                       {"events", required_argument, 0, 'e'},
+                                       {"refuse-log", no_argument, 0, 'r'},
+                                       {"max-seconds", required_argument, 0, 'm'},
+                                       {"log-period-ms", required_argument, 0, 'p'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if (c == 's')
       scenario = optarg;
@@ -565,6 +574,8 @@ int main(int argc, char **argv) {
       refuse_log = 1;
     else if (c == 'm')
       max_seconds = strtod(optarg, NULL);
+    else if (c == 'p')
+      log_period_ms = strtod(optarg, NULL);
     else if (c == 'S' && n_sets < 64)
       sets[n_sets++] = optarg;
     else {
@@ -572,7 +583,8 @@ int main(int argc, char **argv) {
       return c == 'h' ? CFS_EXIT_OK : CFS_EXIT_USAGE;
     }
   }
-  if (!scenario || !listen || optind != argc || !(max_seconds > 0)) {
+  if (!scenario || !listen || optind != argc || !(max_seconds > 0) ||
+      !(log_period_ms >= 0 && log_period_ms <= 2550)) {
     usage();
     return CFS_EXIT_USAGE;
   }
@@ -587,6 +599,7 @@ int main(int argc, char **argv) {
   f->fd = -1;
   f->thrust_locked = 1;
   f->refuse_log = refuse_log;
+  f->log_period_ms = log_period_ms;
   f->start_wall = cfs_now_s();
   static const char *const roles[] = {"physics", "controller", "sensors", "estimator"};
   enum { N_MODEL = 4 };
