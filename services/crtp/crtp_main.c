@@ -414,7 +414,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, ME " (%s): gain %s = %.9g\n", name, o->session.gain_name[i],
             o->session.gain[i]);
   o->pose = o->session.pose;
-  o->pose_wall = cfs_now_s();
+  o->pose_wall = o->position_wall = cfs_now_s();
   if (got_signal) {
     snprintf(err, sizeof err, "interrupted while connecting (signal %d)", (int)got_signal);
     rc = 128 + got_signal;
