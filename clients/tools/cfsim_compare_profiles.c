@@ -145,14 +145,6 @@ static int parse_options(int argc, char **argv, profiles_options *opt) {
 
 /* ---- running ------------------------------------------------------------------------------ */
 
-static void on_run_done(const validate_job *job, void *context) {
-  (void)context;
-  if (job->state == VALIDATE_JOB_OK)
-    fprintf(stderr, ME ": done    %-24s %7.1f s\n", job->name, job->wall_s);
-  else
-    fprintf(stderr, ME ": FAILED  %-24s %7.1f s  %s\n", job->name, job->wall_s, job->reason);
-}
-
 /* Sets up runs[0..n) and their jobs. Returns 0, or -1 (message printed). */
 static int prepare_run(const profiles_options *opt, const char *launcher, profiles_run *run,
                        validate_job *job) {
@@ -498,7 +490,8 @@ int main(int argc, char **argv) {
   fprintf(stderr, ME ": %d runs (--fused), %d at a time, into %s/runs\n", n_runs, opt.jobs,
           opt.out_dir);
   int signal_number = 0;
-  if (validate_runner_run(jobs, (size_t)n_runs, opt.jobs, on_run_done, NULL, &signal_number) != 0) {
+  if (validate_runner_run(jobs, (size_t)n_runs, opt.jobs, validate_runner_report, ME,
+                          &signal_number) != 0) {
     fprintf(stderr, ME ": interrupted by signal %d\n", signal_number);
     return 128 + signal_number;
   }

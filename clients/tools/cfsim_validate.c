@@ -118,14 +118,6 @@ typedef struct {
   char set[64];
 } run_paths;
 
-static void on_run_done(const validate_job *job, void *context) {
-  (void)context;
-  if (job->state == VALIDATE_JOB_OK)
-    fprintf(stderr, ME ": done    %-24s %7.1f s\n", job->name, job->wall_s);
-  else
-    fprintf(stderr, ME ": FAILED  %-24s %7.1f s  %s\n", job->name, job->wall_s, job->reason);
-}
-
 /* Runs every run; 0 when all completed, 1 when some failed, -1 when interrupted (*signal). */
 static int run_all(const validate_options *opt, const char *launcher, validate_job *jobs,
                    run_paths *paths, double *wall_s, int *signal_number) {
@@ -167,7 +159,8 @@ static int run_all(const validate_options *opt, const char *launcher, validate_j
   }
   fprintf(stderr, ME ": %d runs, %d at a time, into %s/runs\n", RUN_COUNT, opt->jobs, opt->out_dir);
   const double start = validate_runner_now_s();
-  int rc = validate_runner_run(jobs, RUN_COUNT, opt->jobs, on_run_done, NULL, signal_number);
+  int rc =
+      validate_runner_run(jobs, RUN_COUNT, opt->jobs, validate_runner_report, ME, signal_number);
   *wall_s = validate_runner_now_s() - start;
   if (rc != 0) return -1;
   for (int r = 0; r < RUN_COUNT; r++)

@@ -207,3 +207,12 @@ int validate_runner_sibling(const char *program, char *path, size_t size) {
   if (snprintf(path, size, "%s/%s", self, program) >= (int)size) return -1;
   return access(path, X_OK);
 }
+
+void validate_runner_report(const validate_job *job, void *context) {
+  const char *program = context;
+  if (job->state == VALIDATE_JOB_OK)
+    fprintf(stderr, "%s: done    %-24s %7.1f s\n", program, job->name, job->wall_s);
+  else
+    fprintf(stderr, "%s: FAILED  %-24s %7.1f s  %s\n", program, job->name, job->wall_s,
+            job->reason);
+}

@@ -34,6 +34,9 @@ typedef struct {
 
 /* Called in the parent each time a job has ended (ok or failed). */
 typedef void (*validate_runner_done_fn)(const validate_job *job, void *context);
+/* A done function that prints "PROGRAM: done NAME 1.2 s" or "... FAILED ... reason" to stderr;
+ * context is the program's name (const char *). */
+void validate_runner_report(const validate_job *job, void *context);
 
 /* Runs the jobs in array order, at most max_parallel at once. Returns 0 when every job ran (each
  * job's state says how it ended), or -1 when a signal stopped the run early (interrupted gets

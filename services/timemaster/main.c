@@ -531,7 +531,6 @@ static int publish_reset(master *M, const cfs_episode *e, uint64_t digest) {
 
 /* Wait until every participant is ready for the next episode (or, finishing, done). */
 static int await_reset(master *M) {
-  const int phase = 1;
   double deadline = cfs_now_s() + M->run.stall_timeout_s;
   for (;;) {
     int rc = drain_registrations(M);
@@ -539,7 +538,7 @@ static int await_reset(master *M) {
     drain_progress(M);
     int all = 1;
     for (int i = 0; i < M->lineup.n; i++)
-      all &= M->m[i].reset_phase >= phase;
+      all &= M->m[i].reset_phase >= 1;
     if (all) return 0;
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;
@@ -547,7 +546,7 @@ static int await_reset(master *M) {
       char list[512] = "";
       size_t used = 0;
       for (int i = 0; i < M->lineup.n && used < sizeof list; i++)
-        if (M->m[i].reset_phase < phase)
+        if (M->m[i].reset_phase < 1)
           used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", used ? ", " : "",
                                    M->lineup.e[i].name);
       return fail(M, "", M->horizon, "reset to episode %u: not done within %.1f s: %s",
