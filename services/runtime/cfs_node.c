@@ -122,8 +122,8 @@ static int endpoint_fail(const cfs_node *n, char *err, size_t errlen, const char
   return -1;
 }
 
-/* While the participant is created, Cyclone's log messages pass through here: errors are kept
- * (the first one says why, e.g. a refused certificate), the rest go to stderr as usual, except
+/* While the participant is created, Cyclone's log messages pass through here: all go to stderr
+ * as usual and the first error is kept (it says why, e.g. a refused certificate), except
  * "Remote secure participant ... not allowed": under DDS Security, Cyclone receives before the
  * local participant exists and drops the announcements of that moment, with this warning; the
  * next announcement matches (qos/secure/README.md). Once the participant exists, the warning
@@ -134,15 +134,14 @@ typedef struct {
 
 static void capture_error(void *arg, const dds_log_data_t *d) {
   dds_error_capture *c = arg;
-  if (!(d->priority & (DDS_LC_ERROR | DDS_LC_FATAL))) {
-    char text[256]; /* the message has a size, not necessarily a terminating NUL */
-    snprintf(text, sizeof text, "%.*s", (int)d->size, d->message);
-    if (strstr(text, "Remote secure participant ") && strstr(text, " not allowed")) return;
-    fprintf(stderr, "%.*s%s", (int)d->size, d->message,
-            d->size && d->message[d->size - 1] == '\n' ? "" : "\n");
-    return;
-  }
-  if (c->first_error[0]) return;
+  char text[256]; /* the message has a size, not necessarily a terminating NUL */
+  snprintf(text, sizeof text, "%.*s", (int)d->size, d->message);
+  int error = (d->priority & (DDS_LC_ERROR | DDS_LC_FATAL)) != 0;
+  if (!error && strstr(text, "Remote secure participant ") && strstr(text, " not allowed")) return;
+  /* everything else still reaches stderr as Cyclone would print it ("unknown address", ...) */
+  fprintf(stderr, "%.*s%s", (int)d->size, d->message,
+          d->size && d->message[d->size - 1] == '\n' ? "" : "\n");
+  if (!error || c->first_error[0]) return;
   snprintf(c->first_error, sizeof c->first_error, "%.*s", (int)d->size, d->message);
   for (char *p = c->first_error; *p; p++)
     if (*p == '\n') *p = ' ';
