@@ -5,7 +5,7 @@
 #    thrust after it;
 #  - SIGTERM to the launcher mid-flight: the same;
 #  - refusals with a clear error and a non-zero exit: nobody on the Crazyflie's port (within the
-#    connect timeout), log blocks refused, a radio URI (no Crazyradio driver in this build), and
+#    connect timeout), log blocks refused, a radio URI with no Crazyradio plugged in, and
 #    object crazyflie without real time.
 # The 200 ms are measured from a wall-clock stamp taken just before the signal is sent, to the
 # fakecf's CLOCK_REALTIME stamp of the first zero-thrust setpoint: an upper bound of the delay.
@@ -99,7 +99,9 @@ case_radio() {
   "$BIN/cfsim-crtp" --scenario paper/lemniscate --set object=crazyflie --set run.realtime=1 \
     --set run.crazyflie_uri=radio://0/80/2M/E7E7E7E7E7 >"$WORK/crtp.log" 2>&1 || rc=$?
   [ "$rc" -eq 1 ] || fail_show "cfsim-crtp exited $rc, not 1, for a radio URI"
-  expect_in "$WORK/crtp.log" "'radio://0/80/2M/E7E7E7E7E7': radio links not supported in this build"
+  # this machine has no Crazyradio (a build without libusb would say so instead)
+  grep -qE "no Crazyradio 0 \(found 0 with USB id 1915:7777\)|this build has no libusb" \
+    "$WORK/crtp.log" || fail_show "no clear error for a radio URI without a Crazyradio"
 }
 
 case_not_realtime() {
