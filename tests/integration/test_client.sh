@@ -4,7 +4,7 @@
 #  - a reset returns exactly the initial observation, and an episode with the same seed and
 #    settings repeats the first one bit for bit (observations and log samples);
 #  - new settings (physics.mass) change the episode; the log marks every episode boundary;
-#  - C and Python give byte-identical observations;
+#  - C and Python give byte-identical observations; so do another exec mode and window;
 #  - a NaN action is refused with a clear error, nothing is sent, and the run goes on.
 . "$(dirname "$0")/lib.sh"
 export CFSIM_CLIENT_LIB="$BIN/../lib/libcfsim-client.so"
@@ -17,9 +17,11 @@ actions() { # 30 deterministic, varied actions
 { echo reset; actions; echo reset; actions; echo "reset seed=9 physics.mass=0.03"; actions; } \
   >"$WORK/script"
 
-run_c() { # run_c DIR < script
-  track_pid_file "$1/pids"
-  "$BIN/cfsim-client-replay" --run-dir "$1" --set run.lease_s=1
+run_c() { # run_c DIR [--set K=V]... < script
+  local dir="$1"
+  shift
+  track_pid_file "$dir/pids"
+  "$BIN/cfsim-client-replay" --run-dir "$dir" --set run.lease_s=1 "$@"
 }
 run_c "$WORK/c" <"$WORK/script" >"$WORK/c.out" 2>"$WORK/c.err" || {
   cat "$WORK/c.err" "$WORK/c/launcher.log" >&2
@@ -45,6 +47,13 @@ awk '/^# episode/ { n++; next } { print > ("'"$WORK"'/log-ep" n+0) }' "$WORK/c.d
 cmp "$WORK/log-ep0" "$WORK/log-ep1" || fail "log samples of episode 1 differ from episode 0's"
 [ -s "$WORK/log-ep0" ] || fail "no samples logged for episode 0"
 echo "log: $(wc -l <"$WORK/log-ep0") samples per episode, episodes 0 and 1 identical"
+
+# the same episodes stepped another way (blocking waitset loop, strict window 1): same bytes
+run_c "$WORK/w" --set run.exec=waitset --set run.window=1 <"$WORK/script" >"$WORK/w.out" \
+  2>"$WORK/w.err" || { cat "$WORK/w.err" >&2; fail "waitset/window 1 run failed"; }
+cmp "$WORK/c.out" "$WORK/w.out" || fail "observations depend on the exec mode or window"
+cmp "$WORK/c/run.cbor" "$WORK/w/run.cbor" || fail "the episode log depends on the exec mode or window"
+echo "episodes: identical with run.exec=waitset and run.window=1"
 
 track_pid_file "$WORK/py/pids"
 python3 "$PY" --run-dir "$WORK/py" --set run.lease_s=1 <"$WORK/script" >"$WORK/py.out" \
