@@ -62,7 +62,8 @@ typedef struct {
   int64_t ticks_done;              /* ticks of the episodes before this one */
   uint32_t base_rate;
   int64_t end_tick, window, horizon;
-  double t_start;
+  double t_start;   /* the run's first grant (summary wall time) */
+  double t_episode; /* the current episode's first grant (real-time pacing) */
   cfs_start_info start;
   pthread_mutex_t live_lock; /* member lost flags and handles, shared with the listener */
   dds_entity_t r_other;      /* Start reader: sees another time-master's Start writer */
@@ -494,7 +495,7 @@ static int phase_ready(master *M) {
 
 static void show_progress(const master *M, int64_t tick, int final) {
   double sim = (double)tick / M->base_rate, total = (double)M->end_tick / M->base_rate;
-  double wall = cfs_now_s() - M->t_start;
+  double wall = cfs_now_s() - M->t_episode;
   int width = 30, filled = total > 0 ? (int)(width * sim / total) : width;
   char bar[64];
   for (int i = 0; i < width; i++)
@@ -586,10 +587,10 @@ static int change_episode(master *M, const cfs_episode *e, const char *who) {
   M->ticks_done += e->end_tick + 1;
   M->episode = e->episode;
   M->horizon = -1;
-  M->t_start = cfs_now_s();
+  M->t_episode = cfs_now_s();
   for (int i = 0; i < M->lineup.n; i++) {
     M->m[i].progress = -1;
-    M->m[i].progress_wall = M->t_start;
+    M->m[i].progress_wall = M->t_episode;
     M->m[i].reset_phase = 0;
   }
   return publish_grant(
@@ -640,7 +641,7 @@ static int take_request(master *M, cfs_episode *e, char *who, size_t wholen) {
 }
 
 static int phase_run(master *M) {
-  M->t_start = cfs_now_s();
+  M->t_start = M->t_episode = cfs_now_s();
   double last_bar = 0;
   for (int i = 0; i < M->lineup.n; i++) {
     M->m[i].progress = -1;
@@ -674,7 +675,7 @@ static int phase_run(master *M) {
     }
     /* pacing: never grant ticks whose wall-clock time has not come yet */
     int64_t paced = M->run.realtime > 0
-                        ? (int64_t)floor((now - M->t_start) * M->base_rate * M->run.realtime)
+                        ? (int64_t)floor((now - M->t_episode) * M->base_rate * M->run.realtime)
                         : -1;
     int64_t want = cfs_grant_horizon(M->horizon, minp, M->window, M->end_tick, paced);
     if (want > M->horizon && (rc = publish_grant(M, want))) return rc;
