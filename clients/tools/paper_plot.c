@@ -301,14 +301,20 @@ static void draw_waypoint_labels(const canvas *cv, const axes *a, const paper_pl
   }
 }
 
+/* A panel's plotting area inside its box: room for the tick labels left and below. */
+static axes panel_axes(double u, double left, double top, double width, double height) {
+  axes a = {
+      left + 90.0 * u, top + 40.0 * u, width - 120.0 * u, height - 115.0 * u, 0, 0, 0, 0, 0, 0};
+  return a;
+}
+
 /* Panel (a): x-z paths and vehicle bars. */
 static void draw_path_panel(const canvas *cv, const paper_plot_series *s,
                             const paper_plot_style *st, double left, double top, double width,
                             double height) {
   cairo_t *cr = cv->cr;
   const double u = cv->unit;
-  axes a = {
-      left + 90.0 * u, top + 40.0 * u, width - 120.0 * u, height - 115.0 * u, 0, 0, 0, 0, 0, 0};
+  axes a = panel_axes(u, left, top, width, height);
   double xlo = s->wb_x_m[0], xhi = xlo, zlo = s->wb_z_m[0], zhi = zlo;
   range_of(s->wb_x_m, s->n_rows, &xlo, &xhi);
   range_of(s->ode_x_m, s->n_rows, &xlo, &xhi);
@@ -359,8 +365,7 @@ static void draw_pitch_panel(const canvas *cv, const paper_plot_series *s,
                              double height) {
   cairo_t *cr = cv->cr;
   const double u = cv->unit;
-  axes a = {
-      left + 90.0 * u, top + 40.0 * u, width - 120.0 * u, height - 115.0 * u, 0, 0, 0, 0, 0, 0};
+  axes a = panel_axes(u, left, top, width, height);
   double tlo = s->time_s[0], thi = tlo, plo = s->wb_pitch_deg[0], phi = plo;
   range_of(s->time_s, s->n_rows, &tlo, &thi);
   range_of(s->wb_pitch_deg, s->n_rows, &plo, &phi);
@@ -402,8 +407,7 @@ static void draw_error_panel(const canvas *cv, const paper_plot_series *s,
                              double height) {
   cairo_t *cr = cv->cr;
   const double u = cv->unit;
-  axes a = {
-      left + 90.0 * u, top + 40.0 * u, width - 120.0 * u, height - 115.0 * u, 0, 0, 0, 0, 0, 0};
+  axes a = panel_axes(u, left, top, width, height);
   double tlo = s->time_s[0], thi = tlo, elo = 0.0, ehi = 0.0;
   range_of(s->time_s, s->n_rows, &tlo, &thi);
   for (size_t i = 0; i < s->n_rows; i++) {
