@@ -151,12 +151,15 @@ static int prepare_run(const profiles_options *opt, const char *launcher, profil
   const char *traj = trajectory_names[run->trajectory];
   snprintf(run->name, sizeof run->name, "%s-%s", traj, profile_names[run->profile]);
   snprintf(run->scenario, sizeof run->scenario, "paper/%s", traj);
-  if (snprintf(run->dir, sizeof run->dir, "%s/runs/%s", opt->out_dir, run->name) >=
-          (int)sizeof run->dir ||
-      snprintf(run->log, sizeof run->log, "%s/launch.log", run->dir) >= (int)sizeof run->log) {
+  /* built in locals: the compiler cannot tell that opt->out_dir does not point into run */
+  char dir[sizeof run->dir], log[sizeof run->log];
+  if (snprintf(dir, sizeof dir, "%s/runs/%s", opt->out_dir, run->name) >= (int)sizeof dir ||
+      snprintf(log, sizeof log, "%s/launch.log", dir) >= (int)sizeof log) {
     fprintf(stderr, ME ": output path too long: %s\n", opt->out_dir);
     return -1;
   }
+  memcpy(run->dir, dir, sizeof dir);
+  memcpy(run->log, log, sizeof log);
   if (validate_runner_mkdirs(run->dir) != 0) {
     fprintf(stderr, ME ": cannot create %s: %s\n", run->dir, strerror(errno));
     return -1;
