@@ -316,15 +316,33 @@ static int check_other_master(master *M) {
   return fail(M, "", -1, "another time-master (run %s) uses this discovery tag", who);
 }
 
+/* A Start writer besides ours has matched: another time-master, whose Start is on its way. */
+static int other_start_writer(master *M) {
+  dds_subscription_matched_status_t st;
+  return dds_get_subscription_matched_status(M->r_other, &st) == 0 && st.current_count > 1;
+}
+
 static int phase_register(master *M) {
   double deadline = cfs_now_s() + M->run.start_timeout_s;
   for (;;) {
-    int rc = drain_registrations(M);
+    /* another master first: anything else would make this one abort the other's run */
+    int rc = check_other_master(M);
     if (rc) return rc;
+    if ((rc = drain_registrations(M))) return rc;
     int all = 1;
     for (int i = 0; i < M->lineup.n; i++)
       all &= M->m[i].registered;
-    if (all) return 0;
+    if (all) {
+      /* a running run's registrations and Start arrive together: before taking its
+       * participants, give a matched foreign Start writer's sample time to arrive */
+      double settle = cfs_now_s() + 1.0;
+      while (other_start_writer(M) && cfs_now_s() < settle) {
+        if ((rc = check_other_master(M))) return rc;
+        wait_any(M, 0.01);
+      }
+      if ((rc = check_other_master(M))) return rc;
+      return 0;
+    }
     if (interrupted) return fail(M, "", -1, "interrupted");
     if (cfs_now_s() > deadline) {
       char list[512];
@@ -332,7 +350,8 @@ static int phase_register(master *M) {
       return fail(M, "", -1, "participant(s) never registered within %.1f s: %s",
                   M->run.start_timeout_s, list);
     }
-    if ((rc = check_liveliness(M, -1)) || (rc = check_other_master(M))) return rc;
+    /* no verdict on others' liveliness while another master's Start may be arriving */
+    if (!other_start_writer(M) && (rc = check_liveliness(M, -1))) return rc;
     wait_any(M, 0.05);
   }
 }
