@@ -61,9 +61,9 @@ duplicate_case() {
   sleep 0.1
   start chain_b "$BIN/cfsim-testchain" "${s[@]}" --name chain_b
   sleep 0.1
+  # chain_c and chain_d are left out: with them the lineup could be complete (and the run
+  # started, when a late duplicate is refused and the run goes on) before chain_b2 registers
   start chain_b2 "$BIN/cfsim-testchain" "${s[@]}" --name chain_b
-  start chain_c "$BIN/cfsim-testchain" "${s[@]}" --name chain_c
-  start chain_d "$BIN/cfsim-testchain" "${s[@]}" --name chain_d
   wait_gone "$PID_master" 10000 || fail_show "time-master still running after 10 s"
   local rc
   rc=$(exit_of "$PID_master")
