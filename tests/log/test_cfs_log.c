@@ -208,6 +208,76 @@ static void test_round_trip(void **state) {
 }
 
 /* A log in memory reads as from its file; the reader keeps its own copy of the bytes. */
+/* Episode items between samples: the reader tags each sample with its episode and gives the
+ * marker's seed, end tick and settings; an episode number out of sequence is corrupt. */
+static void write_episode_log(const char *path, const uint32_t *episodes, int n) {
+  char err[256];
+  cfs_log_header h = test_header();
+  cfs_log_writer *w = cfs_log_writer_open(path, &h, err, sizeof err);
+  assert_non_null(w);
+  cfs_log_sample s0 = make_sample(0);
+  assert_int_equal(cfs_log_write_sample(w, &s0), 0);
+  for (int k = 0; k < n; k++) {
+    cfs_log_episode e;
+    memset(&e, 0, sizeof e);
+    e.episode = episodes[k];
+    e.seed = 100 + episodes[k];
+    e.after_tick = 24 * (int64_t)k - 1;
+    e.n_settings = 2;
+    snprintf(e.settings[0], sizeof e.settings[0], "physics.mass=0.0%u", 27 + episodes[k]);
+    snprintf(e.settings[1], sizeof e.settings[1], "run.start_z=0.5");
+    assert_int_equal(cfs_log_write_episode(w, &e), 0);
+    cfs_log_sample s = make_sample(1);
+    assert_int_equal(cfs_log_write_sample(w, &s), 0);
+  }
+  cfs_log_trailer t = {.exit = "completed", .last_complete_tick = 24};
+  assert_int_equal(cfs_log_writer_close(w, &t, err, sizeof err), 0);
+}
+
+static void test_episodes(void **state) {
+  log_fixture *f = *state;
+  char err[256];
+  const uint32_t good[2] = {1, 2};
+  write_episode_log(fixture_path(f, "episodes.cbor"), good, 2);
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(f->path, &h, err, sizeof err);
+  assert_non_null(r);
+  cfs_log_sample s;
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 1);
+  assert_int_equal(s.episode, 0);
+  assert_int_equal(cfs_log_reader_episode(r)->episode, 0);
+  for (uint32_t k = 1; k <= 2; k++) {
+    assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 1);
+    assert_int_equal(s.episode, k);
+    assert_string_equal(s.topic, "setpoint");
+    const cfs_log_episode *e = cfs_log_reader_episode(r);
+    assert_int_equal(e->episode, k);
+    assert_int_equal(e->seed, 100 + k);
+    assert_int_equal(e->after_tick, 24 * (int64_t)(k - 1) - 1);
+    assert_int_equal(e->n_settings, 2);
+    char want[64];
+    snprintf(want, sizeof want, "physics.mass=0.0%u", 27 + k);
+    assert_string_equal(e->settings[0], want);
+    assert_string_equal(e->settings[1], "run.start_z=0.5");
+  }
+  assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 0);
+  /* episode items are not samples: the trailer counts the three samples */
+  assert_int_equal(cfs_log_reader_trailer(r)->samples, 3);
+  cfs_log_reader_close(r);
+
+  const uint32_t skipped[2] = {1, 3};
+  write_episode_log(fixture_path(f, "skipped.cbor"), skipped, 2);
+  r = cfs_log_reader_open(f->path, &h, err, sizeof err);
+  assert_non_null(r);
+  int rc;
+  while ((rc = cfs_log_reader_next(r, &s, err, sizeof err)) == 1)
+    ;
+  assert_int_equal(rc, -1);
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
+  assert_non_null(strstr(err, "episode 3 follows episode 1"));
+  cfs_log_reader_close(r);
+}
+
 static void test_open_memory(void **state) {
   log_fixture *f = *state;
   char path[128], err[256];
@@ -543,6 +613,7 @@ int main(void) {
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_trailer_count_mismatch, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_data_after_trailer, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_episodes, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_header_checks, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_writer_rejects_bad_samples, fixture_setup,
                                       fixture_teardown),

@@ -5,7 +5,8 @@ set(RUNTIME_TESTS
     test_param:cfsim_core
     test_lineup:cfsim_core
     test_scenario:cfsim_registry
-    test_scenario_write:cfsim_core)
+    test_scenario_write:cfsim_core
+    test_episode:cfsim_core)
 foreach(entry ${RUNTIME_TESTS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
