@@ -1047,20 +1047,29 @@ static void drop_held_samples(cfs_node *n) {
   }
 }
 
+/* One round of a reset wait: 1 when the run stopped, -1 with err on abort, on the deadline
+ * (waiting for `what`) or a failed waitset, else 0 after taking what arrived. */
+static int reset_wait_round(cfs_node *n, double deadline, const char *what, char *err,
+                            size_t errlen) {
+  if (check_run(n, err, errlen) != 0) return -1;
+  if (n->stopped) return 1;
+  if (cfs_now_s() > deadline) {
+    snprintf(err, errlen, "no %s within %.1f s", what, n->wait_timeout_s);
+    return -1;
+  }
+  if (pump(n, DDS_MSECS(100)) < 0) {
+    snprintf(err, errlen, "waitset failed");
+    return -1;
+  }
+  return 0;
+}
+
 int cfs_node_await_reset(cfs_node *n, char *err, size_t errlen) {
   double deadline = cfs_now_s() + n->wait_timeout_s;
   cfs_node_drain_control(n);
   while (n->reset_phase < 1) {
-    if (check_run(n, err, errlen) != 0) return -1;
-    if (n->stopped) return 1;
-    if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "no reset from the time-master within %.1f s", n->wait_timeout_s);
-      return -1;
-    }
-    if (pump(n, DDS_MSECS(100)) < 0) {
-      snprintf(err, errlen, "waitset failed");
-      return -1;
-    }
+    int rc = reset_wait_round(n, deadline, "reset from the time-master", err, errlen);
+    if (rc != 0) return rc;
   }
   return 0;
 }
@@ -1079,35 +1088,21 @@ int cfs_node_reset_quiesce(cfs_node *n, char *err, size_t errlen) {
     for (int i = 0; i < n->n_in && !missing; i++)
       if (n->in[i].end_marker != next) missing = n->in[i].topic;
     if (!missing) break;
-    if (check_run(n, err, errlen) != 0) return -1;
-    if (n->stopped) return 1;
-    if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "reset to episode %u: no end-of-episode marker on '%s' within %.1f s",
-               next, missing, n->wait_timeout_s);
-      return -1;
-    }
-    if (pump(n, DDS_MSECS(100)) < 0) {
-      snprintf(err, errlen, "waitset failed");
-      return -1;
-    }
+    char what[128];
+    snprintf(what, sizeof what, "end-of-episode marker on '%s' (reset to episode %u)", missing,
+             next);
+    int rc = reset_wait_round(n, deadline, what, err, errlen);
+    if (rc != 0) return rc;
   }
   /* what is held now is all of the old episode: nobody writes the new one before its grant */
   drop_held_samples(n);
   if (!n->reset.finish) return 0;
   /* the run ends after this episode: say so and wait for the Stop */
   if (publish_phase(n, next, 1, err, errlen) != 0) return -1;
-  while (!n->stopped) {
-    if (check_run(n, err, errlen) != 0) return -1;
-    if (cfs_now_s() > deadline) {
-      snprintf(err, errlen, "no Stop from the time-master within %.1f s", n->wait_timeout_s);
-      return -1;
-    }
-    if (pump(n, DDS_MSECS(100)) < 0) {
-      snprintf(err, errlen, "waitset failed");
-      return -1;
-    }
-  }
-  return 1;
+  int rc;
+  while ((rc = reset_wait_round(n, deadline, "Stop from the time-master", err, errlen)) == 0)
+    ;
+  return rc;
 }
 
 int cfs_node_reset_done(cfs_node *n, char *err, size_t errlen) {
