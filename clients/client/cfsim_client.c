@@ -41,7 +41,8 @@ struct cfsim_client {
   uint32_t episode;
   int64_t tick; /* tick of the observation last returned */
   int have_obs, done;
-  cfsim_State *states;
+  cfsim_State *states;       /* per vehicle: the last observation */
+  cfsim_Setpoint *setpoints; /* per vehicle: the step's actions as samples */
   char err[1024];
 };
 
@@ -183,7 +184,8 @@ static int join_run(cfsim_client *c, const cfsim_client_config *cfg) {
   uint32_t rate = cfg->rate_hz ? cfg->rate_hz : DEFAULT_RATE_HZ;
   c->n_vehicles = (int)c->run.vehicles;
   c->states = calloc((size_t)c->n_vehicles, sizeof *c->states);
-  if (!c->states) return fail(c, CFSIM_CLIENT_ERUN, "out of memory");
+  c->setpoints = calloc((size_t)c->n_vehicles, sizeof *c->setpoints);
+  if (!c->states || !c->setpoints) return fail(c, CFSIM_CLIENT_ERUN, "out of memory");
   cfs_node_config nc = {c->name, me->role, &c->run, cfs_scenario_digest(&c->sc), CFS_TYPE_HASH};
   cfs_start_info start;
   if (!(c->node = cfs_node_create(&nc, err, sizeof err)) ||
@@ -284,12 +286,8 @@ static int change_episode(cfsim_client *c, const cfsim_reset_options *o, int fin
     return fail(c, CFSIM_CLIENT_EINVAL, "reset: seed %llu is too large (at most 2^63 - 1)",
                 (unsigned long long)e.seed);
   /* refuse a bad setting here, with the reason, rather than have the time-master abort */
-  cfs_scenario esc;
-  if (cfs_episode_scenario(&c->sc, &e, &esc, err, sizeof err) != 0)
+  if (cfs_registry_check_episode(&c->sc, &e, NULL, err, sizeof err) != 0)
     return fail(c, CFSIM_CLIENT_EINVAL, "reset: %s", err);
-  int bad = cfs_registry_check(&esc, err, sizeof err);
-  cfs_scenario_free(&esc);
-  if (bad) return fail(c, CFSIM_CLIENT_EINVAL, "reset: %s", err);
 
   if (cfs_node_request_episode(c->node, &e, err, sizeof err) != 0 ||
       cfs_node_await_reset(c->node, err, sizeof err) != 0)
@@ -330,19 +328,16 @@ int cfsim_client_step(cfsim_client *c, const cfsim_action *actions, cfsim_observ
   char err[1024], why[200];
   /* check every action before sending any: a refused step leaves the run untouched */
   for (int v = 0; v < c->n_vehicles; v++) {
-    cfsim_Setpoint sp = {(uint32_t)v, c->tick, {0}, actions[v].thrust_pwm, {0}};
-    memcpy(sp.rpy_deg, actions[v].rpy_deg, sizeof sp.rpy_deg);
-    memcpy(sp.target_pos_m, actions[v].target_pos_m, sizeof sp.target_pos_m);
-    if (cfs_sample_check(t, &sp, why, sizeof why) != 0)
+    cfsim_Setpoint *sp = &c->setpoints[v];
+    *sp = (cfsim_Setpoint){(uint32_t)v, c->tick, {0}, actions[v].thrust_pwm, {0}};
+    memcpy(sp->rpy_deg, actions[v].rpy_deg, sizeof sp->rpy_deg);
+    memcpy(sp->target_pos_m, actions[v].target_pos_m, sizeof sp->target_pos_m);
+    if (cfs_sample_check(t, sp, why, sizeof why) != 0)
       return fail(c, CFSIM_CLIENT_EINVAL, "action for vehicle %d: %s (nothing sent)", v, why);
   }
-  for (int v = 0; v < c->n_vehicles; v++) {
-    cfsim_Setpoint sp = {(uint32_t)v, c->tick, {0}, actions[v].thrust_pwm, {0}};
-    memcpy(sp.rpy_deg, actions[v].rpy_deg, sizeof sp.rpy_deg);
-    memcpy(sp.target_pos_m, actions[v].target_pos_m, sizeof sp.target_pos_m);
-    if (cfs_node_write(c->node, c->w_setpoint, &sp, err, sizeof err) != 0)
+  for (int v = 0; v < c->n_vehicles; v++)
+    if (cfs_node_write(c->node, c->w_setpoint, &c->setpoints[v], err, sizeof err) != 0)
       return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
-  }
   if (cfs_node_flush(c->node, c->w_setpoint, err, sizeof err) != 0 ||
       cfs_node_progress(c->node, c->tick, err, sizeof err) != 0)
     return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
@@ -380,6 +375,7 @@ int cfsim_client_close(cfsim_client *c, char *err, size_t errlen) {
   if (rc != 0 && err) snprintf(err, errlen, "%s", c->err);
   if (c->have_sc) cfs_scenario_free(&c->sc);
   free(c->states);
+  free(c->setpoints);
   free(c);
   return rc;
 }

@@ -52,3 +52,13 @@ int cfs_registry_resolve(const cfs_scenario *sc,
   }
   return 0;
 }
+
+int cfs_registry_check_episode(const cfs_scenario *base, const cfs_episode *e, uint64_t *digest,
+                               char *err, size_t errlen) {
+  cfs_scenario sc;
+  if (cfs_episode_scenario(base, e, &sc, err, errlen) != 0) return -1;
+  int rc = cfs_registry_check(&sc, err, errlen);
+  if (digest) *digest = cfs_scenario_digest(&sc);
+  cfs_scenario_free(&sc);
+  return rc;
+}

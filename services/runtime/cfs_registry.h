@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 
+#include "cfs_episode.h"
 #include "cfs_scenario.h"
 
 const cfs_param_table *const *cfs_registry_tables(size_t *n);
@@ -15,5 +16,10 @@ int cfs_registry_check(const cfs_scenario *sc, char *err, size_t errlen);
 int cfs_registry_resolve(const cfs_scenario *sc,
                          void (*fn)(void *ctx, const char *key, const char *value), void *ctx,
                          char *err, size_t errlen);
+
+/* The scenario of episode e (cfs_episode_scenario) checked like a whole scenario; its digest
+ * into *digest (may be NULL). 0, or -1 with the reason. */
+int cfs_registry_check_episode(const cfs_scenario *base, const cfs_episode *e, uint64_t *digest,
+                               char *err, size_t errlen);
 
 #endif

@@ -280,11 +280,16 @@ static int wait_any(master *M, double timeout_s) {
   return dds_waitset_wait(M->ws, trig, 4, (dds_duration_t)(timeout_s * 1e9));
 }
 
-static void missing_list(const master *M, int ready, char *out, size_t outlen) {
+/* Who has not yet: registered (MISSING_REGISTERED), reported ready (MISSING_READY), or done
+ * the reset to the next episode (MISSING_RESET). */
+enum { MISSING_REGISTERED, MISSING_READY, MISSING_RESET };
+static void missing_list(const master *M, int what, char *out, size_t outlen) {
   size_t used = 0;
   out[0] = '\0';
   for (int i = 0; i < M->lineup.n && used < outlen; i++) {
-    int ok = ready ? M->m[i].ready : M->m[i].registered;
+    int ok = what == MISSING_READY   ? M->m[i].ready
+             : what == MISSING_RESET ? M->m[i].reset_phase >= 1
+                                     : M->m[i].registered;
     if (!ok)
       used += (size_t)snprintf(out + used, outlen - used, "%s%s", used ? ", " : "",
                                M->lineup.e[i].name);
@@ -346,7 +351,7 @@ static int phase_register(master *M) {
     if (interrupted) return fail(M, "", -1, "interrupted");
     if (cfs_now_s() > deadline) {
       char list[512];
-      missing_list(M, 0, list, sizeof list);
+      missing_list(M, MISSING_REGISTERED, list, sizeof list);
       return fail(M, "", -1, "participant(s) never registered within %.1f s: %s",
                   M->run.start_timeout_s, list);
     }
@@ -504,7 +509,7 @@ static int phase_ready(master *M) {
     if ((rc = check_liveliness(M, -1))) return rc;
     if (cfs_now_s() > deadline) {
       char list[512];
-      missing_list(M, 1, list, sizeof list);
+      missing_list(M, MISSING_READY, list, sizeof list);
       return fail(M, "", -1, "participant(s) not ready (endpoints not matched) within %.1f s: %s",
                   M->run.start_timeout_s + 2.0, list);
     }
@@ -563,12 +568,8 @@ static int await_reset(master *M) {
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;
     if (cfs_now_s() > deadline) {
-      char list[512] = "";
-      size_t used = 0;
-      for (int i = 0; i < M->lineup.n && used < sizeof list; i++)
-        if (M->m[i].reset_phase < 1)
-          used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", used ? ", " : "",
-                                   M->lineup.e[i].name);
+      char list[512];
+      missing_list(M, MISSING_RESET, list, sizeof list);
       return fail(M, "", M->horizon, "reset to episode %u: not done within %.1f s: %s",
                   M->episode + 1, M->run.stall_timeout_s, list);
     }
@@ -581,13 +582,9 @@ static int await_reset(master *M) {
  * ends the run (finish). Returns 0 (new episode running), or an exit code (the run ended). */
 static int change_episode(master *M, const cfs_episode *e, const char *who) {
   char err[600];
-  cfs_scenario esc;
-  if (cfs_episode_scenario(&M->sc, e, &esc, err, sizeof err) != 0)
+  uint64_t digest;
+  if (cfs_registry_check_episode(&M->sc, e, &digest, err, sizeof err) != 0)
     return fail(M, who, e->end_tick, "episode request from '%s': %s", who, err);
-  int bad = cfs_registry_check(&esc, err, sizeof err);
-  uint64_t digest = cfs_scenario_digest(&esc);
-  cfs_scenario_free(&esc);
-  if (bad) return fail(M, who, e->end_tick, "episode request from '%s': %s", who, err);
   int rc = 0;
   if (e->end_tick > M->horizon && (rc = publish_grant(M, e->end_tick))) return rc;
   for (int i = 0; i < M->lineup.n; i++)
