@@ -248,15 +248,11 @@ static void program_path(const cfs_lineup_entry *e, const char *bindir, char *ou
 
 /* Every program must exist before anything starts: a mistyped run.replace path is named here
  * instead of surfacing as a registration timeout. */
-static int is_external(const cfs_lineup_entry *e, const char *const *external, int n_external);
-
 /* Every program the launcher will start must be executable (external participants start
  * themselves). */
-static int check_programs(const cfs_lineup *lineup, const char *bindir,
-                          const char *const *external, int n_external, char *err, size_t errlen) {
+static int check_programs(const cfs_lineup *lineup, const char *bindir, char *err, size_t errlen) {
   for (int i = 0; i < lineup->n; i++) {
-    if (cfs_lineup_external(&lineup->e[i]) || is_external(&lineup->e[i], external, n_external))
-      continue;
+    if (cfs_lineup_external(&lineup->e[i])) continue;
     char bin[700];
     program_path(&lineup->e[i], bindir, bin, sizeof bin);
     if (access(bin, X_OK) != 0) {
@@ -622,19 +618,18 @@ static int copy_run_dir(const host_plan *hp, const char *dir, const char *scn, c
   return 0;
 }
 
-/* --external P: P names a participant of the lineup or a role in it. */
-static int is_external(const cfs_lineup_entry *e, const char *const *external, int n_external) {
-  for (int i = 0; i < n_external; i++)
-    if (strcmp(e->name, external[i]) == 0 || strcmp(e->role, external[i]) == 0) return 1;
-  return 0;
-}
-
-static int check_external(const cfs_lineup *lineup, const char *const *external, int n_external,
-                          char *err, size_t errlen) {
+/* --external P: the participants named P, or of role P, become external like a scenario's
+ * "name:external" client: the launcher starts nobody for them. */
+static int mark_external(cfs_lineup *lineup, const char *const *external, int n_external, char *err,
+                         size_t errlen) {
   for (int i = 0; i < n_external; i++) {
     int found = 0;
-    for (int k = 0; k < lineup->n && !found; k++)
-      found = is_external(&lineup->e[k], &external[i], 1);
+    for (int k = 0; k < lineup->n; k++) {
+      cfs_lineup_entry *e = &lineup->e[k];
+      if (strcmp(e->name, external[i]) != 0 && strcmp(e->role, external[i]) != 0) continue;
+      snprintf(e->program, sizeof e->program, "%s", CFS_LINEUP_EXTERNAL);
+      found = 1;
+    }
     if (!found) {
       snprintf(err, errlen, "--external %s: no participant of that name or role in this run",
                external[i]);
@@ -708,14 +703,19 @@ int main(int argc, char **argv) {
   const char *external[8];
   int n_external = 0, open_run = 0;
   char window_set[64], realtime_set[64];
-  static const struct option opts[] = {
-      {"out", required_argument, 0, 'o'},      {"set", required_argument, 0, 's'},
-      {"window", required_argument, 0, 'w'},   {"realtime", required_argument, 0, 'r'},
-      {"isolate", no_argument, 0, 'i'},        {"fused", no_argument, 0, 'f'},
-      {"hosts", required_argument, 0, 'H'},    {"print", no_argument, 0, 'P'},
-      {"external", required_argument, 0, 'x'}, {"open", no_argument, 0, 'O'},
-      {"secure", no_argument, 0, 'S'},         {"help", no_argument, 0, 'h'},
-      {0, 0, 0, 0}};
+  static const struct option opts[] = {{"out", required_argument, 0, 'o'},
+                                       {"set", required_argument, 0, 's'},
+                                       {"window", required_argument, 0, 'w'},
+                                       {"realtime", required_argument, 0, 'r'},
+                                       {"isolate", no_argument, 0, 'i'},
+                                       {"fused", no_argument, 0, 'f'},
+                                       {"hosts", required_argument, 0, 'H'},
+                                       {"print", no_argument, 0, 'P'},
+                                       {"external", required_argument, 0, 'x'},
+                                       {"open", no_argument, 0, 'O'},
+                                       {"secure", no_argument, 0, 'S'},
+                                       {"help", no_argument, 0, 'h'},
+                                       {0, 0, 0, 0}};
   int c;
   while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
     if ((c == 's' || c == 'w' || c == 'r') && n_sets >= 78) {
@@ -809,11 +809,11 @@ int main(int argc, char **argv) {
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
-      check_external(&lineup, external, n_external, err, sizeof err) != 0 ||
-      (!hosts_file && check_programs(&lineup, bindir, external, n_external, err, sizeof err) != 0))
+      mark_external(&lineup, external, n_external, err, sizeof err) != 0 ||
+      (!hosts_file && check_programs(&lineup, bindir, err, sizeof err) != 0))
     goto bad;
 
-  char dir[512], path[700], cfg[700], scn[700], summary[700], logp[700], dir_abs[512] = "";
+  char dir[512], path[700] = "", cfg[700], scn[700], summary[700], logp[700], dir_abs[512] = "";
   char uri[1400]; /* --secure: one process's CYCLONEDDS_URI */
   if (out_dir) {
     snprintf(dir, sizeof dir, "%s", out_dir);
@@ -930,16 +930,15 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; i < lineup.n; i++) {
     const cfs_lineup_entry *e = &lineup.e[i];
-    if (cfs_lineup_external(e)) { /* joins by itself, e.g. through libcfsim-client */
-      fprintf(stderr, ME ": waiting for the external participant '%s' (role %s) to join\n",
-              e->name, e->role);
-      continue;
-    }
-    if (is_external(e, external, n_external)) {
+    if (cfs_lineup_external(e)) { /* joins by itself: libcfsim-client, another vendor's client */
       fprintf(stderr,
               ME ": not starting '%s' (%s): start it within %.0f s with --scenario %s --name %s "
-                 "(DDS domain 0, no discovery tag)\n",
-              e->name, e->role, run.start_timeout_s, scn, e->name);
+                 "(%s%s)\n",
+              e->name, e->role, run.start_timeout_s, scn, e->name,
+              open_run  ? "DDS domain 0, no discovery tag"
+              : path[0] ? "CYCLONEDDS_URI="
+                        : "its host's DDS configuration",
+              open_run ? "" : path);
       continue;
     }
     /* a client spec may carry arguments: "name:program --flag value" */
