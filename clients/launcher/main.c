@@ -27,6 +27,7 @@
 #include "cfs_run.h"
 #include "cfs_scenario.h"
 #include "cfs_time.h"
+#include "cfs_types.h"
 
 #define ME "cfsim run"
 
@@ -472,7 +473,7 @@ static int hosts_load(const char *file, const cfs_lineup *lineup, host_plan *hp,
 
 /* DIR/cyclonedds-NAME.xml for every host: its interface, every host a unicast peer. */
 static int hosts_write_configs(host_plan *hp, const char *datadir, const char *dir, const char *tag,
-                               char *err, size_t errlen) {
+                               const char *whc, char *err, size_t errlen) {
   char peers[MAX_HOSTS * 160];
   size_t used = 0;
   for (int k = 0; k < hp->n; k++)
@@ -488,8 +489,9 @@ static int hosts_write_configs(host_plan *hp, const char *datadir, const char *d
     else
       snprintf(iface, sizeof iface, "name=\"%s\"", h->interface);
     snprintf(h->config, sizeof h->config, "%s/cyclonedds-%s.xml", dir, h->name);
-    const tpl_subst lan[] = {{"@TAG@", tag}, {"@INTERFACE@", iface}, {"@PEERS@", peers}};
-    if (write_config(datadir, "lan.xml.in", h->config, lan, 3, err, errlen) != 0) return -1;
+    const tpl_subst lan[] = {
+        {"@TAG@", tag}, {"@INTERFACE@", iface}, {"@PEERS@", peers}, {"@WHC_HIGH_INIT@", whc}};
+    if (write_config(datadir, "lan.xml.in", h->config, lan, 4, err, errlen) != 0) return -1;
   }
   return 0;
 }
@@ -863,6 +865,13 @@ int main(int argc, char **argv) {
    * tag or none, and other vendors (Fast DDS 2.9) send none: a run with an external
    * participant is untagged, and only runs in the same network and domain see each other */
   if (open_run) tag[0] = '\0';
+  char whc[32];
+  int n_types = 0;
+  size_t largest = 0;
+  const cfs_type_info *types = cfs_types_all(&n_types);
+  for (int i = 0; i < n_types; i++)
+    if (types[i].size > largest) largest = types[i].size;
+  snprintf(whc, sizeof whc, "%ld B", cfs_run_whc_high_init(&run, largest));
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
     cfs_scenario_free(&sc);
@@ -873,14 +882,14 @@ int main(int argc, char **argv) {
   ps.dir = dir;
   if (hosts_file) {
     if (hosts_load(hosts_file, &lineup, &hp, err, sizeof err) != 0 ||
-        hosts_write_configs(&hp, datadir, dir, tag, err, sizeof err) != 0)
+        hosts_write_configs(&hp, datadir, dir, tag, whc, err, sizeof err) != 0)
       goto bad;
     ps.hp = &hp;
     ps.print_only = print_only;
     if (!print_only && copy_run_dir(&hp, dir, scn, err, sizeof err) != 0) goto bad;
   } else {
-    const tpl_subst loopback[] = {{"@TAG@", tag}};
-    if (write_config(datadir, "loopback.xml.in", cfg, loopback, 1, err, sizeof err) != 0) goto bad;
+    const tpl_subst loopback[] = {{"@TAG@", tag}, {"@WHC_HIGH_INIT@", whc}};
+    if (write_config(datadir, "loopback.xml.in", cfg, loopback, 2, err, sizeof err) != 0) goto bad;
     snprintf(path, sizeof path, "file://%s", cfg);
     if (cfg[0] != '/') {
       char cwd[512];

@@ -200,9 +200,14 @@ int main(int argc, char **argv) {
   n_topics = st.n_topics;
   memcpy(topics, st.topics, sizeof topics[0] * (size_t)n_topics);
   cfs_runlog_sort_topics(topics, n_topics);
+  /* a topic whose writer has a log stream is read there, in batches; one from a program that
+   * speaks only the DDS topics (another vendor's client) is read live */
   for (int k = 0; k < n_topics; k++)
-    if ((readers[k] =
-             cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err, sizeof err)) < 0)
+    if ((readers[k] = topics[k].log_stream
+                          ? cfs_node_add_log_reader(node, topics[k].topic, topics[k].type_name, err,
+                                                    sizeof err)
+                          : cfs_node_add_reader(node, topics[k].topic, topics[k].type_name, err,
+                                                sizeof err)) < 0)
       goto out;
   if (cfs_node_ready(node, err, sizeof err) != 0) goto out;
   if (cfs_runlog_header_init(&rh, &sc, &lineup, topics, n_topics, st.seed, st.base_rate_hz,

@@ -54,6 +54,7 @@ def ddsperf_floor(src_dir, work):
     """Round trip of ddsperf ping-pong on the loopback configuration the launcher uses."""
     with open(os.path.join(src_dir, "qos", "loopback.xml.in")) as f:
         xml = f.read().replace("@TAG@", f"cfsim-bench-{os.getpid()}-{time.time_ns()}")
+        xml = xml.replace("@WHC_HIGH_INIT@", "32 kB")  # the launcher's size for one vehicle
     cfg = os.path.join(work, "cyclonedds.xml")
     with open(cfg, "w") as f:
         f.write(xml)

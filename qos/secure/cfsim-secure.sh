@@ -174,6 +174,16 @@ make_role() {
   need_plugins
   local role="$1" dir="$OUT/$1" pub="${PUB[$1]}" sub="${SUB[$1]}"
   mkdir -p "$dir"
+  # every data topic has a log stream (cfsim_log_<topic>, services/runtime/cfs_node.c): its
+  # writer publishes it too, and only the recorder reads it
+  local t logs=""
+  if [ "$role" = recorder ] && [ "$sub" != - ]; then
+    for t in ${sub//,/ }; do logs="$logs,log_$t"; done
+    sub="$sub$logs"
+  elif [ "$role" != timemaster ] && [ "$pub" != - ]; then
+    for t in ${pub//,/ }; do [ "$t" = episode_request ] || logs="$logs,log_$t"; done
+    pub="$pub$logs"
+  fi
   if [ "$role" != timemaster ]; then # the participant side of the control protocol
     pub="$([ "$pub" = - ] && echo "" || echo "$pub,")registration,progress"
     sub="$([ "$sub" = - ] && echo "" || echo "$sub,")start,grant,stop,abort,reset"

@@ -48,6 +48,7 @@ typedef struct {
   char topic[64];
   const cfs_type_info *type;
   dds_entity_t writer;
+  dds_entity_t log_writer; /* the same samples to the recorder, batched (0: not recording) */
   uint32_t rate_hz;
   int offset_periods;
   uint32_t expect_readers;
@@ -182,6 +183,14 @@ static dds_entity_t get_topic(cfs_node *n, const char *name, const dds_topic_des
   snprintf(n->topics[n->n_topics].name, sizeof n->topics[0].name, "%s", full);
   n->topics[n->n_topics++].topic = t;
   return t;
+}
+
+/* The log stream of a data topic: state (DDS cfsim_state) -> log_state (cfsim_log_state). The
+ * recorder reads it instead of the live topic; its writer sends only when its participant
+ * reports progress, so the recorder costs a packet per writer and half window instead of one per
+ * sample. */
+static void log_topic_name(const char *topic, char *out, size_t outlen) {
+  snprintf(out, outlen, "log_%s", topic);
 }
 
 static dds_entity_t control_endpoint(cfs_node *n, const char *name,
@@ -505,8 +514,8 @@ void cfs_node_destroy(cfs_node *n) {
   free(n);
 }
 
-int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
-                        size_t errlen) {
+static int add_reader(cfs_node *n, const char *topic, const char *type, int log_stream, char *err,
+                      size_t errlen) {
   const cfs_type_info *ti = cfs_type_find(type);
   if (!ti) {
     snprintf(err, errlen, "topic '%s': unknown type '%s'", topic, type);
@@ -516,7 +525,9 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
     snprintf(err, errlen, "too many inputs");
     return -1;
   }
-  dds_entity_t t = get_topic(n, topic, ti->desc, err, errlen);
+  char log_topic[96];
+  log_topic_name(topic, log_topic, sizeof log_topic);
+  dds_entity_t t = get_topic(n, log_stream ? log_topic : topic, ti->desc, err, errlen);
   if (t < 0) return -1;
   in_port *p = &n->in[n->n_in];
   memset(p, 0, sizeof *p);
@@ -535,6 +546,16 @@ int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *
     p->rings[v].size = ti->size;
   if ((p->cond = attach_read_cond(n, p->reader, err, errlen)) < 0) return -1;
   return n->n_in++;
+}
+
+int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
+                        size_t errlen) {
+  return add_reader(n, topic, type, 0, err, errlen);
+}
+
+int cfs_node_add_log_reader(cfs_node *n, const char *topic, const char *type, char *err,
+                            size_t errlen) {
+  return add_reader(n, topic, type, 1, err, errlen);
 }
 
 int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32_t rate_hz,
@@ -558,8 +579,20 @@ int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32
   p->offset_periods = offset_periods;
   dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 1);
   p->writer = dds_create_writer(n->dp, t, q, NULL);
+  if (p->writer >= 0 && n->cfg.run->record) {
+    char log_topic[96];
+    log_topic_name(topic, log_topic, sizeof log_topic);
+    dds_entity_t lt = get_topic(n, log_topic, ti->desc, err, errlen);
+    if (lt < 0) {
+      dds_delete_qos(q);
+      return -1;
+    }
+    p->log_writer = dds_create_writer(n->dp, lt, q, NULL);
+  }
   dds_delete_qos(q);
   if (p->writer < 0) return endpoint_fail(n, err, errlen, topic, "writer of", p->writer);
+  if (p->log_writer < 0)
+    return endpoint_fail(n, err, errlen, topic, "log writer of", p->log_writer);
   return n->n_out++;
 }
 
@@ -600,6 +633,7 @@ static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   r.type_hash = n->cfg.type_hash;
   r.build_version = CFS_BUILD_VERSION;
   r.pid = (int32_t)getpid();
+  r.log_stream = n->n_out > 0 && n->out[0].log_writer > 0;
   dds_return_t rc = cfs_write_now(n->w_reg, &r);
   return rc < 0 ? dds_fail(err, errlen, "publish registration", rc) : 0;
 }
@@ -631,6 +665,7 @@ int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) 
           o->period_ticks = ti->period_ticks;
           o->writers = ti->writers;
           o->readers = ti->readers;
+          o->log_stream = ti->log_stream;
         }
         n->started = 1;
         if (st->config_digest != n->cfg.config_digest) {
@@ -672,15 +707,26 @@ static const cfs_topic_info *find_topic(const cfs_node *n, const char *topic) {
   return NULL;
 }
 
-/* Matched readers of a writer that belong to a named participant (user data set, each name
- * once): the run's participants, not an observer that happens to be there. */
-static uint32_t named_readers(dds_entity_t writer) {
+/* Matched readers of a topic's writers (live and log stream) that belong to a named participant
+ * (user data set, each name once): the run's participants, not an observer that happens to be
+ * there. */
+static uint32_t named_readers(const out_port *port) {
   dds_instance_handle_t hs[64];
-  dds_return_t n = dds_get_matched_subscriptions(writer, hs, 64);
+  dds_entity_t writers[2] = {port->writer, port->log_writer}, from[64];
+  dds_return_t n = dds_get_matched_subscriptions(writers[0], hs, 64);
+  if (n < 0) n = 0;
+  for (int i = 0; i < n; i++)
+    from[i] = writers[0];
+  if (writers[1] > 0) {
+    dds_return_t m = dds_get_matched_subscriptions(writers[1], hs + n, (size_t)(64 - n));
+    for (int i = 0; m > 0 && i < m && n + i < 64; i++)
+      from[n + i] = writers[1];
+    if (m > 0) n = n + m < 64 ? n + m : 64;
+  }
   char names[64][64];
   uint32_t count = 0;
   for (int i = 0; i < n && i < 64; i++) {
-    dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(writer, hs[i]);
+    dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(from[i], hs[i]);
     if (!ep) continue;
     void *ud = NULL;
     size_t sz = 0;
@@ -727,7 +773,7 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       }
     }
     for (int i = 0; i < n->n_out && !missing; i++) {
-      uint32_t named = named_readers(n->out[i].writer);
+      uint32_t named = named_readers(&n->out[i]);
       if (named < n->out[i].expect_readers) {
         missing = n->out[i].topic;
         have = named;
@@ -780,7 +826,15 @@ int64_t cfs_node_input_period(const cfs_node *n, int reader) {
   return n->in[reader].period;
 }
 
+/* Send what the log streams hold: everything written so far reaches the recorder before the
+ * progress that lets the time-master wait for it. */
+static void flush_log_streams(cfs_node *n) {
+  for (int i = 0; i < n->n_out; i++)
+    if (n->out[i].log_writer > 0) dds_write_flush(n->out[i].log_writer);
+}
+
 static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen) {
+  flush_log_streams(n);
   cfsim_Progress p = {.name = n->name, .tick = tick, .episode = n->episode, .phase = 0};
   dds_return_t rc = cfs_write_now(n->w_prog, &p);
   if (rc < 0) return dds_fail(err, errlen, "publish progress", rc);
@@ -896,6 +950,7 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
 
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
   dds_return_t rc = dds_write(n->out[writer].writer, sample);
+  if (rc >= 0 && n->out[writer].log_writer > 0) rc = dds_write(n->out[writer].log_writer, sample);
   if (rc < 0) {
     snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic, dds_strretcode(rc));
     return -1;
@@ -1028,6 +1083,7 @@ static int write_markers(cfs_node *n, uint32_t episode, char *err, size_t errlen
     if (cfs_node_write(n, i, n->marker, err, errlen) != 0 || cfs_node_flush(n, i, err, errlen) != 0)
       return -1;
   }
+  flush_log_streams(n);
   return 0;
 }
 

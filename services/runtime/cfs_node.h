@@ -38,6 +38,7 @@ typedef struct {
   char writer[64];
   int64_t period_ticks;
   uint32_t writers, readers;
+  int log_stream; /* the writer also sends it on the log stream (cfs_node_add_log_reader) */
 } cfs_topic_info;
 
 typedef struct {
@@ -59,6 +60,10 @@ void cfs_node_destroy(cfs_node *n);
 
 /* Endpoints, before cfs_node_register. Return a small index, or -1 with err. */
 int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err, size_t errlen);
+/* The recorder's reader of a topic's log stream: the same samples as the topic (same owner
+ * checks, stamps, episodes), batched per progress report of their writer. */
+int cfs_node_add_log_reader(cfs_node *n, const char *topic, const char *type, char *err,
+                            size_t errlen);
 int cfs_node_add_writer(cfs_node *n, const char *topic, const char *type, uint32_t rate_hz,
                         int offset_periods, char *err, size_t errlen);
 /* Declare the rate of one task (for the base-rate LCM); 0 = follows the base rate. */

@@ -2,6 +2,7 @@
 #ifndef CFS_RUN_H
 #define CFS_RUN_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "cfs_param.h"
@@ -84,6 +85,13 @@ int cfs_lineup_external(const cfs_lineup_entry *e);
 struct cfs_scenario;
 /* Last tick of a run at the given base rate: rows of row_rate_hz. */
 int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz);
+
+/* Bytes a writer may hold unacknowledged before Cyclone makes dds_write wait (the WHC's initial
+ * high watermark, @WHC_HIGH_INIT@ in the qos templates). Lockstep bounds a writer's lead over its
+ * slowest reader to one window of samples; this is four times that, so a write never waits
+ * (a wait inside the receive thread would stall the acknowledgements it waits for), yet small
+ * enough that writers ask for acknowledgements early and their history stays short. */
+long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample);
 
 /* summary.json of a run directory. */
 typedef struct {

@@ -180,6 +180,7 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
     snprintf(w->topic, sizeof w->topic, "%s", r->writes._buffer[k].topic);
     snprintf(w->type_name, sizeof w->type_name, "%s", r->writes._buffer[k].type_name);
     snprintf(w->writer, sizeof w->writer, "%s", r->name);
+    w->log_stream = r->log_stream;
     m->write_rates[m->n_writes++] = r->writes._buffer[k].rate_hz;
   }
   return 0;
@@ -482,6 +483,7 @@ static int publish_start(master *M) {
     topics[j].period_ticks = s->topics[j].period_ticks;
     topics[j].writers = s->topics[j].writers;
     topics[j].readers = s->topics[j].readers;
+    topics[j].log_stream = s->topics[j].log_stream != 0;
   }
   cfsim_Start st = {M->run_id,
                     (uint64_t)M->run.seed,
@@ -843,8 +845,9 @@ int main(int argc, char **argv) {
   if (!rc) rc = publish_start(&M);
   if (!rc) rc = phase_ready(&M);
   if (!rc) rc = phase_run(&M);
-  /* let the final Stop or Abort reach every reader before the writers go away */
-  dds_sleepfor(DDS_MSECS(100));
+  /* every reader holds the final Stop before the writers go away: one that saw the master's
+   * liveliness end first would report the master lost (an Abort waited for its own acks) */
+  if (M.w_stop > 0) dds_wait_for_acks(M.w_stop, DDS_SECS(2));
   dds_delete(M.dp); /* no listener call after this returns */
   dds_delete_listener(live);
   pthread_mutex_destroy(&M.live_lock);

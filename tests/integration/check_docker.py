@@ -273,8 +273,13 @@ def check_dockerfile(src, bindir):
 
 
 def internal_settings(path):
+    """The Internal section, but for the writer history the launcher sizes per run."""
     internal = ET.parse(path).getroot().find("c:Domain/c:Internal", NS)
-    return ET.tostring(internal) if internal is not None else None
+    if internal is None:
+        return None
+    for e in internal.iter("{%s}WhcHighInit" % NS["c"]):
+        e.text = "sized per run"
+    return ET.tostring(internal)
 
 
 def check_configs(src, rundir):

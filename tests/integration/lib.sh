@@ -45,10 +45,11 @@ trap 'exit 130' INT
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# A loopback Cyclone configuration with a fresh discovery tag, for processes started by hand.
+# A loopback Cyclone configuration with a fresh discovery tag, for processes started by hand
+# (writer histories as the launcher sizes them for up to 64 vehicles at the default window).
 loopback_config() {
   local tag="cfsim-test-$$-$RANDOM$RANDOM"
-  sed "s/@TAG@/$tag/" "$SRC/qos/loopback.xml.in" >"$WORK/cyclonedds.xml"
+  sed -e "s/@TAG@/$tag/" -e "s/@WHC_HIGH_INIT@/2 MB/" "$SRC/qos/loopback.xml.in" >"$WORK/cyclonedds.xml"
   export CYCLONEDDS_URI="file://$WORK/cyclonedds.xml"
 }
 
