@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # --fused (every participant in one process, no DDS) gives a log byte-identical to the
 # distributed run (every block its own process), for every built-in paper scenario and both
-# objects.
+# objects, and for swarm/64 with the largest window.
 . "$(dirname "$0")/lib.sh"
 n=0
 for scenario in "$SRC"/services/scenarios/paper/*.yaml; do
@@ -19,3 +19,13 @@ for scenario in "$SRC"/services/scenarios/paper/*.yaml; do
   done
 done
 [ "$n" -ge 8 ] || fail "only $n scenario runs compared"
+
+# The largest writer histories lockstep allows: 64 vehicles, a window of 128 periods. A writer
+# whose history mark is below that bound waits in dds_write inside its receive thread, which
+# processes the acknowledgements it waits for: the run stalls (it did with Cyclone's 30 kB).
+"$BIN/cfsim-launch" swarm/64 --isolate --window 128 --out "$WORK/d-swarm64" >/dev/null \
+  || fail "distributed swarm/64 --window 128"
+"$BIN/cfsim-launch" swarm/64 --fused --out "$WORK/f-swarm64" >/dev/null || fail "fused swarm/64"
+cmp "$WORK/d-swarm64/run.cbor" "$WORK/f-swarm64/run.cbor" \
+  || fail "swarm/64: fused log differs from the distributed log (window 128)"
+echo "swarm/64 window 128: fused == distributed ($(stat -c %s "$WORK/f-swarm64/run.cbor") bytes)"
