@@ -174,15 +174,25 @@ make_role() {
   need_plugins
   local role="$1" dir="$OUT/$1" pub="${PUB[$1]}" sub="${SUB[$1]}"
   mkdir -p "$dir"
-  # every data topic has a log stream (cfsim_log_<topic>, services/runtime/cfs_node.c): its
-  # writer publishes it too, and only the recorder reads it
-  local t logs=""
+  # every data topic has a log stream (cfsim_log_<topic>), which its writer publishes too and
+  # only the recorder reads, and thinned streams (cfsim_<topic>_every<k>) for slower readers
+  # (services/runtime/cfs_node.c)
+  local t extra=""
   if [ "$role" = recorder ] && [ "$sub" != - ]; then
-    for t in ${sub//,/ }; do logs="$logs,log_$t"; done
-    sub="$sub$logs"
-  elif [ "$role" != timemaster ] && [ "$pub" != - ]; then
-    for t in ${pub//,/ }; do [ "$t" = episode_request ] || logs="$logs,log_$t"; done
-    pub="$pub$logs"
+    for t in ${sub//,/ }; do extra="$extra,log_$t"; done
+    sub="$sub$extra"
+  elif [ "$role" != timemaster ]; then
+    if [ "$pub" != - ]; then
+      for t in ${pub//,/ }; do
+        [ "$t" = episode_request ] || extra="$extra,log_$t,${t}_every*"
+      done
+      pub="$pub$extra"
+    fi
+    extra=""
+    if [ "$sub" != - ]; then
+      for t in ${sub//,/ }; do extra="$extra,${t}_every*"; done
+      sub="$sub$extra"
+    fi
   fi
   if [ "$role" != timemaster ]; then # the participant side of the control protocol
     pub="$([ "$pub" = - ] && echo "" || echo "$pub,")registration,progress"

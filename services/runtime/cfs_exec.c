@@ -384,6 +384,7 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
       if ((rt->reader[i] =
                find_reader(node, topics, &n_topics, indices, &t->in[i], err, sizeof err)) < 0)
         goto done;
+      cfs_node_set_read_rate(node, rt->reader[i], t->rate_hz);
       rt->in_type[i] = cfs_type_find(t->in[i].type);
       rt->in_buf[i] = calloc((size_t)n_vehicles, rt->in_type[i]->size);
       if (!rt->in_buf[i]) goto oom;

@@ -9,6 +9,7 @@
 
 #include "cfs_build.h"
 #include "cfs_qos.h"
+#include "cfs_sched.h"
 #include "cfs_time.h"
 
 #define MAX_PORTS 32
@@ -26,7 +27,10 @@ typedef struct {
 typedef struct {
   char topic[64];
   const cfs_type_info *type;
-  dds_entity_t reader, cond;
+  dds_entity_t reader, cond; /* created by cfs_node_ready, on the stream Start chose */
+  int log_stream;            /* the recorder's: read the topic's log stream */
+  uint32_t read_rate_hz;     /* the rate it is read at (0: every sample) */
+  int rate_set;
   ring *rings; /* per vehicle */
   int64_t period;
   uint32_t expect_writers;
@@ -49,6 +53,11 @@ typedef struct {
   const cfs_type_info *type;
   dds_entity_t writer;
   dds_entity_t log_writer; /* the same samples to the recorder, batched (0: not recording) */
+  /* thinned streams for slower readers: every k-th period's sample (stamp % modulus == 0) */
+  dds_entity_t thin_writer[CFS_MAX_THINNED];
+  int64_t thin_modulus[CFS_MAX_THINNED];
+  uint32_t thin_readers[CFS_MAX_THINNED];
+  int n_thin;
   uint32_t rate_hz;
   int offset_periods;
   uint32_t expect_readers;
@@ -367,7 +376,7 @@ static int drain_data(cfs_node *n, in_port *p) {
   void *samples[TAKE_BATCH];
   dds_sample_info_t infos[TAKE_BATCH];
   /* until Start named the topic's owner nothing can be judged: leave samples in the reader */
-  if (!p->writer[0]) return 0;
+  if (!p->writer[0] || p->reader <= 0) return 0;
   for (;;) {
     samples[0] = NULL;
     dds_return_t got = dds_take(p->reader, samples, infos, TAKE_BATCH, TAKE_BATCH);
@@ -525,18 +534,11 @@ static int add_reader(cfs_node *n, const char *topic, const char *type, int log_
     snprintf(err, errlen, "too many inputs");
     return -1;
   }
-  char log_topic[96];
-  log_topic_name(topic, log_topic, sizeof log_topic);
-  dds_entity_t t = get_topic(n, log_stream ? log_topic : topic, ti->desc, err, errlen);
-  if (t < 0) return -1;
   in_port *p = &n->in[n->n_in];
   memset(p, 0, sizeof *p);
   snprintf(p->topic, sizeof p->topic, "%s", topic);
   p->type = ti;
-  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 0);
-  p->reader = dds_create_reader(n->dp, t, q, NULL);
-  dds_delete_qos(q);
-  if (p->reader < 0) return endpoint_fail(n, err, errlen, topic, "reader of", p->reader);
+  p->log_stream = log_stream;
   p->rings = calloc((size_t)n->n_vehicles, sizeof *p->rings);
   if (!p->rings) {
     snprintf(err, errlen, "out of memory");
@@ -544,8 +546,65 @@ static int add_reader(cfs_node *n, const char *topic, const char *type, int log_
   }
   for (int v = 0; v < n->n_vehicles; v++)
     p->rings[v].size = ti->size;
-  if ((p->cond = attach_read_cond(n, p->reader, err, errlen)) < 0) return -1;
   return n->n_in++;
+}
+
+void cfs_node_set_read_rate(cfs_node *n, int reader, uint32_t rate_hz) {
+  in_port *p = &n->in[reader];
+  /* read by two tasks at different rates: it needs every sample */
+  p->read_rate_hz = p->read_rate_hz == 0 && !p->rate_set ? rate_hz
+                    : p->read_rate_hz == rate_hz         ? rate_hz
+                                                         : 0;
+  p->rate_set = 1;
+}
+
+/* The DDS reader of an input, on the stream Start chose for it: the topic, its log stream (the
+ * recorder), or a thinned stream (every k-th sample, for a reader at 1/k of the rate). Created
+ * only now, so no writer ever counts a reader that is about to go. */
+static int create_port_reader(cfs_node *n, in_port *p, const cfs_topic_info *ti, char *err,
+                              size_t errlen) {
+  char name[96];
+  snprintf(name, sizeof name, "%s", p->topic);
+  p->period = ti->period_ticks;
+  if (p->log_stream) {
+    log_topic_name(p->topic, name, sizeof name);
+  } else if (p->read_rate_hz > 0) {
+    uint32_t k = cfs_thinning(ti->period_ticks, n->start.base_rate_hz, p->read_rate_hz);
+    int offered = 0;
+    for (int j = 0; j < ti->n_thinned; j++)
+      offered |= ti->thinned[j] == k;
+    if (k > 1 && offered) {
+      snprintf(name, sizeof name, "%s_every%u", p->topic, k);
+      p->period = ti->period_ticks * k;
+    }
+  }
+  dds_entity_t t = get_topic(n, name, p->type->desc, err, errlen);
+  if (t < 0) return -1;
+  dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 0);
+  p->reader = dds_create_reader(n->dp, t, q, NULL);
+  dds_delete_qos(q);
+  if (p->reader < 0) return endpoint_fail(n, err, errlen, name, "reader of", p->reader);
+  if ((p->cond = attach_read_cond(n, p->reader, err, errlen)) < 0) return -1;
+  return 0;
+}
+
+/* The thinned streams Start asks this writer for. */
+static int create_thin_writers(cfs_node *n, out_port *p, const cfs_topic_info *ti, char *err,
+                               size_t errlen) {
+  for (int j = 0; j < ti->n_thinned && p->n_thin < CFS_MAX_THINNED; j++) {
+    char name[96];
+    snprintf(name, sizeof name, "%s_every%u", p->topic, ti->thinned[j]);
+    dds_entity_t t = get_topic(n, name, p->type->desc, err, errlen);
+    if (t < 0) return -1;
+    dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 1);
+    dds_entity_t w = dds_create_writer(n->dp, t, q, NULL);
+    dds_delete_qos(q);
+    if (w < 0) return endpoint_fail(n, err, errlen, name, "writer of", w);
+    p->thin_writer[p->n_thin] = w;
+    p->thin_modulus[p->n_thin] = ti->period_ticks * ti->thinned[j];
+    p->thin_readers[p->n_thin++] = ti->thinned_readers[j];
+  }
+  return 0;
 }
 
 int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err,
@@ -612,12 +671,18 @@ static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   for (int v = 0; v < nv; v++)
     vehicles[v] = (uint32_t)v;
   char *reads[MAX_PORTS + 1];
+  uint32_t read_rates[MAX_PORTS + 1];
   cfsim_PortDecl writes[MAX_PORTS];
   char *star = "*";
   int nr = 0;
-  for (int i = 0; i < n->n_in; i++)
+  for (int i = 0; i < n->n_in; i++) {
+    read_rates[nr] = n->in[i].read_rate_hz;
     reads[nr++] = n->in[i].topic;
-  if (n->read_all) reads[nr++] = star;
+  }
+  if (n->read_all) {
+    read_rates[nr] = 0;
+    reads[nr++] = star;
+  }
   for (int i = 0; i < n->n_out; i++) {
     writes[i].topic = n->out[i].topic;
     writes[i].type_name = (char *)n->out[i].type->name;
@@ -634,6 +699,7 @@ static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   r.build_version = CFS_BUILD_VERSION;
   r.pid = (int32_t)getpid();
   r.log_stream = n->n_out > 0 && n->out[0].log_writer > 0;
+  r.read_rates_hz = (dds_sequence_uint32){(uint32_t)nr, (uint32_t)nr, read_rates, false};
   dds_return_t rc = cfs_write_now(n->w_reg, &r);
   return rc < 0 ? dds_fail(err, errlen, "publish registration", rc) : 0;
 }
@@ -666,6 +732,11 @@ int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) 
           o->writers = ti->writers;
           o->readers = ti->readers;
           o->log_stream = ti->log_stream;
+          for (uint32_t j = 0; j < ti->thinned._length && j < CFS_MAX_THINNED; j++) {
+            o->thinned[o->n_thinned] = ti->thinned._buffer[j];
+            o->thinned_readers[o->n_thinned++] =
+                j < ti->thinned_readers._length ? ti->thinned_readers._buffer[j] : 0;
+          }
         }
         n->started = 1;
         if (st->config_digest != n->cfg.config_digest) {
@@ -710,22 +781,19 @@ static const cfs_topic_info *find_topic(const cfs_node *n, const char *topic) {
 /* Matched readers of a topic's writers (live and log stream) that belong to a named participant
  * (user data set, each name once): the run's participants, not an observer that happens to be
  * there. */
-static uint32_t named_readers(const out_port *port) {
+static uint32_t named_readers(const dds_entity_t *writers, int n_writers) {
   dds_instance_handle_t hs[64];
-  dds_entity_t writers[2] = {port->writer, port->log_writer}, from[64];
-  dds_return_t n = dds_get_matched_subscriptions(writers[0], hs, 64);
-  if (n < 0) n = 0;
-  for (int i = 0; i < n; i++)
-    from[i] = writers[0];
-  if (writers[1] > 0) {
-    dds_return_t m = dds_get_matched_subscriptions(writers[1], hs + n, (size_t)(64 - n));
-    for (int i = 0; m > 0 && i < m && n + i < 64; i++)
-      from[n + i] = writers[1];
-    if (m > 0) n = n + m < 64 ? n + m : 64;
+  dds_entity_t from[64];
+  int n = 0;
+  for (int w = 0; w < n_writers && n < 64; w++) {
+    if (writers[w] <= 0) continue;
+    dds_return_t m = dds_get_matched_subscriptions(writers[w], hs + n, (size_t)(64 - n));
+    for (int i = 0; i < m && n < 64; i++)
+      from[n++] = writers[w];
   }
   char names[64][64];
   uint32_t count = 0;
-  for (int i = 0; i < n && i < 64; i++) {
+  for (int i = 0; i < n; i++) {
     dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(from[i], hs[i]);
     if (!ep) continue;
     void *ud = NULL;
@@ -752,12 +820,17 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       snprintf(err, errlen, "input topic '%s' has no writer in this run", n->in[i].topic);
       return -1;
     }
-    n->in[i].period = ti->period_ticks;
+    if (create_port_reader(n, &n->in[i], ti, err, errlen) != 0) return -1;
     n->in[i].expect_writers = ti->writers;
   }
   for (int i = 0; i < n->n_out; i++) {
     const cfs_topic_info *ti = find_topic(n, n->out[i].topic);
-    n->out[i].expect_readers = ti ? ti->readers : 0;
+    out_port *o = &n->out[i];
+    o->expect_readers = ti ? ti->readers : 0;
+    if (ti && create_thin_writers(n, o, ti, err, errlen) != 0) return -1;
+    for (int j = 0; j < o->n_thin; j++)
+      o->expect_readers -=
+          o->thin_readers[j] < o->expect_readers ? o->thin_readers[j] : o->expect_readers;
   }
   double deadline = cfs_now_s() + n->cfg.run->start_timeout_s;
   for (;;) {
@@ -773,12 +846,20 @@ int cfs_node_ready(cfs_node *n, char *err, size_t errlen) {
       }
     }
     for (int i = 0; i < n->n_out && !missing; i++) {
-      uint32_t named = named_readers(&n->out[i]);
-      if (named < n->out[i].expect_readers) {
-        missing = n->out[i].topic;
+      const out_port *o = &n->out[i];
+      dds_entity_t live[2] = {o->writer, o->log_writer};
+      uint32_t named = named_readers(live, 2);
+      if (named < o->expect_readers) {
+        missing = o->topic;
         have = named;
-        want = n->out[i].expect_readers;
+        want = o->expect_readers;
       }
+      for (int j = 0; j < o->n_thin && !missing; j++)
+        if ((named = named_readers(&o->thin_writer[j], 1)) < o->thin_readers[j]) {
+          missing = o->topic;
+          have = named;
+          want = o->thin_readers[j];
+        }
     }
     if (!missing) break;
     /* a QoS mismatch is otherwise silent: name the policy */
@@ -950,7 +1031,13 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
 
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
   dds_return_t rc = dds_write(n->out[writer].writer, sample);
-  if (rc >= 0 && n->out[writer].log_writer > 0) rc = dds_write(n->out[writer].log_writer, sample);
+  const out_port *o = &n->out[writer];
+  if (rc >= 0 && o->log_writer > 0) rc = dds_write(o->log_writer, sample);
+  if (o->n_thin > 0) {
+    int64_t stamp = cfs_sample_tick(o->type, sample); /* markers (< 0) go everywhere */
+    for (int j = 0; j < o->n_thin && rc >= 0; j++)
+      if (stamp < 0 || stamp % o->thin_modulus[j] == 0) rc = dds_write(o->thin_writer[j], sample);
+  }
   if (rc < 0) {
     snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic, dds_strretcode(rc));
     return -1;
@@ -960,7 +1047,10 @@ int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_
 
 int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen) {
   (void)err, (void)errlen;
-  dds_write_flush(n->out[writer].writer); /* void in Cyclone 0.10: nothing to check */
+  const out_port *o = &n->out[writer];
+  dds_write_flush(o->writer); /* void in Cyclone 0.10: nothing to check */
+  for (int j = 0; j < o->n_thin; j++)
+    dds_write_flush(o->thin_writer[j]);
   return 0;
 }
 

@@ -20,6 +20,7 @@
 #include "cfs_types.h"
 
 #define CFS_MAX_TOPICS 32
+#define CFS_MAX_THINNED 4 /* thinned streams per topic */
 
 typedef struct cfs_node cfs_node;
 
@@ -39,6 +40,9 @@ typedef struct {
   int64_t period_ticks;
   uint32_t writers, readers;
   int log_stream; /* the writer also sends it on the log stream (cfs_node_add_log_reader) */
+  /* thinned streams <topic>_every<k> (cfs_thinning) and how many participants read each */
+  uint32_t thinned[CFS_MAX_THINNED], thinned_readers[CFS_MAX_THINNED];
+  int n_thinned;
 } cfs_topic_info;
 
 typedef struct {
@@ -58,8 +62,13 @@ cfs_node *cfs_node_create(const cfs_node_config *cfg, char *err, size_t errlen);
 dds_entity_t cfs_dds_participant(char *err, size_t errlen);
 void cfs_node_destroy(cfs_node *n);
 
-/* Endpoints, before cfs_node_register. Return a small index, or -1 with err. */
+/* Endpoints, before cfs_node_join. Return a small index, or -1 with err. A writer's DDS writer
+ * exists at once (with its log stream when the run records); a reader's DDS reader is made by
+ * cfs_node_ready, on the stream Start chose for it (the topic, a thinned stream, a log stream). */
 int cfs_node_add_reader(cfs_node *n, const char *topic, const char *type, char *err, size_t errlen);
+/* The rate a task reads an input at (cfs_exec does it for every task port): a reader at 1/k of
+ * its producer's rate gets only the samples it reads (a thinned stream). Not set: every sample. */
+void cfs_node_set_read_rate(cfs_node *n, int reader, uint32_t rate_hz);
 /* The recorder's reader of a topic's log stream: the same samples as the topic (same owner
  * checks, stamps, episodes), batched per progress report of their writer. */
 int cfs_node_add_log_reader(cfs_node *n, const char *topic, const char *type, char *err,

@@ -19,6 +19,17 @@ static inline int64_t cfs_expected_stamp(int64_t t, int64_t producer_period) {
   return t - t % producer_period;
 }
 
+/* How much a reader at read_rate_hz may thin a producer of the given period: k when the
+ * producer's rate is k > 1 times the reader's, so every tick the reader steps at is one of
+ * every k-th producer stamps and the others are never read; 1 otherwise (0: every sample). */
+static inline uint32_t cfs_thinning(int64_t producer_period, uint32_t base_rate_hz,
+                                    uint32_t read_rate_hz) {
+  if (producer_period <= 0 || read_rate_hz == 0 || base_rate_hz % producer_period) return 1;
+  uint32_t producer_rate = base_rate_hz / (uint32_t)producer_period;
+  if (producer_rate % read_rate_hz) return 1;
+  return producer_rate / read_rate_hz;
+}
+
 /* Index (producer step number) read by consumer step i, both as step counts of their own
  * rates: floor(i * f_prod / f_cons). A 100 Hz consumer of 240 Hz data reads floor(12i/5). */
 static inline int64_t cfs_index_read(int64_t i, int64_t f_cons, int64_t f_prod) {

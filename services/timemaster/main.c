@@ -40,6 +40,7 @@ typedef struct {
   uint32_t rates[16];
   int n_rates;
   char reads[CFS_MAX_TOPICS][64];
+  uint32_t read_rates[CFS_MAX_TOPICS]; /* the rate each is read at (0: every sample) */
   int n_reads, read_all;
   cfs_topic_info writes[CFS_MAX_TOPICS];
   uint32_t write_rates[CFS_MAX_TOPICS];
@@ -170,10 +171,13 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
   for (uint32_t k = 0; k < r->rates_hz._length && k < 16; k++)
     m->rates[m->n_rates++] = r->rates_hz._buffer[k];
   for (uint32_t k = 0; k < r->reads._length && k < CFS_MAX_TOPICS; k++) {
-    if (strcmp(r->reads._buffer[k], "*") == 0)
+    if (strcmp(r->reads._buffer[k], "*") == 0) {
       m->read_all = 1;
-    else
+    } else {
+      /* another vendor's client sends no rates: it reads every sample */
+      m->read_rates[m->n_reads] = k < r->read_rates_hz._length ? r->read_rates_hz._buffer[k] : 0;
       snprintf(m->reads[m->n_reads++], 64, "%s", r->reads._buffer[k]);
+    }
   }
   for (uint32_t k = 0; k < r->writes._length && k < CFS_MAX_TOPICS; k++) {
     cfs_topic_info *w = &m->writes[m->n_writes];
@@ -408,6 +412,17 @@ static int fail_base_clock(master *M) {
               M->run.row_rate_hz, MAX_BASE_RATE_HZ);
 }
 
+static void add_thinned(cfs_topic_info *t, uint32_t k) {
+  for (int i = 0; i < t->n_thinned; i++)
+    if (t->thinned[i] == k) {
+      t->thinned_readers[i]++;
+      return;
+    }
+  if (t->n_thinned == CFS_MAX_THINNED) return; /* more rates than streams: read the topic */
+  t->thinned[t->n_thinned] = k;
+  t->thinned_readers[t->n_thinned++] = 1;
+}
+
 static int plan(master *M) {
   uint32_t fastest = 0;
   for (int i = 0; i < M->lineup.n; i++)
@@ -446,10 +461,14 @@ static int plan(master *M) {
   for (int j = 0; j < s->n_topics; j++)
     for (int i = 0; i < M->lineup.n; i++) {
       const member *m = &M->m[i];
-      int reads = m->read_all;
+      int reads = m->read_all, at = -1;
       for (int k = 0; k < m->n_reads && !reads; k++)
-        reads = strcmp(m->reads[k], s->topics[j].topic) == 0;
+        if (strcmp(m->reads[k], s->topics[j].topic) == 0) reads = 1, at = k;
       s->topics[j].readers += (uint32_t)reads;
+      /* a reader at 1/k of the writer's rate gets a stream of every k-th sample */
+      uint32_t k =
+          at < 0 ? 1 : cfs_thinning(s->topics[j].period_ticks, M->base_rate, m->read_rates[at]);
+      if (k > 1) add_thinned(&s->topics[j], k);
     }
   for (int i = 0; i < M->lineup.n; i++)
     for (int k = 0; k < M->m[i].n_reads; k++) {
@@ -484,6 +503,10 @@ static int publish_start(master *M) {
     topics[j].writers = s->topics[j].writers;
     topics[j].readers = s->topics[j].readers;
     topics[j].log_stream = s->topics[j].log_stream != 0;
+    uint32_t n = (uint32_t)s->topics[j].n_thinned;
+    topics[j].thinned = (dds_sequence_uint32){n, n, (uint32_t *)s->topics[j].thinned, false};
+    topics[j].thinned_readers =
+        (dds_sequence_uint32){n, n, (uint32_t *)s->topics[j].thinned_readers, false};
   }
   cfsim_Start st = {M->run_id,
                     (uint64_t)M->run.seed,

@@ -41,6 +41,25 @@ static int64_t index_via_stamp(int64_t i, int64_t f_cons, int64_t f_prod) {
 }
 
 /* The 100 Hz controller reads 240 Hz sensor index floor(12j/5). */
+/* A reader at 1/k of its producer's rate needs only every k-th sample: the one stamped at each
+ * of its own ticks (so a thinned stream loses nothing it reads); otherwise no thinning. */
+static void test_thinning(void **state) {
+  (void)state;
+  assert_int_equal(cfs_thinning(5, 1200, 48), 5);   /* 240 Hz state, 48 Hz trajectory */
+  assert_int_equal(cfs_thinning(5, 1200, 240), 1);  /* same rate */
+  assert_int_equal(cfs_thinning(24, 1200, 48), 1);  /* 50 Hz ODE state: 48 does not divide */
+  assert_int_equal(cfs_thinning(25, 1200, 240), 1); /* a faster reader */
+  assert_int_equal(cfs_thinning(5, 1200, 0), 1);    /* every sample (the recorder) */
+  assert_int_equal(cfs_thinning(5, 1200, 80), 3);
+  /* brute force: with k > 1, every tick a reader steps at is a stamp on the thinned grid */
+  for (uint32_t r = 1; r <= 240; r++) {
+    uint32_t k = cfs_thinning(5, 1200, r);
+    if (k <= 1 || 1200 % r) continue;
+    for (int64_t t = 0; t < 1200 * 3; t += 1200 / r)
+      assert_int_equal(cfs_expected_stamp(t, 5) % (5 * (int64_t)k), 0);
+  }
+}
+
 static void test_100hz_reads_240hz(void **state) {
   (void)state;
   static const int64_t hand[][2] = {{0, 0}, {1, 2},  {2, 4},  {3, 7},
@@ -239,6 +258,7 @@ static void test_grant_lockstep_terminates(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_thinning),
       cmocka_unit_test(test_100hz_reads_240hz),
       cmocka_unit_test(test_240hz_sees_100hz),
       cmocka_unit_test(test_50hz_reads_48hz),
