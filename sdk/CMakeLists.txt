@@ -48,6 +48,7 @@ install(FILES
   ${rt}/cfs_participant.h ${rt}/cfs_run.h ${rt}/cfs_scenario.h ${rt}/cfs_param.h
   ${rt}/cfs_services.h ${rt}/cfs_types.h ${rt}/cfs_log.h ${rt}/cfs_units.h ${rt}/cfs_sched.h
   ${rt}/cfs_time.h ${rt}/cfs_node.h ${rt}/cfs_registry.h ${rt}/cfs_fused.h ${rt}/cfs_export.h
+  ${rt}/cfs_cli.h
   ${CMAKE_BINARY_DIR}/cfsim.h ${CMAKE_BINARY_DIR}/generated/cfsim_version.h
   ${CMAKE_CURRENT_SOURCE_DIR}/sdk.h
   DESTINATION ${CFSIM_INSTALL_INCLUDEDIR})

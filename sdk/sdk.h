@@ -10,6 +10,7 @@
 #include "cfsim_version.h"
 
 #include "cfsim.h"           /* IDL data types: cfsim_State, cfsim_Imu, cfsim_Motors, ... */
+#include "cfs_cli.h"         /* the command line participant programs share */
 #include "cfs_log.h"         /* run log reader and writer */
 #include "cfs_param.h"       /* parameter tables */
 #include "cfs_participant.h" /* cfs_participant, cfs_task, cfs_port, cfs_service_main */

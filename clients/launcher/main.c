@@ -871,7 +871,7 @@ int main(int argc, char **argv) {
   const cfs_type_info *types = cfs_types_all(&n_types);
   for (int i = 0; i < n_types; i++)
     if (types[i].size > largest) largest = types[i].size;
-  snprintf(whc, sizeof whc, "%ld B", cfs_run_whc_high_init(&run, largest));
+  snprintf(whc, sizeof whc, "%ld B", cfs_run_whc_high_init(&run, largest, open_run));
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
     cfs_scenario_free(&sc);

@@ -6,13 +6,13 @@
  * logs whatever the scheduling. It flushes every tenth of a simulated second; on Abort it
  * closes the log with a trailer naming the reason and the last complete tick. A reset writes an
  * episode item, and the new episode's samples follow it from tick 0. */
-#include <getopt.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cfs_build.h"
+#include "cfs_cli.h"
 #include "cfs_log.h"
 #include "cfs_node.h"
 #include "cfs_runlog.h"
@@ -135,51 +135,16 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
 }
 
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *name = "recorder", *log_path = "run.cbor";
-  const char *sets[64];
-  int n_sets = 0;
-  static const struct option opts[] = {
-      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
-      {"name", required_argument, 0, 'n'},     {"log", required_argument, 0, 'l'},
-      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
-  int c;
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    switch (c) {
-    case 's':
-      scenario = optarg;
-      break;
-    case 'S':
-      if (n_sets == 64) {
-        fprintf(stderr, ME ": too many --set options (at most 64)\n");
-        return CFS_EXIT_USAGE;
-      }
-      sets[n_sets++] = optarg;
-      break;
-    case 'n':
-      name = optarg;
-      break;
-    case 'l':
-      log_path = optarg;
-      break;
-    default:
-      fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set k=v]... [--log FILE]\n");
-      return c == 'h' ? 0 : CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario) {
-    fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set k=v]... [--log FILE]\n");
-    return CFS_EXIT_USAGE;
-  }
-  char err[1024];
+  const char *name = "recorder", *log_path = "run.cbor";
+  const cfs_cli_option own[] = {{"name", 1, &name}, {"log", 1, &log_path}};
+  const cfs_cli cli = {ME, "--scenario NAME|FILE [--set k=v]... [--name NAME] [--log FILE]", own, 2,
+                       0};
   cfs_scenario sc;
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (parsed >= 0) return parsed;
+  char err[1024];
   cfs_run_params run;
   cfs_lineup lineup;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, ME ": %s\n", err);
-    return CFS_EXIT_USAGE;
-  }
-  for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto usage_err;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
     goto usage_err;

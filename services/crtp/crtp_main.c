@@ -14,7 +14,6 @@
  *     thrust for crtp.zero_thrust_s, then the stop setpoint. No two packets go out closer than
  *     1 / crtp.max_send_hz: a new setpoint due sooner waits for that (in the link thread). */
 #include <errno.h>
-#include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <pthread.h>
@@ -27,6 +26,7 @@
 
 #include "attitude_math.h"
 #include "cfs_build.h"
+#include "cfs_cli.h"
 #include "cfs_participant.h"
 #include "cfs_services.h"
 #include "cfs_time.h"
@@ -323,51 +323,25 @@ static void print_counts(crtp_object *o, const char *name) {
           1e3 * o->pickup.max_s, age_mean_ms(&sp_age), 1e3 * sp_age.max_s);
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: " ME " --scenario NAME|FILE [--set key=value]... [--name NAME]\n"
-          "  The `object: crazyflie` participant: flies the Crazyflie at run.crazyflie_uri over\n"
-          "  CRTP (services/crtp/CRTP.md) in real time, in place of the white-box object.\n");
-}
-
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *name = "crazyflie", *sets[64];
-  int n_sets = 0, c;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"name", required_argument, 0, 'n'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    if (c == 's')
-      scenario = optarg;
-    else if (c == 'n')
-      name = optarg;
-    else if (c == 'S' && n_sets < 64)
-      sets[n_sets++] = optarg;
-    else {
-      usage();
-      return c == 'h' ? CFS_EXIT_OK : CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario || optind != argc) {
-    usage();
-    return CFS_EXIT_USAGE;
-  }
-  char err[1024];
+  const char *name = "crazyflie";
+  const cfs_cli_option own[] = {{"name", 1, &name}};
+  const cfs_cli cli = {
+      ME,
+      "--scenario NAME|FILE [--set key=value]... [--name NAME]\n"
+      "  The `object: crazyflie` participant: flies the Crazyflie at run.crazyflie_uri over\n"
+      "  CRTP (services/crtp/CRTP.md) in real time, in place of the white-box object.\n",
+      own, 1, 0};
   cfs_scenario sc;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, ME " (%s): %s\n", name, err);
-    return CFS_EXIT_USAGE;
-  }
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (parsed >= 0) return parsed;
+  char err[1024];
   static crtp_object obj; /* one per process; static keeps the large session off the stack */
   crtp_object *o = &obj;
   cfs_run_params run;
   int rc = CFS_EXIT_USAGE;
   o->link.fd = -1;
   pthread_mutex_init(&o->mu, NULL);
-  for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto fail;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       cfs_scenario_apply(&sc, &crtp_param_table, &o->p, err, sizeof err) != 0)
     goto fail;

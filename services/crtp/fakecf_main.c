@@ -12,7 +12,6 @@
  * (or the supervisor's lock, or a signal) ends it. --events FILE writes the flight's events with
  * CLOCK_REALTIME stamps (for the safety test). */
 #include <errno.h>
-#include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <signal.h>
@@ -22,6 +21,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cfs_cli.h"
 #include "cfs_fused.h"
 #include "cfs_sched.h"
 #include "cfs_services.h"
@@ -539,61 +539,35 @@ static int bridge_step(void *self, const cfs_step_ctx *ctx, const void *const *i
   return 0;
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: " ME " --listen udp://A.B.C.D:PORT --scenario NAME|FILE [--set key=value]...\n"
-          "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
-          "                    [--log-period-ms MS]\n"
-          "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
-          "  time; one flight, ended by the stop setpoint. --refuse-log refuses log blocks.\n"
-          "  --log-period-ms streams every log block at MS whatever the host asked (cflib's\n"
-          "  START is in 10 ms units): to measure what the 10 ms log period costs the loop.\n");
-}
-
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *listen = NULL, *events = NULL, *sets[64];
-  int n_sets = 0, c, refuse_log = 0;
-  double max_seconds = 3600, log_period_ms = 0;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"listen", required_argument, 0, 'l'},
-                                       {"events", required_argument, 0, 'e'},
-                                       {"refuse-log", no_argument, 0, 'r'},
-                                       {"max-seconds", required_argument, 0, 'm'},
-                                       {"log-period-ms", required_argument, 0, 'p'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    if (c == 's')
-      scenario = optarg;
-    else if (c == 'l')
-      listen = optarg;
-    else if (c == 'e')
-      events = optarg;
-    else if (c == 'r')
-      refuse_log = 1;
-    else if (c == 'm')
-      max_seconds = strtod(optarg, NULL);
-    else if (c == 'p')
-      log_period_ms = strtod(optarg, NULL);
-    else if (c == 'S' && n_sets < 64)
-      sets[n_sets++] = optarg;
-    else {
-      usage();
-      return c == 'h' ? CFS_EXIT_OK : CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario || !listen || optind != argc || !(max_seconds > 0) ||
-      !(log_period_ms >= 0 && log_period_ms <= 2550)) {
-    usage();
+  const char *listen = NULL, *events = NULL, *refuse = NULL, *max_arg = NULL, *period_arg = NULL;
+  const cfs_cli_option own[] = {{"listen", 1, &listen},
+                                {"events", 1, &events},
+                                {"refuse-log", 0, &refuse},
+                                {"max-seconds", 1, &max_arg},
+                                {"log-period-ms", 1, &period_arg}};
+  const cfs_cli cli = {
+      ME,
+      "--listen udp://A.B.C.D:PORT --scenario NAME|FILE [--set key=value]...\n"
+      "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
+      "                    [--log-period-ms MS]\n"
+      "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
+      "  time; one flight, ended by the stop setpoint. --refuse-log refuses log blocks.\n"
+      "  --log-period-ms streams every log block at MS whatever the host asked (cflib's\n"
+      "  START is in 10 ms units): to measure what the 10 ms log period costs the loop.\n",
+      own, 5, 0};
+  cfs_scenario sc;
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (parsed >= 0) return parsed;
+  int refuse_log = refuse != NULL;
+  double max_seconds = max_arg ? strtod(max_arg, NULL) : 3600;
+  double log_period_ms = period_arg ? strtod(period_arg, NULL) : 0;
+  if (!listen || !(max_seconds > 0) || !(log_period_ms >= 0 && log_period_ms <= 2550)) {
+    cfs_cli_usage(&cli);
+    cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
   }
   char err[1024];
-  cfs_scenario sc;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, ME ": %s\n", err);
-    return CFS_EXIT_USAGE;
-  }
   static fakecf fake;
   fakecf *f = &fake;
   f->fd = -1;
@@ -607,8 +581,6 @@ int main(int argc, char **argv) {
   memset(parts, 0, sizeof parts);
   int n_parts = 0, rc = CFS_EXIT_USAGE;
   cfs_run_params run;
-  for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto out;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0) goto out;
   if (run.vehicles != 1) {
     snprintf(err, sizeof err, "a Crazyflie is one vehicle: run.vehicles = %ld", run.vehicles);

@@ -10,7 +10,6 @@
  * A hello opens a session; its parameters are adopted, or, when the device was given its own
  * --scenario, checked against the device's (a board has its own firmware settings). */
 #include <errno.h>
-#include <getopt.h>
 #include <inttypes.h>
 #include <signal.h>
 #include <stdio.h>
@@ -19,6 +18,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cfs_cli.h"
 #include "cfs_services.h"
 #include "cfs_time.h"
 #include "gw_task.h"
@@ -574,81 +574,45 @@ static int parse_faults(const char *spec, fault_plan *f, char *err, size_t errle
   return 0;
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: " ME " --role ROLE --listen udp://A.B.C.D:PORT [--scenario NAME|FILE\n"
-          "                    [--set key=value]...] [--sessions N] [--phase-us US]\n"
-          "                    [--faults SPEC]\n"
-          "  Runs the ROLE service's model for a cfsim-gateway, over UDP (no DDS).\n"
-          "  --scenario     check every session's parameters against this scenario's\n"
-          "                 (default: adopt the parameters the gateway sends)\n"
-          "  --sessions N   exit after N sessions have ended (default: run until signalled)\n"
-          "  --phase-us US  real time: the tasks step US microseconds into each period, counted\n"
-          "                 from the first inputs' arrival (default 0)\n"
-          "  --faults SPEC  for tests: every N-th answer dropped, sent twice, garbled, held\n"
-          "                 back delay_ms (default 60) or preceded by a stale one:\n"
-          "                 drop=N,dup=N,corrupt=N,delay=N,stale=N,delay_ms=MS\n");
-}
-
 int main(int argc, char **argv) {
-  const char *role = NULL, *listen_at = NULL, *scenario = NULL, *faults = NULL;
-  const char *sets[64];
-  int n_sets = 0, c;
-  long sessions = 0;
-  double phase_us = 0;
-  static const struct option opts[] = {{"role", required_argument, 0, 'r'},
-                                       {"listen", required_argument, 0, 'l'},
-                                       {"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"sessions", required_argument, 0, 'n'},
-                                       {"faults", required_argument, 0, 'f'},
-                                       {"phase-us", required_argument, 0, 'p'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    switch (c) {
-    case 'r':
-      role = optarg;
-      break;
-    case 'l':
-      listen_at = optarg;
-      break;
-    case 's':
-      scenario = optarg;
-      break;
-    case 'f':
-      faults = optarg;
-      break;
-    case 'p':
-      phase_us = strtod(optarg, NULL);
-      break;
-    case 'n':
-      sessions = strtol(optarg, NULL, 10);
-      break;
-    case 'S':
-      if (n_sets == 64) {
-        fprintf(stderr, ME ": too many --set options\n");
-        return CFS_EXIT_USAGE;
-      }
-      sets[n_sets++] = optarg;
-      break;
-    case 'h':
-      usage();
-      return CFS_EXIT_OK;
-    default:
-      usage();
-      return CFS_EXIT_USAGE;
-    }
-  }
-  if (!role || !listen_at || optind != argc || (n_sets && !scenario) || sessions < 0 ||
-      !(phase_us >= 0 && phase_us <= 1e6)) {
-    usage();
+  const char *role = NULL, *listen_at = NULL, *faults = NULL, *sessions_arg = NULL,
+             *phase_arg = NULL;
+  const cfs_cli_option own[] = {{"role", 1, &role},
+                                {"listen", 1, &listen_at},
+                                {"sessions", 1, &sessions_arg},
+                                {"faults", 1, &faults},
+                                {"phase-us", 1, &phase_arg}};
+  const cfs_cli cli = {
+      ME,
+      "--role ROLE --listen udp://A.B.C.D:PORT [--scenario NAME|FILE\n"
+      "                    [--set key=value]...] [--sessions N] [--phase-us US]\n"
+      "                    [--faults SPEC]\n"
+      "  Runs the ROLE service's model for a cfsim-gateway, over UDP (no DDS).\n"
+      "  --scenario     check every session's parameters against this scenario's\n"
+      "                 (default: adopt the parameters the gateway sends)\n"
+      "  --sessions N   exit after N sessions have ended (default: run until signalled)\n"
+      "  --phase-us US  real time: the tasks step US microseconds into each period, counted\n"
+      "                 from the first inputs' arrival (default 0)\n"
+      "  --faults SPEC  for tests: every N-th answer dropped, sent twice, garbled, held\n"
+      "                 back delay_ms (default 60) or preceded by a stale one:\n"
+      "                 drop=N,dup=N,corrupt=N,delay=N,stale=N,delay_ms=MS\n",
+      own, 5, 1};
+  cfs_scenario sc;
+  int have_scenario = 0;
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, &have_scenario);
+  if (parsed >= 0) return parsed;
+  long sessions = sessions_arg ? strtol(sessions_arg, NULL, 10) : 0;
+  double phase_us = phase_arg ? strtod(phase_arg, NULL) : 0;
+  if (!role || !listen_at || sessions < 0 || !(phase_us >= 0 && phase_us <= 1e6)) {
+    cfs_cli_usage(&cli);
+    if (have_scenario) cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
   }
   char err[1024];
   device *d = calloc(1, sizeof *d);
   if (!d) {
     fprintf(stderr, ME ": out of memory\n");
+    if (have_scenario) cfs_scenario_free(&sc);
     return CFS_EXIT_ERROR;
   }
   int rc = CFS_EXIT_USAGE;
@@ -662,16 +626,13 @@ int main(int argc, char **argv) {
   }
   if (faults && parse_faults(faults, &d->faults, err, sizeof err) != 0) goto fail;
   if (gw_udp_parse(listen_at, &d->listen, err, sizeof err) != 0) goto fail;
-  if (scenario) {
-    cfs_scenario sc;
-    if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) goto fail;
-    int ok = 1;
-    for (int i = 0; ok && i < n_sets; i++)
-      ok = cfs_scenario_set(&sc, sets[i], err, sizeof err) == 0;
+  if (have_scenario) {
     d->own = calloc(1, sizeof *d->own);
-    if (ok && !d->own) snprintf(err, sizeof err, "out of memory");
-    ok = ok && d->own && gw_service_params(d->svc, &sc, d->own, err, sizeof err) == 0;
+    int ok = d->own != NULL;
+    if (!ok) snprintf(err, sizeof err, "out of memory");
+    ok = ok && gw_service_params(d->svc, &sc, d->own, err, sizeof err) == 0;
     cfs_scenario_free(&sc);
+    have_scenario = 0;
     if (!ok) goto fail;
     d->check_params = 1;
   }
@@ -711,6 +672,7 @@ int main(int argc, char **argv) {
   rc = CFS_EXIT_OK;
 fail:
   if (rc != CFS_EXIT_OK) fprintf(stderr, ME " (%s): %s\n", role, err);
+  if (have_scenario) cfs_scenario_free(&sc);
   if (d->active) close_model(d);
   if (d->fd >= 0) close(d->fd);
   for (int k = 0; k < CFS_MAX_TASKS; k++) {

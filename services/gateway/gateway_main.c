@@ -12,7 +12,6 @@
  *     the latest inputs it got, and the step publishes the latest answer that arrived by the
  *     end of its tick. Answers that miss their tick are counted late. */
 #include <errno.h>
-#include <getopt.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +20,7 @@
 #include <unistd.h>
 
 #include "cfs_build.h"
+#include "cfs_cli.h"
 #include "cfs_services.h"
 #include "cfs_time.h"
 #include "gw_task.h"
@@ -535,73 +535,33 @@ static void print_counts(const gateway *g, const char *name) {
           n->malformed, n->version, n->foreign, n->duplicates, n->out_of_order, n->naks);
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: " ME " --role ROLE --scenario NAME|FILE [--set key=value]... [--name NAME]\n"
-          "                     [--device udp://A.B.C.D:PORT]\n"
-          "  Registers as the ROLE participant of a cfsim run and forwards its steps to a device\n"
-          "  (cfsim-device, or a board) speaking the wire format of WIRE.md. The device address\n"
-          "  defaults to run.gateway_device; run.realtime > 0 selects real-time mode.\n");
-}
-
 int main(int argc, char **argv) {
-  const char *scenario = NULL, *name = NULL, *role = NULL, *device = NULL;
-  const char *sets[64];
-  int n_sets = 0, c;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"name", required_argument, 0, 'n'},
-                                       {"role", required_argument, 0, 'r'},
-                                       {"device", required_argument, 0, 'd'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    switch (c) {
-    case 's':
-      scenario = optarg;
-      break;
-    case 'n':
-      name = optarg;
-      break;
-    case 'r':
-      role = optarg;
-      break;
-    case 'd':
-      device = optarg;
-      break;
-    case 'S':
-      if (n_sets == 64) {
-        fprintf(stderr, ME ": too many --set options\n");
-        return CFS_EXIT_USAGE;
-      }
-      sets[n_sets++] = optarg;
-      break;
-    case 'h':
-      usage();
-      return CFS_EXIT_OK;
-    default:
-      usage();
-      return CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario || !role || optind != argc) {
-    usage();
-    return CFS_EXIT_USAGE;
-  }
-  const cfs_service *svc = cfs_service_find(role);
+  const char *name = NULL, *role = NULL, *device = NULL;
+  const cfs_cli_option own[] = {{"name", 1, &name}, {"role", 1, &role}, {"device", 1, &device}};
+  const cfs_cli cli = {
+      ME,
+      "--role ROLE --scenario NAME|FILE [--set key=value]... [--name NAME]\n"
+      "                     [--device udp://A.B.C.D:PORT]\n"
+      "  Registers as the ROLE participant of a cfsim run and forwards its steps to a device\n"
+      "  (cfsim-device, or a board) speaking the wire format of WIRE.md. The device address\n"
+      "  defaults to run.gateway_device; run.realtime > 0 selects real-time mode.\n",
+      own, 3, 0};
+  cfs_scenario sc;
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (parsed >= 0) return parsed;
+  const cfs_service *svc = role ? cfs_service_find(role) : NULL;
   if (!svc) {
-    fprintf(stderr,
-            ME ": no service has the role '%s' (physics, controller, sensors, estimator, "
-               "odemodel, trajectory)\n",
-            role);
+    if (!role)
+      cfs_cli_usage(&cli);
+    else
+      fprintf(stderr,
+              ME ": no service has the role '%s' (physics, controller, sensors, estimator, "
+                 "odemodel, trajectory)\n",
+              role);
+    cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
   }
   char err[1024];
-  cfs_scenario sc;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, ME ": %s\n", err);
-    return CFS_EXIT_USAGE;
-  }
   int rc = CFS_EXIT_USAGE;
   gateway *g = calloc(1, sizeof *g);
   cfs_participant p;
@@ -612,8 +572,6 @@ int main(int argc, char **argv) {
     goto fail;
   }
   g->fd = -1;
-  for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto fail;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0) goto fail;
   if (!device) device = run.gateway_device;
   if (!device[0]) {

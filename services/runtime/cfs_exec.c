@@ -1,5 +1,4 @@
 /* cfs_exec: run a participant's tasks in lockstep over DDS, and the common service main. */
-#include <getopt.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
@@ -8,6 +7,7 @@
 #include <string.h>
 
 #include "cfs_build.h"
+#include "cfs_cli.h"
 #include "cfs_node.h"
 #include "cfs_participant.h"
 #include "cfs_sched.h"
@@ -431,69 +431,28 @@ done:
   return rc;
 }
 
-static void usage(const char *role) {
-  fprintf(stderr,
-          "usage: cfsim-%s --scenario NAME|FILE [--set key=value]... [--name NAME]\n"
-          "  Runs the %s participant of a cfsim run; DDS settings come from CYCLONEDDS_URI.\n",
-          role, role);
-}
-
 int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
-  const char *scenario = NULL, *name = NULL;
-  const char *sets[64];
-  int n_sets = 0;
-  static const struct option opts[] = {
-      {"scenario", required_argument, 0, 's'}, {"set", required_argument, 0, 'S'},
-      {"name", required_argument, 0, 'n'},     {"type-hash", required_argument, 0, 'T'},
-      {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+  const char *name = NULL, *type_hash_hex = NULL;
   /* --type-hash exists to test the time-master's refusal of a participant built from another IDL */
-  uint64_t type_hash = CFS_TYPE_HASH;
-  const char *role = svc->role;
-  int c;
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    switch (c) {
-    case 's':
-      scenario = optarg;
-      break;
-    case 'n':
-      name = optarg;
-      break;
-    case 'T':
-      type_hash = strtoull(optarg, NULL, 16);
-      break;
-    case 'S':
-      if (n_sets == 64) {
-        fprintf(stderr, "cfsim-%s: too many --set options\n", role ? role : "participant");
-        return CFS_EXIT_USAGE;
-      }
-      sets[n_sets++] = optarg;
-      break;
-    case 'h':
-      usage(role ? role : "<name>");
-      return CFS_EXIT_OK;
-    default:
-      usage(role ? role : "<name>");
-      return CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario || optind != argc || (!role && !name)) {
-    usage(svc->role ? svc->role : "<name>");
-    return CFS_EXIT_USAGE;
-  }
-  if (!role) role = name; /* services without a fixed role take their name as role */
-  char err[1024];
+  const cfs_cli_option own[] = {{"name", 1, &name}, {"type-hash", 1, &type_hash_hex}};
+  char program[64], usage[256];
+  snprintf(program, sizeof program, "cfsim-%s", svc->role ? svc->role : "participant");
+  snprintf(usage, sizeof usage,
+           "--scenario NAME|FILE [--set key=value]... %s\n"
+           "  Runs the %s participant of a cfsim run; DDS settings come from CYCLONEDDS_URI.\n",
+           svc->role ? "[--name NAME]" : "--name NAME", svc->role ? svc->role : "named");
+  const cfs_cli cli = {program, usage, own, 2, 0};
   cfs_scenario sc;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, "cfsim-%s: %s\n", role, err);
+  int rc = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (rc >= 0) return rc;
+  if (!svc->role && !name) {
+    cfs_cli_usage(&cli);
+    cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
   }
-  for (int i = 0; i < n_sets; i++) {
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) {
-      fprintf(stderr, "cfsim-%s: %s\n", role, err);
-      cfs_scenario_free(&sc);
-      return CFS_EXIT_USAGE;
-    }
-  }
+  uint64_t type_hash = type_hash_hex ? strtoull(type_hash_hex, NULL, 16) : CFS_TYPE_HASH;
+  const char *role = svc->role ? svc->role : name; /* no fixed role: the name is the role */
+  char err[1024];
   cfs_run_params run;
   cfs_participant p;
   memset(&p, 0, sizeof p);
@@ -507,7 +466,7 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
   }
   uint64_t digest = cfs_scenario_digest(&sc);
   const cfs_rebuild rebuild = {svc, &sc};
-  int rc = cfs_exec_dds(&p, &run, digest, type_hash, &rebuild);
+  rc = cfs_exec_dds(&p, &run, digest, type_hash, &rebuild);
   cfs_participant_destroy(&p);
   cfs_scenario_free(&sc);
   return rc;

@@ -256,14 +256,15 @@ int cfs_run_param_affects_results(const char *key) {
   return 1;
 }
 
-long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample) {
+long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample, int open_run) {
   long sample = (long)largest_sample + 8; /* serialized: at most its C size plus the CDR header */
   /* a paced run's window is at least 0.32 s (the time-master): 128 periods of up to 400 Hz */
   long periods = run->window;
   if (run->realtime > 0 && periods < 128) periods = 128;
   long vehicles = run->vehicles > 0 ? run->vehicles : 1;
   long bytes = 4 * (periods + 2) * vehicles * sample;
-  return bytes < 32 * 1024 ? 32 * 1024 : bytes;
+  long floor = open_run ? 4L * 1024 * 1024 : 32L * 1024;
+  return bytes < floor ? floor : bytes;
 }
 
 int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz) {

@@ -90,8 +90,10 @@ int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz);
  * high watermark, @WHC_HIGH_INIT@ in the qos templates). Lockstep bounds a writer's lead over its
  * slowest reader to one window of samples; this is four times that, so a write never waits
  * (a wait inside the receive thread would stall the acknowledgements it waits for), yet small
- * enough that writers ask for acknowledgements early and their history stays short. */
-long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample);
+ * enough that writers ask for acknowledgements early and their history stays short. A run open
+ * to other vendors' programs (open_run) starts at 4 MB at least: their readers may answer late
+ * (Fast DDS waits 5 ms before it acknowledges), and a loaded machine stretches that. */
+long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample, int open_run);
 
 /* summary.json of a run directory. */
 typedef struct {

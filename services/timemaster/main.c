@@ -5,7 +5,6 @@
  * publishes Start, waits until everyone matched, then slides the granted horizon to the
  * slowest participant's progress plus the window. A participant that dies (liveliness) or
  * stops progressing (wall-clock deadline) aborts the run, named. */
-#include <getopt.h>
 #include <pthread.h>
 #include <inttypes.h>
 #include <math.h>
@@ -18,6 +17,7 @@
 #include <unistd.h>
 
 #include "cfs_build.h"
+#include "cfs_cli.h"
 #include "cfs_episode.h"
 #include "cfs_node.h"
 #include "cfs_qos.h"
@@ -753,67 +753,25 @@ static int phase_run(master *M) {
   }
 }
 
-static void usage(void) {
-  fprintf(stderr, "usage: " ME " --scenario NAME|FILE [--set key=value]... [--run-id ID]\n"
-                  "       [--summary FILE] [--progress]\n");
-}
-
 int main(int argc, char **argv) {
   static master M;
-  const char *scenario = NULL;
-  const char *sets[64];
-  int n_sets = 0;
-  static const struct option opts[] = {{"scenario", required_argument, 0, 's'},
-                                       {"set", required_argument, 0, 'S'},
-                                       {"run-id", required_argument, 0, 'r'},
-                                       {"summary", required_argument, 0, 'o'},
-                                       {"progress", no_argument, 0, 'p'},
-                                       {"help", no_argument, 0, 'h'},
-                                       {0, 0, 0, 0}};
-  int c;
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-    switch (c) {
-    case 's':
-      scenario = optarg;
-      break;
-    case 'S':
-      if (n_sets == 64) {
-        fprintf(stderr, ME ": too many --set options (at most 64)\n");
-        return CFS_EXIT_USAGE;
-      }
-      sets[n_sets++] = optarg;
-      break;
-    case 'r':
-      snprintf(M.run_id, sizeof M.run_id, "%s", optarg);
-      break;
-    case 'o':
-      M.summary_path = optarg;
-      break;
-    case 'p':
-      M.show_progress = 1;
-      break;
-    case 'h':
-      usage();
-      return 0;
-    default:
-      usage();
-      return CFS_EXIT_USAGE;
-    }
-  }
-  if (!scenario || optind != argc) {
-    usage();
-    return CFS_EXIT_USAGE;
-  }
-  if (!M.run_id[0]) snprintf(M.run_id, sizeof M.run_id, "%ld-%d", (long)time(NULL), getpid());
-  char err[1024];
+  const char *run_id = NULL, *progress = NULL;
+  const cfs_cli_option own[] = {
+      {"run-id", 1, &run_id}, {"summary", 1, &M.summary_path}, {"progress", 0, &progress}};
+  const cfs_cli cli = {ME,
+                       "--scenario NAME|FILE [--set key=value]... [--run-id ID]\n"
+                       "       [--summary FILE] [--progress]\n",
+                       own, 3, 0};
   cfs_scenario sc;
-  if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) {
-    fprintf(stderr, ME ": %s\n", err);
-    return CFS_EXIT_USAGE;
-  }
+  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  if (parsed >= 0) return parsed;
+  M.show_progress = progress != NULL;
+  if (run_id)
+    snprintf(M.run_id, sizeof M.run_id, "%s", run_id);
+  else
+    snprintf(M.run_id, sizeof M.run_id, "%ld-%d", (long)time(NULL), getpid());
+  char err[1024];
   int rc = CFS_EXIT_USAGE;
-  for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto bad;
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &M.run, err, sizeof err) != 0 ||
       cfs_lineup_build(&sc, &M.run, &M.lineup, err, sizeof err) != 0)

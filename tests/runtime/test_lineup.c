@@ -52,28 +52,34 @@ static void test_ode_without_recorder(void **state) {
   assert_entry(&l, 1, "trajectory", "trajectory", "cfsim-trajectory");
 }
 
-static long whc_for(const char *yaml, size_t largest) {
+static long whc_for(const char *yaml, size_t largest, int open_run) {
   cfs_scenario sc;
   cfs_run_params run;
   char err[256] = "";
   memset(&sc, 0, sizeof sc);
   assert_int_equal(cfs_scenario_parse(&sc, yaml, strlen(yaml), "whc.yaml", err, sizeof err), 0);
   assert_int_equal(cfs_run_params_load(&sc, &run, err, sizeof err), 0);
-  long bytes = cfs_run_whc_high_init(&run, largest);
+  long bytes = cfs_run_whc_high_init(&run, largest, open_run);
   cfs_scenario_free(&sc);
   return bytes;
 }
 
 /* A writer's history mark: four windows (plus two periods) of every vehicle's largest sample
- * with its CDR header, at least 32 kB; a paced run's window is at least 128 periods. */
+ * with its CDR header, at least 32 kB (4 MB open to other vendors); a paced run's window is at
+ * least 128 periods. */
 static void test_whc_high_init(void **state) {
   (void)state;
-  assert_int_equal(whc_for("clients: [trajectory]\n", 144), 32 * 1024);
-  assert_int_equal(whc_for("run: {vehicles: 64}\n", 144), 4L * (32 + 2) * 64 * 152);
-  assert_int_equal(whc_for("run: {vehicles: 64, window: 128}\n", 144), 4L * (128 + 2) * 64 * 152);
-  assert_int_equal(whc_for("run: {vehicles: 4, realtime: 1}\n", 144), 4L * (128 + 2) * 4 * 152);
-  assert_int_equal(whc_for("run: {vehicles: 4, window: 200, realtime: 1}\n", 144),
+  assert_int_equal(whc_for("clients: [trajectory]\n", 144, 0), 32 * 1024);
+  assert_int_equal(whc_for("run: {vehicles: 64}\n", 144, 0), 4L * (32 + 2) * 64 * 152);
+  assert_int_equal(whc_for("run: {vehicles: 64, window: 128}\n", 144, 0),
+                   4L * (128 + 2) * 64 * 152);
+  assert_int_equal(whc_for("run: {vehicles: 4, realtime: 1}\n", 144, 0), 4L * (128 + 2) * 4 * 152);
+  assert_int_equal(whc_for("run: {vehicles: 4, window: 200, realtime: 1}\n", 144, 0),
                    4L * (200 + 2) * 4 * 152);
+  /* open to other vendors, whose readers may acknowledge late */
+  assert_int_equal(whc_for("clients: [trajectory]\n", 144, 1), 4L * 1024 * 1024);
+  assert_int_equal(whc_for("run: {vehicles: 64, window: 128}\n", 144, 1),
+                   4L * (128 + 2) * 64 * 152);
 }
 
 /* "name:program args": the name is also the role; the program keeps its arguments. */
