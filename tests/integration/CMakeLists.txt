@@ -58,6 +58,8 @@ cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
 cfsim_integration_test(signals test_signals.sh 60)
 cfsim_integration_test(same_tag_refused test_same_tag.sh 120)
 cfsim_integration_test(observer_at_startup test_observer_startup.sh 180)
+# Issue 5: the thinned and log streams carry what they should (an observer counts them).
+cfsim_integration_test(derived_streams test_streams.sh 120)
 
 # Issue 9 (DDS Security): --secure equals the plain run; outsiders, under-privileged, expired and
 # foreign identities are refused, the run unaffected.

@@ -50,8 +50,13 @@ static const dds_topic_descriptor_t *topic_type(const char *topic, const cfs_typ
                         {"stop", &cfsim_Stop_desc},
                         {"abort", &cfsim_Abort_desc}};
   *data = NULL;
+  /* a data topic's log stream (log_state) and thinned streams (state_every5) carry its type */
+  char base[64];
+  snprintf(base, sizeof base, "%s", strncmp(topic, "log_", 4) == 0 ? topic + 4 : topic);
+  char *every = strstr(base, "_every");
+  if (every) *every = '\0';
   for (size_t i = 0; i < sizeof data_topics / sizeof data_topics[0]; i++)
-    if (strcmp(topic, data_topics[i].topic) == 0) {
+    if (strcmp(base, data_topics[i].topic) == 0) {
       *data = cfs_type_find(data_topics[i].type);
       return *data ? (*data)->desc : NULL;
     }
