@@ -698,7 +698,7 @@ static int publish_registration(cfs_node *n, char *err, size_t errlen) {
   r.type_hash = n->cfg.type_hash;
   r.build_version = CFS_BUILD_VERSION;
   r.pid = (int32_t)getpid();
-  r.log_stream = n->n_out > 0 && n->out[0].log_writer > 0;
+  r.derived_streams = true; /* log streams when recording, thinned streams when asked */
   r.read_rates_hz = (dds_sequence_uint32){(uint32_t)nr, (uint32_t)nr, read_rates, false};
   dds_return_t rc = cfs_write_now(n->w_reg, &r);
   return rc < 0 ? dds_fail(err, errlen, "publish registration", rc) : 0;

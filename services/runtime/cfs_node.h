@@ -39,7 +39,10 @@ typedef struct {
   char writer[64];
   int64_t period_ticks;
   uint32_t writers, readers;
-  int log_stream; /* the writer also sends it on the log stream (cfs_node_add_log_reader) */
+  /* its writer is a cfsim runtime participant (Registration derived_streams): it sends the
+   * topic on a log stream too when the run records (cfs_node_add_log_reader), and on the
+   * thinned streams below */
+  int log_stream;
   /* thinned streams <topic>_every<k> (cfs_thinning) and how many participants read each */
   uint32_t thinned[CFS_MAX_THINNED], thinned_readers[CFS_MAX_THINNED];
   int n_thinned;

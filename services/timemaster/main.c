@@ -184,7 +184,7 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
     snprintf(w->topic, sizeof w->topic, "%s", r->writes._buffer[k].topic);
     snprintf(w->type_name, sizeof w->type_name, "%s", r->writes._buffer[k].type_name);
     snprintf(w->writer, sizeof w->writer, "%s", r->name);
-    w->log_stream = r->log_stream;
+    w->log_stream = r->derived_streams; /* its writer has log and thinned streams */
     m->write_rates[m->n_writes++] = r->writes._buffer[k].rate_hz;
   }
   return 0;
@@ -465,10 +465,11 @@ static int plan(master *M) {
       for (int k = 0; k < m->n_reads && !reads; k++)
         if (strcmp(m->reads[k], s->topics[j].topic) == 0) reads = 1, at = k;
       s->topics[j].readers += (uint32_t)reads;
-      /* a reader at 1/k of the writer's rate gets a stream of every k-th sample */
+      /* a reader at 1/k of the writer's rate gets a stream of every k-th sample, when the
+       * writer writes such streams (another vendor's does not: its readers read the topic) */
       uint32_t k =
           at < 0 ? 1 : cfs_thinning(s->topics[j].period_ticks, M->base_rate, m->read_rates[at]);
-      if (k > 1) add_thinned(&s->topics[j], k);
+      if (k > 1 && s->topics[j].log_stream) add_thinned(&s->topics[j], k);
     }
   for (int i = 0; i < M->lineup.n; i++)
     for (int k = 0; k < M->m[i].n_reads; k++) {
