@@ -170,6 +170,18 @@ XML
   sign "$OUT/governance.xml"
 fi
 
+# with_streams "a,b" PATTERN...: the data topics and, after each, its derived streams (one per
+# printf PATTERN); "-" (none) stays "-"
+with_streams() {
+  local t p out="$1"
+  [ "$1" = - ] && { echo -; return 0; }
+  for t in ${1//,/ }; do
+    [ "$t" = episode_request ] && continue # a control topic
+    for p in "${@:2}"; do out="$out,$(printf "$p" "$t")"; done
+  done
+  echo "$out"
+}
+
 make_role() {
   need_plugins
   local role="$1" dir="$OUT/$1" pub="${PUB[$1]}" sub="${SUB[$1]}"
@@ -177,22 +189,11 @@ make_role() {
   # every data topic has a log stream (cfsim_log_<topic>), which its writer publishes too and
   # only the recorder reads, and thinned streams (cfsim_<topic>_every<k>) for slower readers
   # (services/runtime/cfs_node.c)
-  local t extra=""
-  if [ "$role" = recorder ] && [ "$sub" != - ]; then
-    for t in ${sub//,/ }; do extra="$extra,log_$t"; done
-    sub="$sub$extra"
+  if [ "$role" = recorder ]; then
+    sub="$(with_streams "$sub" "log_%s")"
   elif [ "$role" != timemaster ]; then
-    if [ "$pub" != - ]; then
-      for t in ${pub//,/ }; do
-        [ "$t" = episode_request ] || extra="$extra,log_$t,${t}_every*"
-      done
-      pub="$pub$extra"
-    fi
-    extra=""
-    if [ "$sub" != - ]; then
-      for t in ${sub//,/ }; do extra="$extra,${t}_every*"; done
-      sub="$sub$extra"
-    fi
+    pub="$(with_streams "$pub" "log_%s" "%s_every*")"
+    sub="$(with_streams "$sub" "%s_every*")"
   fi
   if [ "$role" != timemaster ]; then # the participant side of the control protocol
     pub="$([ "$pub" = - ] && echo "" || echo "$pub,")registration,progress"

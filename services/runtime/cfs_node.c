@@ -202,6 +202,11 @@ static void log_topic_name(const char *topic, char *out, size_t outlen) {
   snprintf(out, outlen, "log_%s", topic);
 }
 
+/* A thinned stream of a data topic: every k-th sample of state on state_every<k>. */
+static void thin_topic_name(const char *topic, uint32_t k, char *out, size_t outlen) {
+  snprintf(out, outlen, "%s_every%u", topic, k);
+}
+
 static dds_entity_t control_endpoint(cfs_node *n, const char *name,
                                      const dds_topic_descriptor_t *desc, int writer, char *err,
                                      size_t errlen) {
@@ -551,10 +556,10 @@ static int add_reader(cfs_node *n, const char *topic, const char *type, int log_
 
 void cfs_node_set_read_rate(cfs_node *n, int reader, uint32_t rate_hz) {
   in_port *p = &n->in[reader];
-  /* read by two tasks at different rates: it needs every sample */
-  p->read_rate_hz = p->read_rate_hz == 0 && !p->rate_set ? rate_hz
-                    : p->read_rate_hz == rate_hz         ? rate_hz
-                                                         : 0;
+  if (!p->rate_set)
+    p->read_rate_hz = rate_hz;
+  else if (p->read_rate_hz != rate_hz)
+    p->read_rate_hz = 0; /* read by two tasks at different rates: it needs every sample */
   p->rate_set = 1;
 }
 
@@ -574,7 +579,7 @@ static int create_port_reader(cfs_node *n, in_port *p, const cfs_topic_info *ti,
     for (int j = 0; j < ti->n_thinned; j++)
       offered |= ti->thinned[j] == k;
     if (k > 1 && offered) {
-      snprintf(name, sizeof name, "%s_every%u", p->topic, k);
+      thin_topic_name(p->topic, k, name, sizeof name);
       p->period = ti->period_ticks * k;
     }
   }
@@ -593,7 +598,7 @@ static int create_thin_writers(cfs_node *n, out_port *p, const cfs_topic_info *t
                                size_t errlen) {
   for (int j = 0; j < ti->n_thinned && p->n_thin < CFS_MAX_THINNED; j++) {
     char name[96];
-    snprintf(name, sizeof name, "%s_every%u", p->topic, ti->thinned[j]);
+    thin_topic_name(p->topic, ti->thinned[j], name, sizeof name);
     dds_entity_t t = get_topic(n, name, p->type->desc, err, errlen);
     if (t < 0) return -1;
     dds_qos_t *q = cfs_qos_data(n->cfg.run->lease_s, n->name, 1);
@@ -1030,8 +1035,8 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
 }
 
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
-  dds_return_t rc = dds_write(n->out[writer].writer, sample);
   const out_port *o = &n->out[writer];
+  dds_return_t rc = dds_write(o->writer, sample);
   if (rc >= 0 && o->log_writer > 0) rc = dds_write(o->log_writer, sample);
   if (o->n_thin > 0) {
     int64_t stamp = cfs_sample_tick(o->type, sample); /* markers (< 0) go everywhere */
@@ -1039,7 +1044,7 @@ int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_
       if (stamp < 0 || stamp % o->thin_modulus[j] == 0) rc = dds_write(o->thin_writer[j], sample);
   }
   if (rc < 0) {
-    snprintf(err, errlen, "topic '%s': write failed: %s", n->out[writer].topic, dds_strretcode(rc));
+    snprintf(err, errlen, "topic '%s': write failed: %s", o->topic, dds_strretcode(rc));
     return -1;
   }
   return 0;

@@ -288,17 +288,25 @@ static int wait_any(master *M, double timeout_s) {
 /* Who has not yet: registered (MISSING_REGISTERED), reported ready (MISSING_READY), or done
  * the reset to the next episode (MISSING_RESET). */
 enum { MISSING_REGISTERED, MISSING_READY, MISSING_RESET };
+static int has_done(const member *m, int what) {
+  return what == MISSING_READY   ? m->ready
+         : what == MISSING_RESET ? m->reset_phase >= 1
+                                 : m->registered;
+}
+
+static int all_have_done(const master *M, int what) {
+  for (int i = 0; i < M->lineup.n; i++)
+    if (!has_done(&M->m[i], what)) return 0;
+  return 1;
+}
+
 static void missing_list(const master *M, int what, char *out, size_t outlen) {
   size_t used = 0;
   out[0] = '\0';
-  for (int i = 0; i < M->lineup.n && used < outlen; i++) {
-    int ok = what == MISSING_READY   ? M->m[i].ready
-             : what == MISSING_RESET ? M->m[i].reset_phase >= 1
-                                     : M->m[i].registered;
-    if (!ok)
+  for (int i = 0; i < M->lineup.n && used < outlen; i++)
+    if (!has_done(&M->m[i], what))
       used += (size_t)snprintf(out + used, outlen - used, "%s%s", used ? ", " : "",
                                M->lineup.e[i].name);
-  }
 }
 
 /* Another time-master on the same discovery tag would grant the same participants: a Start
@@ -339,10 +347,7 @@ static int phase_register(master *M) {
     int rc = check_other_master(M);
     if (rc) return rc;
     if ((rc = drain_registrations(M))) return rc;
-    int all = 1;
-    for (int i = 0; i < M->lineup.n; i++)
-      all &= M->m[i].registered;
-    if (all) {
+    if (all_have_done(M, MISSING_REGISTERED)) {
       /* a running run's registrations and Start arrive together: before taking its
        * participants, give a matched foreign Start writer's sample time to arrive */
       double settle = cfs_now_s() + 1.0;
@@ -527,10 +532,7 @@ static int phase_ready(master *M) {
     int rc = drain_registrations(M);
     if (rc) return rc;
     drain_progress(M);
-    int all = 1;
-    for (int i = 0; i < M->lineup.n; i++)
-      all &= M->m[i].ready;
-    if (all) return 0;
+    if (all_have_done(M, MISSING_READY)) return 0;
     if (interrupted) return fail(M, "", -1, "interrupted");
     if ((rc = check_liveliness(M, -1))) return rc;
     if (cfs_now_s() > deadline) {
@@ -587,10 +589,7 @@ static int await_reset(master *M) {
     int rc = drain_registrations(M);
     if (rc) return rc;
     drain_progress(M);
-    int all = 1;
-    for (int i = 0; i < M->lineup.n; i++)
-      all &= M->m[i].reset_phase >= 1;
-    if (all) return 0;
+    if (all_have_done(M, MISSING_RESET)) return 0;
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;
     if (cfs_now_s() > deadline) {
