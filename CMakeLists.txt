@@ -42,6 +42,8 @@ if(CFSIM_TESTS)
 endif()
 
 set(CFSIM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+# The paper's tables and the reference runs the validation and the tests compare against.
+set(CFSIM_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/data/reference)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CFSIM_BIN_DIR})
 
 # The IDL's hash is compiled into every participant; the time-master refuses a mismatch.

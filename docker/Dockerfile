@@ -1,4 +1,4 @@
-# cfsim in containers (DESIGN.md section 9; README "Docker"). Debian 12 and the Debian packages
+# cfsim in containers (README "Docker"). Debian 12 and the Debian packages
 # ./cfsim installs. Build from the repository root:
 #   docker build -f docker/Dockerfile -t cfsim:local .
 # Stage "build" compiles; stage "runtime" (the image) has the programs, their runtime

@@ -1,4 +1,4 @@
-# cfsim with one service per container (DESIGN.md section 9; README "Docker"):
+# cfsim with one service per container (README "Docker"):
 #   docker compose -f docker/compose.yaml up --build --exit-code-from timemaster
 # The one-shot "setup" resolves the scenario (CFSIM_SCENARIO, default paper/lemniscate) into
 # the shared volume, with one LAN Cyclone configuration per service (docker/hosts: unicast

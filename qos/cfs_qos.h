@@ -1,4 +1,4 @@
-/* cfs_qos: every QoS cfsim uses, defined once (DESIGN.md section 4). Callers own the returned
+/* cfs_qos: every QoS cfsim uses, defined once (README "Topics"). Callers own the returned
  * dds_qos_t and free it with dds_delete_qos. */
 #ifndef CFS_QOS_H
 #define CFS_QOS_H

@@ -1,4 +1,4 @@
-/* cfsim-recorder: every data sample of a run into a CBOR log (DESIGN.md section 7).
+/* cfsim-recorder: every data sample of a run into a CBOR log (README "Log format").
  *
  * The recorder is a lockstep participant like any other: at every tick that some topic is
  * stamped with, it waits for that topic's sample of every vehicle and writes them in a fixed

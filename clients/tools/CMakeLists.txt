@@ -9,7 +9,7 @@ target_link_libraries(cfsim_tools PUBLIC PkgConfig::CAIRO PkgConfig::FONTCONFIG 
 add_executable(cfsim-plotref cfsim_plotref.c)
 target_link_libraries(cfsim-plotref PRIVATE cfsim_tools)
 target_compile_definitions(cfsim-plotref PRIVATE
-  CFSIM_PLOTREF_DEFAULT_CSV="${CMAKE_SOURCE_DIR}/../shared/reference/reference-line-paper2022.csv")
+  CFSIM_PLOTREF_DEFAULT_CSV="${CFSIM_REFERENCE_DIR}/reference-line-paper2022.csv")
 
 # Log readers: the text dump (tests, debugging) and the paper-layout CSV export.
 add_executable(cfsim-logdump cfsim_logdump.c)
@@ -27,7 +27,7 @@ target_link_libraries(cfsim-compare PRIVATE cfsim_run_compare)
 add_executable(cfsim-validate cfsim_validate.c validate_runner.c)
 target_link_libraries(cfsim-validate PRIVATE cfsim_run_compare)
 target_compile_definitions(cfsim-validate PRIVATE
-  CFSIM_PAPER_TABLES_CSV="${CMAKE_SOURCE_DIR}/../shared/reference/paper-tables.csv")
+  CFSIM_PAPER_TABLES_CSV="${CFSIM_REFERENCE_DIR}/paper-tables.csv")
 
 # Golden-log check for CI (`./cfsim check RUN --against GOLDEN`): exact or within tolerances.
 add_executable(cfsim-check cfsim_check.c)

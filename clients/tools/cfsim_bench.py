@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""cfsim bench: speed figures of this machine, measured in one run (DESIGN.md section 8).
+"""cfsim bench: speed figures of this machine, measured in one run (README "Speed").
 
   ./cfsim bench [--out FILE] [--quick]
 

@@ -2,7 +2,7 @@
  *
  *   cfsim-plotref OUT_DIR [RUN_CSV]
  *
- * RUN_CSV (default: shared/reference/reference-line-paper2022.csv) is a line-trajectory run in
+ * RUN_CSV (default: data/reference/reference-line-paper2022.csv) is a line-trajectory run in
  * the reference or the seed-log layout; writes OUT_DIR/line.png and OUT_DIR/line.svg. */
 #include <errno.h>
 #include <stdio.h>

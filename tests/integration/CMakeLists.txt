@@ -18,7 +18,7 @@ function(cfsim_paper_object_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT 180 LABELS integration
     ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")
 endfunction()
-set(REF ${CFSIM_SHARED_DIR}/reference)
+set(REF ${CFSIM_REFERENCE_DIR})
 cfsim_paper_object_test(whitebox_line_reference paper/line
   ${REF}/reference-line-paper2022.csv wb)
 cfsim_paper_object_test(whitebox_lemniscate_authors_log paper/lemniscate

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A participant killed with SIGKILL in the middle of a run (DESIGN.md section 3, "Stop and
+# A participant killed with SIGKILL in the middle of a run (README "Architecture", failure: "Stop and
 # abort"): the time-master notices through liveliness and aborts within 1 s, naming it; every
 # other process exits with that message; the launcher exits 3 within a few seconds and leaves no
 # process behind; the recorder closes a valid log whose trailer names the abort, and the samples

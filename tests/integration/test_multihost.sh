@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Multi-host on one machine (DESIGN.md section 9): network namespaces as hosts, joined by veth
+# Multi-host on one machine (README "Running across machines"): network namespaces as hosts, joined by veth
 # links to a bridge in its own namespace, DDS discovery by unicast peers (qos/lan.xml.in). The
 # processes start from the commands `cfsim-launch --hosts FILE --print` prints, one host each:
 #   a: timemaster, trajectory   b: physics   c: controller, sensors, estimator   d: recorder

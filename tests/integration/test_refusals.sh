@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the time-master must refuse or abort, each with a message naming the culprit
-# (DESIGN.md section 3): a participant built from another IDL (type hash), a duplicate name, a
+# (README "Architecture", failure): a participant built from another IDL (type hash), a duplicate name, a
 # participant that never registers, an unknown --set key, and a participant that stops
 # progressing while staying alive (via the launcher, and by hand with the recorder). Each case runs in its own directory and cleans up its
 # processes; the test fails if any case failed.

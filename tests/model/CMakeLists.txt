@@ -24,6 +24,6 @@ add_executable(test_paper_loop test_paper_loop.c)
 target_link_libraries(test_paper_loop PRIVATE cfsim_physics_model cfsim_controller_model
                                               cfsim_sensors_model cfsim_estimator_model
                                               cfsim_trajectory_model PkgConfig::CMOCKA m)
-target_compile_definitions(test_paper_loop PRIVATE CFSIM_SHARED_DIR="${CFSIM_SHARED_DIR}")
+target_compile_definitions(test_paper_loop PRIVATE CFSIM_REFERENCE_DIR="${CFSIM_REFERENCE_DIR}")
 add_test(NAME model.test_paper_loop COMMAND test_paper_loop)
 set_tests_properties(model.test_paper_loop PROPERTIES TIMEOUT 300 LABELS unit)

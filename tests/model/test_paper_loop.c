@@ -119,7 +119,7 @@ static int run_paper_loop(const loop_config *c, row_xzp *out) {
  * rows after `header_rows` header lines. 0 on success. */
 static int read_reference(const char *name, int header_rows, long rows, row_xzp *ref) {
   char path[512], line[1024];
-  snprintf(path, sizeof path, "%s/reference/%s", CFSIM_SHARED_DIR, name);
+  snprintf(path, sizeof path, "%s/%s", CFSIM_REFERENCE_DIR, name);
   FILE *f = fopen(path, "r");
   if (!f) {
     fprintf(stderr, "cannot open %s\n", path);

@@ -15,7 +15,7 @@
 #include "paper_stats.h"
 #include "trajectory.h"
 
-#define REFERENCE_CSV CFSIM_SHARED_DIR "/reference/reference-line-paper2022.csv"
+#define REFERENCE_CSV CFSIM_REFERENCE_DIR "/reference-line-paper2022.csv"
 #define LINE_ROWS 1701 /* Table IV: max_steps 1700 */
 /* row m = 1..LINE_ROWS holds ODE state floor(5 m / 24); the last one is state 354 */
 #define LINE_STATES (5 * LINE_ROWS / 24 + 1)

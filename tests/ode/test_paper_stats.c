@@ -12,7 +12,7 @@
 
 #include "paper_stats.h"
 
-#define REFERENCE_DIR CFSIM_SHARED_DIR "/reference"
+#define REFERENCE_DIR CFSIM_REFERENCE_DIR
 
 static void assert_near(double actual, double expected, double tol) {
   if (!(fabs(actual - expected) <= tol)) {

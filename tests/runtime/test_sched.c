@@ -1,4 +1,4 @@
-/* cfs_sched: the input-selection rule of DESIGN.md section 3 (index formulas, expected stamps,
+/* cfs_sched: the input-selection rule of README "Architecture" (index formulas, expected stamps,
  * a brute-force check), the base rate (LCM) and the grant rule of the time-master.
  *
  * The chain of the paper's EAGERx runs at base 1200 Hz: 240 Hz has period 5 ticks, 100 Hz 12,

@@ -9,7 +9,7 @@ function(cfsim_validate_test name script)
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script})
   # 9 runs take ~10-20 s on 2 cores; generous for a loaded machine
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration
-    ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR};CFSIM_SHARED=${CFSIM_SHARED_DIR}")
+    ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR};CFSIM_REFERENCE=${CFSIM_REFERENCE_DIR}")
 endfunction()
 cfsim_validate_test(validate.paper_tables test_paper_tables.sh)
 cfsim_validate_test(validate.failures test_failures.sh)

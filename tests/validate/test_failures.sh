@@ -4,7 +4,7 @@
 set -euo pipefail
 BIN="${CFSIM_BIN:?CFSIM_BIN must point at build/bin}"
 SRC="${CFSIM_SRC:?CFSIM_SRC must point at the source tree}"
-SHARED="${CFSIM_SHARED:?CFSIM_SHARED must point at the shared references}"
+REFERENCE="${CFSIM_REFERENCE:?CFSIM_REFERENCE must point at data/reference}"
 WORK="$(mktemp -d /tmp/cfsim-validate-fail.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -14,7 +14,7 @@ cp -r "$SRC/services/scenarios" "$WORK/scenarios"
 printf 'bogus_section:\n  key: 1\n' >>"$WORK/scenarios/paper/triangle.yaml"
 # the paper's figures, with Table III's x max error changed from 0.243 to 0.244
 sed 's/^III,lemniscate,3001,0,2,x,m,0.243,/III,lemniscate,3001,0,2,x,m,0.244,/' \
-  "$SHARED/reference/paper-tables.csv" >"$WORK/paper.csv"
+  "$REFERENCE/paper-tables.csv" >"$WORK/paper.csv"
 grep -q '^III,lemniscate,3001,0,2,x,m,0.244,' "$WORK/paper.csv" || fail "could not edit the figures"
 
 rc=0

@@ -4,8 +4,8 @@
 # cfsim-compare agrees with it and refuses runs that cannot be compared row by row.
 set -euo pipefail
 BIN="${CFSIM_BIN:?CFSIM_BIN must point at build/bin}"
-SHARED="${CFSIM_SHARED:?CFSIM_SHARED must point at the shared references}"
-PAPER="$SHARED/reference/paper-tables.csv"
+REFERENCE="${CFSIM_REFERENCE:?CFSIM_REFERENCE must point at data/reference}"
+PAPER="$REFERENCE/paper-tables.csv"
 WORK="$(mktemp -d /tmp/cfsim-validate-test.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -40,7 +40,7 @@ awk -F, '
   }' "$PAPER" "$V/tables.csv" || fail "tables.csv differs from the paper"
 
 # 2. per trajectory CSV: the reference layout, the paper's row count, max |ODE pitch| at 2 decimals
-ref_header=$(head -1 "$SHARED/reference/reference-line-paper2022.csv")
+ref_header=$(head -1 "$REFERENCE/reference-line-paper2022.csv")
 for traj in lemniscate line triangle rectangle lemniscate-33g; do
   csv="$V/$traj.csv"
   [ "$(head -1 "$csv")" = "$ref_header" ] || fail "$csv: header differs from the reference layout"
