@@ -31,7 +31,7 @@ target_compile_definitions(cfsim-validate PRIVATE
 
 # Golden-log check for CI (`./cfsim check RUN --against GOLDEN`): exact or within tolerances.
 add_executable(cfsim-check cfsim_check.c)
-target_link_libraries(cfsim-check PRIVATE cfsim_core m)
+target_link_libraries(cfsim-check PRIVATE cfsim_core cfsim_registry m)
 
 # `./cfsim compare --profiles`: the paper trajectories with both profiles (cfsim-launch --fused,
 # run from its own directory), their errors, CSVs and plots.

@@ -8,7 +8,10 @@
  * and topic.field wins over field. Samples are compared in log order (a lockstep run writes
  * them in a deterministic order), so the first difference is the first divergence in time.
  *
- * --ignore-param KEY notes a parameter expected to differ instead of failing on it.
+ * --ignore-param KEY notes a parameter expected to differ instead of failing on it. A parameter
+ * present in one log only (one side was made before the parameter existed) is equal when its
+ * value there is the parameter's default: noted, not a mismatch, so adding a parameter does not
+ * break golden logs.
  *
  * Exit status: 0 the logs match, 1 they differ (the first divergence and every header
  * difference are printed), 2 usage error or a log that cannot be read (missing, corrupt, cut
@@ -22,6 +25,7 @@
 #include <sys/stat.h>
 
 #include "cfs_log.h"
+#include "cfs_registry.h"
 
 #define ME "cfsim-check"
 
@@ -131,6 +135,36 @@ static const char *param_value(const cfs_log_header *h, const char *key) {
   return NULL;
 }
 
+/* The default of parameter key as the log header writes it (cfs_params_format of a defaulted
+ * struct), into out. 0, or -1 when no table of this build knows the key. */
+static int param_default_text(const char *key, char *out, size_t outlen) {
+  size_t n_tables = 0;
+  const cfs_param_table *const *tables = cfs_registry_tables(&n_tables);
+  for (size_t i = 0; i < n_tables; i++) {
+    const cfs_param_def *def = cfs_params_find(tables[i], key);
+    if (!def) continue;
+    void *params = calloc(1, tables[i]->struct_size);
+    if (!params) return -1;
+    cfs_params_default(tables[i], params);
+    cfs_params_format(def, params, out, outlen);
+    free(params);
+    return 0;
+  }
+  return -1;
+}
+
+/* A parameter in one header only: equal when it holds its default (printed as a note), else a
+ * difference. Returns 1 when it counts. */
+static int one_sided_param(const char *side, const char *key, const char *value) {
+  char def[CFS_PARAM_STRLEN + 32];
+  if (param_default_text(key, def, sizeof def) == 0 && strcmp(def, value) == 0) {
+    printf("note: parameter %s: only in %s, at its default (%s): equal\n", key, side, value);
+    return 0;
+  }
+  printf("header: parameter %s: only in %s (%s)\n", key, side, value);
+  return 1;
+}
+
 /* --ignore-param KEY: a parameter expected to differ (reported, not a mismatch). */
 #define MAX_IGNORED 64
 typedef struct {
@@ -165,9 +199,7 @@ static int compare_headers(const cfs_log_header *run, const cfs_log_header *gold
   for (size_t i = 0; i < gold->n_params; i++) {
     const char *v = param_value(run, gold->params[i].key);
     if (!v)
-      printf("header: parameter %s: only in golden (%s)\n", gold->params[i].key,
-             gold->params[i].value),
-          params++;
+      params += one_sided_param("golden", gold->params[i].key, gold->params[i].value);
     else if (strcmp(v, gold->params[i].value) != 0 && is_ignored(ig, gold->params[i].key))
       printf("note: parameter %s: run %s, golden %s (--ignore-param)\n", gold->params[i].key, v,
              gold->params[i].value);
@@ -178,8 +210,7 @@ static int compare_headers(const cfs_log_header *run, const cfs_log_header *gold
   }
   for (size_t i = 0; i < run->n_params; i++)
     if (!param_value(gold, run->params[i].key))
-      printf("header: parameter %s: only in run (%s)\n", run->params[i].key, run->params[i].value),
-          params++;
+      params += one_sided_param("run", run->params[i].key, run->params[i].value);
   if (params)
     printf("header: parameter digest: run %016llx, golden %016llx (%d parameter%s)\n",
            (unsigned long long)params_digest(run), (unsigned long long)params_digest(gold), params,

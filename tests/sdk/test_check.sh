@@ -121,6 +121,42 @@ parameter_case() {
   expect_in "$WORK/typo.out" "--tolerance state.pos matches no field of any sample"
 }
 
+# drop_param IN OUT KEY: a copy of log IN whose header lacks parameter KEY, as a log written
+# before KEY existed would be (Debian's python3-cbor2)
+drop_param() {
+  /usr/bin/python3 - "$@" <<'PY'
+import io, sys, cbor2
+src, dst, key = sys.argv[1:4]
+with open(src, "rb") as f:
+    data = f.read()
+inp = io.BytesIO(data)
+header = cbor2.CBORDecoder(inp).decode()
+assert key in header["params"], key
+del header["params"][key]
+with open(dst, "wb") as f:
+    f.write(cbor2.dumps(header))
+    f.write(data[inp.tell():])
+PY
+}
+
+one_sided_param_case() {
+  run a
+  run mass --set physics.mass=0.027000001
+  # a golden log made before physics.thrust_map existed: the run holds its default (an enum
+  # choice, formatted as the header writes it), so it is equal, with a note
+  drop_param "$WORK/a/run.cbor" "$WORK/old_thrust_map.cbor" physics.thrust_map
+  check old_default.out 0 "$WORK/a" --against "$WORK/old_thrust_map.cbor"
+  expect_in "$WORK/old_default.out" "note: parameter physics.thrust_map: only in run, at its default"
+  expect_in "$WORK/old_default.out" "cfsim-check: match:"
+  # the same on the other side: the run is the older log
+  check old_run.out 0 "$WORK/old_thrust_map.cbor" --against "$WORK/a"
+  expect_in "$WORK/old_run.out" "note: parameter physics.thrust_map: only in golden, at its default"
+  # a one-sided parameter away from its default is a difference
+  drop_param "$WORK/a/run.cbor" "$WORK/old_mass.cbor" physics.mass
+  check old_mass.out 1 "$WORK/mass" --against "$WORK/old_mass.cbor"
+  expect_in "$WORK/old_mass.out" "header: parameter physics.mass: only in run (0.0270000009999"
+}
+
 unreadable_case() {
   run a
   check missing.out 2 "$WORK/nothing" --against "$WORK/a"
@@ -137,5 +173,6 @@ unreadable_case() {
 
 run_case identical identical_case
 run_case parameter parameter_case
+run_case one_sided_param one_sided_param_case
 run_case unreadable unreadable_case
 finish_cases
