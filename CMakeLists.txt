@@ -42,6 +42,12 @@ if(CFSIM_TESTS)
 endif()
 
 set(CFSIM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+# Debian's python3 (with the python3-* packages ./cfsim installs) for the tests and tools, before
+# any other python3 on PATH.
+find_program(CFSIM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT CFSIM_PYTHON)
+  find_program(CFSIM_PYTHON NAMES python3 REQUIRED)
+endif()
 # The paper's tables and the reference runs the validation and the tests compare against.
 set(CFSIM_REFERENCE_DIR ${CMAKE_SOURCE_DIR}/data/reference)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CFSIM_BIN_DIR})

@@ -15,6 +15,10 @@ if [ -z "${CFSIM_TEST_ISOLATED:-}" ]; then
   export CFSIM_TEST_ISOLATED=0
 fi
 
+# Debian's interpreter, which has the python3-* packages ./cfsim installs (a python3 earlier on
+# PATH, such as a pyenv shim, may not)
+if [ -x /usr/bin/python3 ]; then python3() { /usr/bin/python3 "$@"; }; fi
+
 WORK="$(mktemp -d /tmp/cfsim-test.XXXXXX)"
 PIDS=()
 PID_FILES=() # "name pid" files (a launcher's DIR/pids) whose processes are ours too
