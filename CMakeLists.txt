@@ -42,6 +42,14 @@ if(CFSIM_TESTS)
 endif()
 
 set(CFSIM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
+# A model library: pure C over plain structs, no DDS. Its files meet an #error if they include
+# Cyclone's header or the IDL types, directly or through a runtime header (the guard directory is
+# searched before the system's); the services that link it are unaffected.
+function(cfsim_model_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} BEFORE PRIVATE ${CMAKE_SOURCE_DIR}/services/runtime/model_guard)
+endfunction()
+
 # Debian's python3 (with the python3-* packages ./cfsim installs) for the tests and tools, before
 # any other python3 on PATH.
 find_program(CFSIM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -1,5 +1,5 @@
 # Pure model code of the agnostic trajectory node (no DDS).
-add_library(cfsim_trajectory_model STATIC trajectory.c)
+cfsim_model_library(cfsim_trajectory_model trajectory.c)
 target_include_directories(cfsim_trajectory_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                          ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_trajectory_model PUBLIC cfsim_paper_pid cfsim_param m)

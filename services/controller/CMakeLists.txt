@@ -1,9 +1,9 @@
 # Pure model code of the onboard controller (no DDS). The generic PID is its own library because
 # the trajectory client uses it too.
-add_library(cfsim_paper_pid STATIC paper_pid.c)
+cfsim_model_library(cfsim_paper_pid paper_pid.c)
 target_include_directories(cfsim_paper_pid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_library(cfsim_controller_model STATIC controller_params.c attitude_controller.c
+cfsim_model_library(cfsim_controller_model controller_params.c attitude_controller.c
                                           power_distribution.c)
 target_include_directories(cfsim_controller_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                          ${CMAKE_SOURCE_DIR}/services/runtime)

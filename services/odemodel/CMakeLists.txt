@@ -1,7 +1,7 @@
 # odemodel: the Kooi black-box ODE object (model/paper-2022.md section 6).
 # cfsim_odemodel_model is the pure model part (no DDS); it needs only the header-only
 # cfs_param.h from the runtime, so it does not link cfsim_core.
-add_library(cfsim_odemodel_model STATIC kooi_ode.c)
+cfsim_model_library(cfsim_odemodel_model kooi_ode.c)
 target_include_directories(cfsim_odemodel_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                        ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_odemodel_model PUBLIC cfsim_param m)

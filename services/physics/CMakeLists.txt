@@ -1,10 +1,10 @@
 # Pure model code of the white-box physics (no DDS). The DDS service adapter links these.
-add_library(cfsim_attitude_math STATIC attitude_math.c)
+cfsim_model_library(cfsim_attitude_math attitude_math.c)
 target_include_directories(cfsim_attitude_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                       ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_attitude_math PUBLIC m)
 
-add_library(cfsim_physics_model STATIC rotor.c physics_model.c bullet_world.cpp)
+cfsim_model_library(cfsim_physics_model rotor.c physics_model.c bullet_world.cpp)
 target_include_directories(cfsim_physics_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                       ${CMAKE_SOURCE_DIR}/services/runtime)
 target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math cfsim_param PkgConfig::BULLET m)
