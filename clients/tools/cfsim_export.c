@@ -1,34 +1,46 @@
-/* cfsim-export: `./cfsim export RUN --csv FILE`. RUN is a run directory or its run.cbor. */
+/* cfsim-export: a run's log in the formats other tools read. RUN is a run directory or its
+ * run.cbor.
+ *
+ *   ./cfsim export RUN --csv FILE                      the paper layout (240 Hz rows, vehicle 0)
+ *   ./cfsim export RUN --topic T [--vehicle N | --all-vehicles] --csv FILE | --json FILE
+ *                                                      any topic, one row per sample
+ *
+ * Exit status: 0 written, 1 an error or a log without its trailer (written up to its last
+ * complete tick, with a warning), 2 bad usage. */
+#include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
 #include "cfs_export.h"
+#include "cfs_log.h"
+#include "cfs_topic_export.h"
 
-int main(int argc, char **argv) {
-  const char *run = NULL, *csv = NULL;
-  for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc)
-      csv = argv[++i];
-    else if (!run && argv[i][0] != '-')
-      run = argv[i];
-    else {
-      run = NULL;
-      break;
-    }
-  }
-  if (!run || !csv) {
-    fprintf(stderr, "usage: ./cfsim export RUN --csv FILE   (RUN: a run directory or run.cbor)\n");
-    return 2;
-  }
-  char path[1024];
-  struct stat st;
-  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode))
-    snprintf(path, sizeof path, "%s/run.cbor", run);
-  else
-    snprintf(path, sizeof path, "%s", run);
-  char err[1024] = "";
-  int rc = cfs_export_paper_csv(path, csv, err, sizeof err);
+static int usage(const char *why) {
+  if (why != NULL) fprintf(stderr, "cfsim export: %s\n", why);
+  fprintf(stderr,
+          "usage: ./cfsim export RUN --csv FILE          (paper layout: 240 Hz rows, vehicle 0)\n"
+          "       ./cfsim export RUN --topic T [--vehicle N | --all-vehicles] (--csv FILE | --json "
+          "FILE)\n"
+          "RUN: a run directory or its run.cbor\n");
+  return 2;
+}
+
+/* run.vehicles from the log header (1 if the log does not say). */
+static long header_vehicles(const char *path) {
+  char err[512];
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(path, &h, err, sizeof err);
+  if (r == NULL) return 1;
+  long n = 1;
+  for (size_t i = 0; i < h.n_params; i++)
+    if (strcmp(h.params[i].key, "run.vehicles") == 0) n = strtol(h.params[i].value, NULL, 10);
+  cfs_log_reader_close(r);
+  return n;
+}
+
+static int finish(int rc, const char *err) {
   if (rc < 0) {
     fprintf(stderr, "cfsim export: %s\n", err);
     return 1;
@@ -38,4 +50,88 @@ int main(int argc, char **argv) {
     return 1;
   }
   return 0;
+}
+
+int main(int argc, char **argv) {
+  const char *run = NULL, *csv = NULL, *json = NULL, *topic = NULL, *vehicle = NULL;
+  int all_vehicles = 0;
+  for (int i = 1; i < argc; i++) {
+    const char **value = NULL;
+    if (strcmp(argv[i], "--csv") == 0)
+      value = &csv;
+    else if (strcmp(argv[i], "--json") == 0)
+      value = &json;
+    else if (strcmp(argv[i], "--topic") == 0)
+      value = &topic;
+    else if (strcmp(argv[i], "--vehicle") == 0)
+      value = &vehicle;
+    else if (strcmp(argv[i], "--all-vehicles") == 0)
+      all_vehicles = 1;
+    else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0)
+      return usage(NULL);
+    else if (run == NULL && argv[i][0] != '-')
+      run = argv[i];
+    else {
+      fprintf(stderr, "cfsim export: unknown argument '%s'\n", argv[i]);
+      return usage(NULL);
+    }
+    if (value != NULL) {
+      if (i + 1 >= argc) {
+        fprintf(stderr, "cfsim export: %s needs a value\n", argv[i]);
+        return usage(NULL);
+      }
+      *value = argv[++i];
+    }
+  }
+  if (run == NULL) return usage("no RUN given");
+  if ((csv != NULL) + (json != NULL) != 1)
+    return usage("give exactly one of --csv FILE, --json FILE");
+  if (vehicle != NULL && all_vehicles)
+    return usage("--vehicle and --all-vehicles exclude each other");
+  if (topic == NULL && (json != NULL || vehicle != NULL || all_vehicles))
+    return usage("--json, --vehicle and --all-vehicles need --topic T (the paper layout is "
+                 "vehicle 0 as CSV)");
+  uint32_t vehicle_id = 0;
+  if (vehicle != NULL) {
+    char *end;
+    errno = 0;
+    unsigned long v = strtoul(vehicle, &end, 10);
+    if (errno != 0 || end == vehicle || *end != '\0' || v > UINT32_MAX || vehicle[0] == '-') {
+      fprintf(stderr, "cfsim export: --vehicle '%s': a vehicle number (0, 1, ...)\n", vehicle);
+      return 2;
+    }
+    vehicle_id = (uint32_t)v;
+  }
+
+  char path[1024];
+  struct stat st;
+  if (stat(run, &st) == 0 && S_ISDIR(st.st_mode))
+    snprintf(path, sizeof path, "%s/run.cbor", run);
+  else
+    snprintf(path, sizeof path, "%s", run);
+  char err[1024] = "";
+
+  if (topic == NULL) {
+    long vehicles = header_vehicles(path);
+    int rc = cfs_export_paper_csv(path, csv, err, sizeof err);
+    if (rc >= 0 && vehicles > 1)
+      fprintf(stderr,
+              "cfsim export: warning: this run has %ld vehicles; the paper layout holds vehicle 0 "
+              "only (every vehicle: --topic state --all-vehicles)\n",
+              vehicles);
+    return finish(rc, err);
+  }
+
+  cfs_topic_export_options o = {.topic = topic,
+                                .all_vehicles = all_vehicles,
+                                .vehicle = vehicle_id,
+                                .format = json != NULL ? CFS_TOPIC_JSON : CFS_TOPIC_CSV};
+  cfs_topic_export_report rep;
+  int rc = cfs_topic_export(path, &o, json != NULL ? json : csv, &rep, err, sizeof err);
+  if (rc >= 0 && !all_vehicles && rep.vehicles_seen > 1)
+    fprintf(stderr,
+            "cfsim export: warning: %s has %u vehicles in this run; exported vehicle %u only "
+            "(--vehicle N or --all-vehicles)\n",
+            topic, rep.vehicles_seen, vehicle_id);
+  return finish(rc, err);
 }

@@ -14,6 +14,7 @@
 #include <cbor.h>
 
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -69,6 +70,43 @@ const cfs_log_field *cfs_log_sample_field(const cfs_log_sample *s, const char *n
 
 /* ---- encoder: cbor_encode_* into a buffer; `full` marks that the item did not fit ---- */
 
+/* A parameter value as the reader gives it back: an integer as "%lld", any other number as
+ * "%.17g" (which round-trips a double). */
+static void format_param_number(char *buf, size_t cap, bool is_int, int64_t i, double d) {
+  if (is_int)
+    snprintf(buf, cap, "%lld", (long long)i);
+  else
+    snprintf(buf, cap, "%.17g", d);
+}
+
+/* A value that is a number in the reader's text form is written as a CBOR integer or float64,
+ * so CBOR tools see numbers; anything else (enum names, strings, a number in another spelling)
+ * stays text. Either way the reader returns exactly the text that was written. */
+static void encode_param_value(cfs_cbor_enc *e, const char *value) {
+  char back[40], *end;
+  if (value[0] != '\0' && strlen(value) < sizeof back - 1) {
+    errno = 0;
+    long long i = strtoll(value, &end, 10);
+    if (errno == 0 && *end == '\0') {
+      format_param_number(back, sizeof back, true, i, 0);
+      if (strcmp(back, value) == 0) {
+        cfs_cbor_int(e, i);
+        return;
+      }
+    }
+    errno = 0;
+    double d = strtod(value, &end);
+    if (errno == 0 && *end == '\0' && isfinite(d)) {
+      format_param_number(back, sizeof back, false, 0, d);
+      if (strcmp(back, value) == 0) {
+        cfs_cbor_double(e, d);
+        return;
+      }
+    }
+  }
+  cfs_cbor_text(e, value);
+}
+
 static void encode_header(cfs_cbor_enc *e, const void *item) {
   const cfs_log_header *h = item;
   cfs_cbor_map(e, 10);
@@ -90,7 +128,7 @@ static void encode_header(cfs_cbor_enc *e, const void *item) {
   cfs_cbor_map(e, h->n_params);
   for (size_t i = 0; i < h->n_params; i++) {
     cfs_cbor_text(e, h->params[i].key);
-    cfs_cbor_text(e, h->params[i].value);
+    encode_param_value(e, h->params[i].value);
   }
   cfs_cbor_text(e, "participants");
   cfs_cbor_array(e, h->n_participants);
@@ -775,6 +813,28 @@ static int arena_text(const log_item *it, size_t at, const log_token *t, const c
   return 0;
 }
 
+/* A number parameter value (version 2) as text in the arena, formatted as the writer checked. */
+static int arena_number(const log_item *it, size_t at, const log_token *t, const char **out) {
+  cfs_log_reader *r = it->r;
+  char text[40];
+  if (t->kind == TOK_UINT && t->u <= (uint64_t)INT64_MAX)
+    format_param_number(text, sizeof text, true, (int64_t)t->u, 0);
+  else if (t->kind == TOK_NEGINT && t->u <= (uint64_t)INT64_MAX)
+    format_param_number(text, sizeof text, true, -1 - (int64_t)t->u, 0);
+  else if (t->kind == TOK_FLOAT)
+    format_param_number(text, sizeof text, false, 0, t->d);
+  else
+    return shape_fail(it, at, "a parameter value is not text or a number");
+  size_t len = strlen(text);
+  if (r->arena_cap - r->arena_used < len + 1)
+    return shape_fail(it, at, "a parameter value does not fit the header storage");
+  char *s = r->arena + r->arena_used;
+  memcpy(s, text, len + 1);
+  r->arena_used += len + 1;
+  *out = s;
+  return 0;
+}
+
 static int map_arena_text(const log_item *it, const log_map *m, const char *key, const char **out) {
   size_t at;
   log_token t;
@@ -811,12 +871,14 @@ static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h
     return shape_fail(it, at, "not a cfsim log (\"format\" is not \"%s\")", CFS_LOG_FORMAT);
   uint64_t version, seed, rate;
   if (map_uint(it, &m, "version", UINT64_MAX, &version) != 0) return -1;
-  if (version != CFS_LOG_VERSION)
-    return shape_fail(it, it->start, "log version %llu is not supported (this build reads %d)",
+  if (version < 1 || version > CFS_LOG_VERSION)
+    return shape_fail(it, it->start, "log version %llu is not supported (this build reads 1 to %d)",
                       (unsigned long long)version, CFS_LOG_VERSION);
 
   memset(h, 0, sizeof *h);
-  r->arena_cap = it->end - it->start;
+  /* every string plus its NUL fits in the item's length; a number parameter (1 to 9 bytes)
+   * becomes at most 25 bytes of text */
+  r->arena_cap = 25 * (it->end - it->start);
   r->arena = malloc(r->arena_cap);
   if (r->arena == NULL) return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
   if (map_arena_text(it, &m, "run_id", &h->run_id) != 0 ||
@@ -843,7 +905,11 @@ static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h
         arena_text(it, key_at, &key, "a parameter key", &r->params[i].key) != 0)
       return -1;
     size_t value_at = pos;
-    if (item_token(it, &pos, &value) != 0 ||
+    if (item_token(it, &pos, &value) != 0) return -1;
+    if (version >= 2 && value.kind != TOK_TEXT &&
+        arena_number(it, value_at, &value, &r->params[i].value) != 0)
+      return -1;
+    if ((version < 2 || value.kind == TOK_TEXT) &&
         arena_text(it, value_at, &value, "a parameter value", &r->params[i].value) != 0)
       return -1;
   }

@@ -4,8 +4,8 @@
  * no outer array, so any CBOR tool can read it and a run that is killed leaves a valid prefix
  * followed by at most one truncated item.
  *
- *   header  {"format": "cfsim-log", "version": 1, "run_id": text, "scenario": text, "seed": uint,
- *            "base_rate_hz": uint, "end_tick": int, "params": {key: value-as-text},
+ *   header  {"format": "cfsim-log", "version": 2, "run_id": text, "scenario": text, "seed": uint,
+ *            "base_rate_hz": uint, "end_tick": int, "params": {key: text | int | float64},
  *            "participants": [{"name", "role"}], "topics": [{"topic", "type", "period_ticks"}]}
  *   sample  {"topic": text, "vehicle": uint, "tick": int, "writer": text,
  *            "fields": {name: float64 | [float64...]}}
@@ -15,7 +15,7 @@
  *   trailer {"trailer": true, "exit": "completed" | "aborted: <reason>",
  *            "last_complete_tick": int, "samples": uint, "counts": {topic: uint}}
  *
- * This header has no libcbor or DDS types. Every function reports failure with a return code and
+ * docs/log-format.md describes it in full (CDDL). This header has no libcbor or DDS types. Every function reports failure with a return code and
  * a one-line message that names the file, the byte offset and what is wrong. */
 #ifndef CFS_LOG_H
 #define CFS_LOG_H
@@ -24,7 +24,7 @@
 #include <stdint.h>
 
 #define CFS_LOG_FORMAT "cfsim-log"
-#define CFS_LOG_VERSION 1
+#define CFS_LOG_VERSION 2 /* 2: number parameters are CBOR numbers; 1 (all text) still reads */
 
 #define CFS_LOG_NAME_LEN 32   /* field and topic names, including the terminating NUL */
 #define CFS_LOG_WRITER_LEN 64 /* sample writer (participant) name, including the NUL */

@@ -1,7 +1,12 @@
 # CBOR run log: writer/reader round trip, truncation and corruption, and the paper CSV export.
-foreach(t test_cfs_log test_cfs_export)
+foreach(t test_cfs_log test_cfs_export test_cfs_topic_export)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE cfsim_core PkgConfig::CMOCKA)
   add_test(NAME ${t} COMMAND ${t})
   set_tests_properties(${t} PROPERTIES TIMEOUT 60 LABELS unit)
 endforeach()
+
+# docs/log-format.md's Python reader against cfsim-export, the topic export of a swarm, a cut log.
+add_test(NAME log_format_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_format.sh)
+set_tests_properties(log_format_doc PROPERTIES TIMEOUT 120 LABELS integration
+  ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")

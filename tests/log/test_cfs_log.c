@@ -110,6 +110,69 @@ static void write_test_log(const char *path, size_t bounds[N_SAMPLES + 2]) {
   bounds[N_SAMPLES + 1] = size;
 }
 
+/* Version 2: a parameter whose text is a number in the reader's spelling is stored as a CBOR
+ * number (integer or float64); every value reads back as exactly the text that was written. */
+static void test_param_numbers(void **state) {
+  log_fixture *f = *state;
+  char path[128], err[256];
+  snprintf(path, sizeof path, "%s", fixture_path(f, "params.cbor"));
+  static const cfs_log_param params[] = {{"int", "240"},
+                                         {"neg", "-5"},
+                                         {"big", "9223372036854775807"},
+                                         {"double", "0.027"},
+                                         {"g17", "0.040000000000000001"},
+                                         {"tiny", "3.788325e-05"},
+                                         {"enum", "whitebox"},
+                                         {"empty", ""},
+                                         {"other_spelling", "1.0"},
+                                         {"exp", "1e-3"},
+                                         {"hex", "0x10"},
+                                         {"lead_zero", "007"},
+                                         {"nan", "nan"},
+                                         {"space", " 1"}};
+  enum { N_PARAMS = sizeof params / sizeof params[0] };
+  cfs_log_header h = test_header();
+  h.params = params;
+  h.n_params = N_PARAMS;
+  cfs_log_writer *w = cfs_log_writer_open(path, &h, err, sizeof err);
+  assert_non_null(w);
+  cfs_log_trailer t = {.exit = "completed"};
+  assert_int_equal(cfs_log_writer_close(w, &t, err, sizeof err), 0);
+
+  size_t size;
+  unsigned char *data = read_all(path, &size);
+  /* on disk: "int" => unsigned 240 (0x18 0xf0), "double" => float64, "enum" => text */
+  find_bytes(data, 0, size, "\x63int\x18\xf0", 6);
+  find_bytes(data, 0, size,
+             "\x66"
+             "double"
+             "\xfb",
+             8);
+  find_bytes(data, 0, size, "\x63neg\x24", 5);
+  find_bytes(data, 0, size,
+             "\x64"
+             "enum"
+             "\x68"
+             "whitebox",
+             14);
+  /* a number spelled otherwise stays text, so it reads back unchanged */
+  find_bytes(data, 0, size,
+             "\x63"
+             "1.0",
+             4);
+  free(data);
+
+  cfs_log_header back;
+  cfs_log_reader *r = cfs_log_reader_open(path, &back, err, sizeof err);
+  assert_non_null(r);
+  assert_int_equal(back.n_params, N_PARAMS);
+  for (size_t i = 0; i < N_PARAMS; i++) {
+    assert_string_equal(back.params[i].key, params[i].key);
+    assert_string_equal(back.params[i].value, params[i].value);
+  }
+  cfs_log_reader_close(r);
+}
+
 static void test_round_trip(void **state) {
   log_fixture *f = *state;
   char path[128], err[256];
@@ -526,19 +589,37 @@ static void test_header_checks(void **state) {
   unsigned char *data = read_all(path, &size);
   cfs_log_header h;
 
-  /* "version": 1 patched to 2 */
+  /* "version": 2 patched to 3 (newer than this build) and to 0 */
   size_t v = find_bytes(data, 0, bounds[0],
                         "\x67"
-                        "version\x01",
+                        "version\x02",
                         9);
-  data[v + 8] = 0x02;
+  data[v + 8] = 0x03;
   write_all(path, data, size);
   assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
   snprintf(want, sizeof want,
-           "%s: byte 0: header item at byte 0: log version 2 is not supported (this build "
-           "reads 1)",
+           "%s: byte 0: header item at byte 0: log version 3 is not supported (this build "
+           "reads 1 to 2)",
            path);
   assert_string_equal(err, want);
+  data[v + 8] = 0x00;
+  write_all(path, data, size);
+  assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
+  assert_non_null(strstr(err, "log version 0 is not supported"));
+
+  /* version 1 stores every parameter value as text: a number there is a damaged header */
+  data[v + 8] = 0x01;
+  size_t p = find_bytes(data, 0, bounds[0],
+                        "\x6c"
+                        "physics.mass"
+                        "\xfb",
+                        14);
+  write_all(path, data, size);
+  assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
+  snprintf(want, sizeof want, "%s: byte %zu: header item at byte 0: a parameter value is not text",
+           path, p + 13);
+  assert_string_equal(err, want);
+  data[v + 8] = 0x02;
 
   /* a valid CBOR map from something else */
   const unsigned char other[] = {0xa1, 0x66, 'f', 'o', 'r', 'm', 'a', 't', 0x63, 'x', 'y', 'z'};
@@ -602,6 +683,7 @@ static void test_writer_rejects_bad_samples(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_round_trip, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_param_numbers, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_open_memory, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_truncated_at_every_byte, fixture_setup,
                                       fixture_teardown),
