@@ -7,7 +7,7 @@
  * points, so they differ only below it: the firmware's attitude and rate PIDs, power
  * distribution with battery compensation, PWM-to-thrust and motor model, sensor pipeline and
  * complementary estimator against the paper's versions of them. Per trajectory it computes the
- * paper's error statistics (max signed, mean |d|, std |d|, model/paper-2022.md 8) of
+ * paper's error statistics (max signed, mean |d|, std |d|, docs/model/paper-2022.md 8) of
  *   each profile - its commanded path: x, z and the x-z distance (m)
  *   cf2firmware - paper2022:           x, z (m), pitch (deg), thrust command (PWM counts)
  * over the 240 Hz rows of vehicle 0, prints one table and writes

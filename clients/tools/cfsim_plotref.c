@@ -17,8 +17,8 @@
 #define CFSIM_PLOTREF_DEFAULT_CSV "reference-line-paper2022.csv"
 #endif
 
-/* The line trajectory's set point at trajectory tick i (paper-2022.md section 7): it jumps
- * between (-3, 1) for i mod 230 in 0..115 and (+3, 1) otherwise. */
+/* The line trajectory's set point at trajectory tick i (docs/model/paper-2022.md section 7): it
+ * jumps between (-3, 1) for i mod 230 in 0..115 and (+3, 1) otherwise. */
 static void line_setpoint(long tick, double *x_m, double *z_m) {
   *x_m = (tick % 230 <= 115) ? -3.0 : 3.0;
   *z_m = 1.0;

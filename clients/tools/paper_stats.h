@@ -1,4 +1,4 @@
-/* paper_stats: the paper's error statistics between two runs (model/paper-2022.md section 8),
+/* paper_stats: the paper's error statistics between two runs (docs/model/paper-2022.md section 8),
  * the paper's number format, and loaders for the reference CSVs in data/reference/.
  *
  * The statistics are pure functions over arrays. The loaders read files and allocate; they live

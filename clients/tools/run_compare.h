@@ -1,4 +1,4 @@
-/* run_compare: the paper's error statistics between two cfsim runs (model/paper-2022.md
+/* run_compare: the paper's error statistics between two cfsim runs (docs/model/paper-2022.md
  * section 8), used by cfsim-compare and cfsim-validate.
  *
  * A run is a run directory or its run.cbor. Both runs are read as rows of vehicle 0 at 240 Hz

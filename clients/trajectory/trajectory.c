@@ -74,7 +74,8 @@ void trajectory_start_position(int shape, double pos[3]) {
 }
 
 /* The shapes below are the paper's validation trajectories; their sizes and speeds are part of
- * its definition (paper-2022.md 7). Sample counts are per 48 Hz call, truncated as in the code. */
+ * its definition (docs/model/paper-2022.md 7). Sample counts are per 48 Hz call, truncated as in
+ * the code. */
 #define SHAPE_RATE_HZ 48.0
 
 /* Two unit circles centred at (+-1, 2), 1 m/s: 301 samples per circle from angle -pi to pi. */

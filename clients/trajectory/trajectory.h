@@ -1,4 +1,5 @@
-/* trajectory: the paper's agnostic trajectory node (paper-2022.md 5.1 and 7), run at 48 Hz.
+/* trajectory: the paper's agnostic trajectory node
+ * (docs/model/paper-2022.md 5.1 and 7), run at 48 Hz.
  *
  * Each call generates the next set point of the chosen shape (the index advances by one per
  * call; there is no time input) and runs a 2-D force PID on the x-z position error:

@@ -1,7 +1,7 @@
 /* trajectory_service: cfsim-trajectory, the paper's agnostic client as a lockstep participant.
  * One 48 Hz task: the object's state in, the desired attitude and thrust out. The ODE object
- * takes its pitch with the opposite sign (paper-2022.md 5.1), so the sign follows `object`
- * unless the scenario sets trajectory.pitch_sign itself.
+ * takes its pitch with the opposite sign (docs/model/paper-2022.md 5.1), so the sign follows
+ * `object` unless the scenario sets trajectory.pitch_sign itself.
  *
  * cf2firmware: the firmware's position and velocity PIDs (fw_position) as the agnostic client,
  * one task at fw_position.rate_hz (100 Hz) flying an fw_trajectory shape: the truth State

@@ -1,5 +1,5 @@
-/* attitude_controller: the paper's cascaded attitude PID -> attitude-rate PID (paper-2022.md
- * 5.2-5.3), one update per 100 Hz tick. Axis order: roll, pitch, yaw.
+/* attitude_controller: the paper's cascaded attitude PID -> attitude-rate PID
+ * (docs/model/paper-2022.md 5.2-5.3), one update per 100 Hz tick. Axis order: roll, pitch, yaw.
  *
  * Quirks of the paper's code, reproduced on purpose:
  *  - the rate PID compares the desired rate in deg/s with the gyro in rad/s (world frame);

@@ -1,5 +1,6 @@
-/* controller_params: gains and rates of the paper's onboard loops (paper-2022.md 5.2-5.4),
- * shared by attitude_controller and power_distribution. Axis order everywhere: roll, pitch, yaw. */
+/* controller_params: gains and rates of the paper's onboard loops
+ * (docs/model/paper-2022.md 5.2-5.4), shared by attitude_controller and power_distribution. Axis
+ * order everywhere: roll, pitch, yaw. */
 #ifndef CONTROLLER_PARAMS_H
 #define CONTROLLER_PARAMS_H
 

@@ -5,9 +5,9 @@
  * Both tasks run in this order at a shared tick, so the mixer at 240 Hz tick k sees the rate
  * loop's output j from k = ceil(12j/5), as in the paper's runs.
  *
- * cf2firmware: the firmware's controllerPid and power distribution (cf2-firmware.md 6-7), with
- * the firmware's tick k (counted from 1 at t = 1 ms; step 0 of each task is power-on and does
- * nothing but publish zero motors):
+ * cf2firmware: the firmware's controllerPid and power distribution (docs/model/cf2-firmware.md
+ * sections 6-7), with the firmware's tick k (counted from 1 at t = 1 ms; step 0 of each task is
+ * power-on and does nothing but publish zero motors):
  *   fw_controller.attitude_rate_hz (500 Hz), tick k = 2j: fw_controller_step on the latest
  *       setpoint, estimate (Attitude) and gyro (Imu); the control is held for the mixer
  *   fw_controller.main_rate_hz (1 kHz), tick k: power distribution -> battery filter and

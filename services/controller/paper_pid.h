@@ -1,4 +1,5 @@
-/* paper_pid: the generic discrete PID every loop of the paper's code uses (paper-2022.md 5.0).
+/* paper_pid: the generic discrete PID every loop of the paper's code uses
+ * (docs/model/paper-2022.md 5.0).
  *
  *   e      = desired - current
  *   integ += ki e dt                 (the accumulator itself is not limited)

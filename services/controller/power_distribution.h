@@ -1,4 +1,5 @@
-/* power_distribution: the Crazyflie legacy quad-X mixer of the paper (paper-2022.md 5.4).
+/* power_distribution: the Crazyflie legacy quad-X mixer of the paper
+ * (docs/model/paper-2022.md 5.4):
  *   r = dPWM_roll / 2, p = dPWM_pitch / 2, y = dPWM_yaw
  *   M1 = T - r + p + y   M2 = T - r - p - y   M3 = T + r - p + y   M4 = T + r + p - y
  * each clipped to [motor_pwm_min, motor_pwm_max]. */

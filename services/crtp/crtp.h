@@ -1,4 +1,4 @@
-/* crtp: the CRTP packet codec (cf2-firmware.md section 11, CRTP.md): header, ports, TOC
+/* crtp: the CRTP packet codec (docs/model/cf2-firmware.md section 11, CRTP.md): header, ports, TOC
  * replies, log variable types and log data, parameter reads, the legacy RPYT setpoint and the
  * generic stop. Pure C: no I/O, no allocation. Every decoder takes untrusted bytes and checks
  * every length before it reads. */

@@ -8,17 +8,18 @@ static const cfs_param_def defs[] = {
      * stays LCM(400, 48, 240) = 1200 Hz, that of the white-box run */
     P(rate_hz, "crtp.rate_hz", 400,
       "setpoints taken (a new one sent at once) and pose published at this rate, Hz"),
-    /* the supervisor levels out a setpoint older than 0.5 s (cf2-firmware.md 4.2): a stream at
-     * 50-100 Hz as a ground station sends (11, item 8) */
+    /* the supervisor levels out a setpoint older than 0.5 s (docs/model/cf2-firmware.md 4.2): a
+     * stream at 50-100 Hz as a ground station sends (section 10, item 8) */
     P(stream_hz, "crtp.stream_hz", 100, "the current setpoint is resent at this rate, Hz"),
-    /* a Crazyradio link polls with null packets about this often anyway (cf2-firmware.md 11.1):
-     * a cap for bursts; 1 ms keeps a new setpoint right after a keep-alive from waiting long */
+    /* a Crazyradio link polls with null packets about this often anyway
+     * (docs/model/cf2-firmware.md 11.1): a cap for bursts; 1 ms keeps a new setpoint right after a
+     * keep-alive from waiting long */
     P(max_send_hz, "crtp.max_send_hz", 1000,
       "no two setpoint packets closer than 1/this (a new setpoint sooner waits), Hz"),
     P(log_period_ms, "crtp.log_period_ms", 10, "period of the pose and attitude log blocks, ms"),
-    /* rLimit = pLimit = 20 deg: the firmware's own attitude limit (cf2-firmware.md 6.4) */
+    /* rLimit = pLimit = 20 deg, the firmware's own tilt limit (docs/model/cf2-firmware.md 6.4) */
     P(max_tilt_deg, "crtp.max_tilt_deg", 20, "largest |roll| and |pitch| sent, deg (clamped)"),
-    /* the firmware's largest yaw-rate command scale (CPPM, cf2-firmware.md 4.4) */
+    /* the firmware's largest yaw-rate command scale (CPPM, docs/model/cf2-firmware.md 4.4) */
     P(max_yaw_rate_dps, "crtp.max_yaw_rate_dps", 400, "largest |yaw rate| sent, deg/s"),
     P(thrust_max, "crtp.thrust_max", 65535, "largest thrust sent, PWM (firmware caps at 60000)"),
     P(connect_timeout_s, "crtp.connect_timeout_s", 3,

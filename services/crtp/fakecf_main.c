@@ -38,7 +38,7 @@
 #define MAX_OPS 128
 #define MAX_PARAMS 64
 #define PROTOCOL_VERSION 12
-#define THRUST_MIN_RAW 1000  /* below: zero thrust (cf2-firmware.md 4.3) */
+#define THRUST_MIN_RAW 1000  /* below: zero thrust (docs/model/cf2-firmware.md 4.3) */
 #define THRUST_CAP_RAW 60000 /* the decoder's cap */
 #define LEVEL_OUT_S 0.5      /* supervisor: setpoint older than this while flying: level out */
 #define LOCK_S 2.0           /* ... older than this: motors stop, locked */

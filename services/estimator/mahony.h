@@ -1,5 +1,6 @@
 /* mahony: the paper's state estimator, Madgwick's implementation of Mahony's complementary filter
- * as in the Crazyflie firmware's sensfusion6 (paper-2022.md 5.7), one update per 240 Hz tick.
+ * as in the Crazyflie firmware's sensfusion6 (docs/model/paper-2022.md 5.7), one update per 240 Hz
+ * tick.
  *
  * As in the paper's code the gyro input is the simulator's WORLD-frame angular velocity in rad/s,
  * and the attitude output uses single-argument atan for roll and yaw. */

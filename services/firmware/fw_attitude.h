@@ -1,4 +1,5 @@
-/* fw_attitude: the firmware's attitude and rate PIDs at 500 Hz (cf2-firmware.md 6.1 step 3, 6.2).
+/* fw_attitude: the firmware's attitude and rate PIDs at 500 Hz
+ * (docs/model/cf2-firmware.md 6.1 step 3, 6.2).
  *
  *   rate_d.roll  = PID_roll(roll_d; roll)            rate_d.pitch = PID_pitch(pitch_d; pitch)
  *   rate_d.yaw   = PID_yaw(yaw_d; yaw), yaw-wrapped  (angles deg, legacy pitch sign)

@@ -1,5 +1,5 @@
 /* fw_controller: controllerPid, the firmware's cascaded PID controller, called every 1 kHz tick
- * (cf2-firmware.md 6.1):
+ * (docs/model/cf2-firmware.md 6.1):
  *   0. setpoint modes changed since the last call (all DISABLE before the first) -> reinit:
  *      position PIDs to the position, velocity and rate PIDs to 0, attitude PIDs to the angles,
  *      D filters reset, desired roll/pitch = current roll/pitch

@@ -1,4 +1,4 @@
-/* fw_imu: the CF2.1 IMU (BMI088) as the stabilizer sees it (cf2-firmware.md 2.1-2.3).
+/* fw_imu: the CF2.1 IMU (BMI088) as the stabilizer sees it (docs/model/cf2-firmware.md 2.1-2.3).
  *
  * Per 1 kHz sample and axis:
  *   bias  += bias_rw sqrt(dt) n1                          (random walk)

@@ -1,4 +1,4 @@
-/* fw_lpf2p: the firmware's second-order low-pass biquad (cf2-firmware.md 2.3).
+/* fw_lpf2p: the firmware's second-order low-pass biquad (docs/model/cf2-firmware.md 2.3).
  *
  * Butterworth (Q = 1/sqrt 2) designed by the bilinear transform with prewarping:
  *   W = tan(pi fc / fs), c = 1 + 2 cos(pi/4) W + W^2

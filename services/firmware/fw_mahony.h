@@ -1,5 +1,6 @@
 /* fw_mahony: the firmware's default attitude estimator, sensfusion6's Mahony filter, as the
- * complementary estimator runs it at 250 Hz on the latest IMU sample (cf2-firmware.md 3.1-3.4).
+ * complementary estimator runs it at 250 Hz on the latest IMU sample
+ * (docs/model/cf2-firmware.md 3.1-3.4).
  *
  * Per update with gyro w (deg/s, converted to rad/s here), accelerometer a (g) and dt:
  *   if a != 0:  e = a/|a| x h, h = half the estimated up vector in body (third row of R / 2)

@@ -1,4 +1,5 @@
-/* fw_mixer: the firmware's legacy quad-X power distribution and cap (cf2-firmware.md 7.1-7.2).
+/* fw_mixer: the firmware's legacy quad-X power distribution and cap
+ * (docs/model/cf2-firmware.md 7.1-7.2).
  *
  *   r = trunc_int16(roll / 2), p = trunc_int16(pitch / 2), y = yaw      (toward zero)
  *   M1 = T - r + p + y    M2 = T - r - p - y    M3 = T + r - p + y    M4 = T + r + p - y

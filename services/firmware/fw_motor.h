@@ -1,5 +1,6 @@
-/* fw_motor: brushed motors with the firmware's battery compensation (cf2-firmware.md 7.2-7.4),
- * and the plant side they drive: motor voltage -> static thrust -> first-order lag.
+/* fw_motor: brushed motors with the firmware's battery compensation
+ * (docs/model/cf2-firmware.md 7.2-7.4), and the plant side they drive: motor voltage -> static
+ * thrust -> first-order lag.
  *
  * Firmware side (1 kHz):
  *   V_f  += gain (V_bat - V_f)                                  (starts at 4.2 V)

@@ -4,8 +4,8 @@
  *   fw_motor       the plant: motors, battery compensation, lag, ground effect, airframe
  *   fw_position    position and velocity PIDs (fw_position_params)
  *   fw_trajectory  built-in trajectories (fw_trajectory_params)
- * Defaults are the cf2 platform's (cf2-firmware.md 6.2, 6.4, 7.4) unless a help text says
- * otherwise. */
+ * Defaults are the cf2 platform's (docs/model/cf2-firmware.md 6.2, 6.4, 7.4) unless a help text
+ * says otherwise. */
 #ifndef FW_PARAMS_H
 #define FW_PARAMS_H
 

@@ -1,4 +1,4 @@
-/* fw_pid: the firmware's PID primitive, current version (cf2-firmware.md 5.1-5.2).
+/* fw_pid: the firmware's PID primitive, current version (docs/model/cf2-firmware.md 5.1-5.2).
  *
  * One update, in this order:
  *   error  = desired - measured                       (wrapped once into [-180, 180] for yaw)

@@ -1,4 +1,5 @@
-/* fw_position: the firmware's position and velocity PIDs at 100 Hz (cf2-firmware.md 6.4).
+/* fw_position: the firmware's position and velocity PIDs at 100 Hz
+ * (docs/model/cf2-firmware.md 6.4).
  *
  * Position step, psi = the estimated yaw:
  *   setpoint and state positions rotated into the body-yaw frame (x_b = x cos psi + y sin psi,

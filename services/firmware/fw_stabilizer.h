@@ -1,5 +1,5 @@
-/* fw_stabilizer: one 1 kHz tick of the firmware's stabilizer loop (cf2-firmware.md 1, 3.1, 7.2),
- * in the firmware's order, with the step counter starting at 1:
+/* fw_stabilizer: one 1 kHz tick of the firmware's stabilizer loop (docs/model/cf2-firmware.md
+ * 1, 3.1, 7.2), in the firmware's order, with the step counter starting at 1:
  *   1. sensors: the latest filtered IMU sample (fw_imu) is the input
  *   2. estimator: Mahony on ticks divisible by main/estimator rate (every 4th), on the latest
  *      sample with the fixed dt 1/estimator_rate; attitude held in between. Position and

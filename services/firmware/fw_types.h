@@ -1,4 +1,4 @@
-/* fw_types: the data the firmware's stabilizer passes around (cf2-firmware.md 4.1, 8).
+/* fw_types: the data the firmware's stabilizer passes around (docs/model/cf2-firmware.md 4.1, 8).
  *
  * Frames: body x forward, y left, z up (FLU); world z up, yaw counter-clockwise from above.
  * Angles are in degrees. The Euler pitch is the firmware's LEGACY pitch: positive = nose up,

@@ -1,4 +1,4 @@
-# odemodel: the Kooi black-box ODE object (model/paper-2022.md section 6).
+# odemodel: the Kooi black-box ODE object (docs/model/paper-2022.md section 6).
 # cfsim_odemodel_model is the pure model part (no DDS); it needs only the header-only
 # cfs_param.h from the runtime, so it does not link cfsim_core.
 cfsim_model_library(cfsim_odemodel_model kooi_ode.c)

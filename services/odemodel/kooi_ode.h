@@ -1,5 +1,5 @@
 /* kooi_ode: the Kooi & Babuska black-box Crazyflie model (IROS 2021) as the paper-2022 validation
- * used it (model/paper-2022.md section 6), integrated with fixed-step RK4.
+ * used it (docs/model/paper-2022.md section 6), integrated with fixed-step RK4.
  *
  * Pure model code: a const params struct, a state vector, pure functions. No DDS, no I/O.
  *

@@ -1,4 +1,5 @@
-/* rotor: PWM -> rotor thrust, speed, yaw reaction torque and rotor drag (paper-2022.md 5.5).
+/* rotor: PWM -> rotor thrust, speed, yaw reaction torque and rotor drag
+ * (docs/model/paper-2022.md 5.5).
  *
  * Motor layout (body frame, +x forward, +y left, +z up), Crazyflie legacy quad-X:
  *   M1 (+a, -a) front-right, yaw sign +1     M2 (-a, -a) back-right, yaw sign -1

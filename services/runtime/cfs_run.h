@@ -21,7 +21,8 @@ typedef enum {
 } cfs_object;
 
 /* Which models the white-box services and the trajectory client run: the paper's
- * (paper-2022.md) or the Crazyflie firmware's (services/firmware, cf2-firmware.md). */
+ * (docs/model/paper-2022.md) or the Crazyflie firmware's (services/firmware,
+ * docs/model/cf2-firmware.md). */
 typedef enum { CFS_PROFILE_PAPER2022, CFS_PROFILE_CF2FIRMWARE } cfs_profile;
 
 /* listener: step inside DDS's data callbacks (fewer thread wake-ups); waitset: a blocking loop. */

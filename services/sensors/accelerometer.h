@@ -1,4 +1,4 @@
-/* accelerometer: the paper's simulated accelerometer (paper-2022.md 5.7).
+/* accelerometer: the paper's simulated accelerometer (docs/model/paper-2022.md 5.7).
  *
  *   acc = (v_now - v_prev) * rate_hz + g_B,   g_B = g (-sin pitch, sin roll cos pitch,
  *                                                      cos roll cos pitch)

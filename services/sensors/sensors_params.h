@@ -1,4 +1,4 @@
-/* sensors_params: constants of the paper's simulated IMU (paper-2022.md 5.7). */
+/* sensors_params: constants of the paper's simulated IMU (docs/model/paper-2022.md 5.7). */
 #ifndef SENSORS_PARAMS_H
 #define SENSORS_PARAMS_H
 

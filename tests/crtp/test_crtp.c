@@ -1,4 +1,5 @@
-/* The CRTP codec against layouts worked out by hand from cf2-firmware.md section 11 and 4.3. */
+/* The CRTP codec against layouts worked out by hand from docs/model/cf2-firmware.md section 11
+ * and 4.3. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,5 +1,6 @@
 /* fw_position, fw_controller and fw_stabilizer: the velocity-error pitch demand of section 10,
- * body-yaw rotation, thrust law, rate gating, resets and the tick order (cf2-firmware.md 1, 6). */
+ * body-yaw rotation, thrust law, rate gating, resets and the tick order (docs/model/cf2-firmware.md
+ * 1, 6). */
 #include "fw_test.h"
 
 #include <string.h>
@@ -207,8 +208,8 @@ static void test_controller_holds_between_attitude_ticks(void **state) {
   assert_int_equal(c.roll, -3002);
 }
 
-/* thrust == 0: outputs 0 and every PID reset, rate PIDs to 0 (cf2-firmware.md 5.4, 6.1 step 5);
- * the first attitude tick with thrust then has the -1250 D kick for 1 deg/s of gyro. */
+/* thrust == 0: outputs 0 and every PID reset, rate PIDs to 0 (docs/model/cf2-firmware.md 5.4, 6.1
+ * step 5); the first attitude tick with thrust then has the -1250 D kick for 1 deg/s of gyro. */
 static void test_zero_thrust_resets(void **state) {
   (void)state;
   fw_params p;

@@ -1,5 +1,5 @@
-/* fw_lpf2p: coefficients against the table of cf2-firmware.md 2.3 (6 digits), the Direct Form II
- * recursion, preload, the non-finite guard and the low-frequency group delays. */
+/* fw_lpf2p: coefficients against the table of docs/model/cf2-firmware.md 2.3 (6 digits), the Direct
+ * Form II recursion, preload, the non-finite guard and the low-frequency group delays. */
 #include "fw_test.h"
 
 #include "fw_lpf2p.h"
@@ -8,8 +8,8 @@ typedef struct {
   double fs, fc, b0, a1, a2, group_delay_ms, delay_tol_ms;
 } lpf_row;
 
-/* cf2-firmware.md 2.3, coefficients rounded there to 6 decimals; the delays to the last digit
- * given ("2.8", "15", "10"), so the tolerance is half that digit */
+/* docs/model/cf2-firmware.md 2.3, coefficients rounded there to 6 decimals; the delays to the last
+ * digit given ("2.8", "15", "10"), so the tolerance is half that digit */
 static const lpf_row table[] = {
     {1000, 80, 0.046132, -1.307285, 0.491812, 2.8, 0.05}, /* gyro */
     {1000, 30, 0.007820, -1.734726, 0.766007, 7.5, 0.05}, /* accelerometer */

@@ -1,5 +1,6 @@
 /* fw_mahony: sensfusion6 steps worked out by hand, the 2.5 s tilt time constant, yaw
- * integration and wrapping, atan2 roll and the legacy pitch sign (cf2-firmware.md 3.2-3.4). */
+ * integration and wrapping, atan2 roll and the legacy pitch sign
+ * (docs/model/cf2-firmware.md 3.2-3.4). */
 #include "fw_test.h"
 
 #include "fw_mahony.h"

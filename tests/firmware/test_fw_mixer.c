@@ -1,6 +1,6 @@
-/* fw_mixer and the section-10 regression checks of cf2-firmware.md through the real attitude
- * and rate PIDs: hover gives four equal motors; +roll rate error raises M3/M4; +legacy pitch
- * error raises M1/M4; +yaw rate error raises M2/M4. Then truncation and cap edge cases. */
+/* fw_mixer and the regression checks of docs/model/cf2-firmware.md section 10 through the real
+ * attitude and rate PIDs: hover gives four equal motors; +roll rate error raises M3/M4; +legacy
+ * pitch error raises M1/M4; +yaw rate error raises M2/M4. Then truncation and cap edge cases. */
 #include "fw_test.h"
 
 #include "fw_attitude.h"

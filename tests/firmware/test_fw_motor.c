@@ -1,6 +1,7 @@
-/* fw_motor and fw_ground_effect: battery compensation against cf2-firmware.md 7.4's derived
- * numbers, the 7000 dead zone, the linear command-to-thrust chain, PWM quantisation, the motor
- * lag's step response, the body wrench signs, and the Cheeseman-Bennett ground effect. */
+/* fw_motor and fw_ground_effect: battery compensation against the derived numbers of
+ * docs/model/cf2-firmware.md 7.4 (the plant side: section 15), the 7000 dead zone, the linear
+ * command-to-thrust chain, PWM quantisation, the motor lag's step response, the body wrench signs,
+ * and the Cheeseman-Bennett ground effect. */
 #include "fw_test.h"
 
 #include "fw_ground_effect.h"

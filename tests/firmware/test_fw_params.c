@@ -1,5 +1,5 @@
 /* fw_params: the five tables are well formed and scenario-settable, and the defaults are the cf2
- * platform's (cf2-firmware.md 6.2, 6.4, 7.4). */
+ * platform's (docs/model/cf2-firmware.md 6.2, 6.4, 7.4). */
 #include "fw_test.h"
 
 #include <string.h>

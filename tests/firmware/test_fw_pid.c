@@ -1,4 +1,5 @@
-/* fw_pid: the firmware PID's update order and terms (cf2-firmware.md 5.2), reset (5.2, 5.4). */
+/* fw_pid: the firmware PID's update order and terms (docs/model/cf2-firmware.md 5.2), reset
+ * (5.2, 5.4). */
 #include "fw_test.h"
 
 #include "fw_params.h"
@@ -114,8 +115,8 @@ static void test_reset_semantics(void **state) {
   assert_near(out, 1.0 + 0.1, 1e-15); /* P 1 + I 1 x (1 x 0.1) */
 }
 
-/* cf2-firmware.md 5.4: rate PIDs reset to 0 while thrust is 0; on the first tick with thrust,
- * the roll-rate D term sees -gyro: 1 deg/s with kd 2.5 at dt 1/500 gives -1250 units. */
+/* docs/model/cf2-firmware.md 5.4: rate PIDs reset to 0 while thrust is 0; on the first tick with
+ * thrust, the roll-rate D term sees -gyro: 1 deg/s with kd 2.5 at dt 1/500 gives -1250 units. */
 static void test_rate_reset_to_zero_kick(void **state) {
   (void)state;
   fw_controller_params p;

@@ -1,6 +1,6 @@
 /* gw_wire: every message type survives a round trip exactly; the bytes of a small message are
- * the ones WIRE.md documents; short, garbled, oversized and out-of-version datagrams are
- * rejected with a reason and never crash; sequence numbers are classified. */
+ * the ones services/gateway/WIRE.md documents; short, garbled, oversized and out-of-version
+ * datagrams are rejected with a reason and never crash; sequence numbers are classified. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,4 +1,4 @@
-/* attitude_controller and power_distribution (paper-2022.md 5.2-5.4). */
+/* attitude_controller and power_distribution (docs/model/paper-2022.md 5.2-5.4). */
 #include "model_test.h"
 
 #include "attitude_controller.h"

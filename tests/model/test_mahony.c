@@ -1,4 +1,4 @@
-/* mahony: sensfusion6 steps and the attitude output (paper-2022.md 5.7). */
+/* mahony: sensfusion6 steps and the attitude output (docs/model/paper-2022.md 5.7). */
 #include "model_test.h"
 
 #include "mahony.h"

@@ -1,4 +1,4 @@
-/* The paper's white-box loop in one process, as a test oracle (paper-2022.md section 4):
+/* The paper's white-box loop in one process, as a test oracle (docs/model/paper-2022.md section 4):
  *
  *   for k = 0, 1, ...  (240 Hz, state s_k)
  *     gyro, accelerometer, Mahony and the true attitude from s_k
@@ -202,7 +202,7 @@ static void test_seed_log_line_head_51f614d(void **state) {
   check_against("seed-log-line-head-51f614d.csv", 2, &c);
 }
 
-/* The per-row reference numbers of paper-2022.md section 10 (HEAD config, line). */
+/* The per-row reference numbers of docs/model/paper-2022.md section 10 (HEAD config, line). */
 static void test_head_line_reference_rows(void **state) {
   (void)state;
   const loop_config c = {TRAJECTORY_LINE, 1751, ROTOR_THRUST_OFFSET, CONTROLLER_ATTITUDE_TRUTH};

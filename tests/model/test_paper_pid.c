@@ -1,4 +1,4 @@
-/* paper_pid: update sequence, derivative kick, I-term clip (paper-2022.md 5.0). */
+/* paper_pid: update sequence, derivative kick, I-term clip (docs/model/paper-2022.md 5.0). */
 #include "model_test.h"
 
 #include "paper_pid.h"

@@ -1,5 +1,5 @@
 /* physics_model over Bullet: parameters, inertia scaling, one-step dynamics with damping and
- * rotor drag, torque response, several vehicles (paper-2022.md 5.5-5.6). */
+ * rotor drag, torque response, several vehicles (docs/model/paper-2022.md 5.5-5.6). */
 #include <string.h>
 
 #include "cfs_scenario.h"

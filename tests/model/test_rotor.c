@@ -1,4 +1,5 @@
-/* rotor: thrust maps, rotor speed, torques, drag and the R^2 drag quirk (paper-2022.md 5.5). */
+/* rotor: thrust maps, rotor speed, torques, drag and the R^2 drag quirk
+ * (docs/model/paper-2022.md 5.5). */
 #include "model_test.h"
 
 #include "attitude_math.h"
@@ -18,7 +19,7 @@ static void test_thrust_map_limits(void **state) {
   (void)state;
   const rotor_params factor = default_rotor(ROTOR_THRUST_FACTOR);
   const rotor_params offset = default_rotor(ROTOR_THRUST_OFFSET);
-  /* the table of paper-2022.md 5.5 */
+  /* the table of docs/model/paper-2022.md 5.5 */
   assert_near(rotor_thrust_n(&factor, 0), 5.48456e-4, 1e-12);
   assert_near(rotor_thrust_n(&factor, 65535), 0.16732, 1e-5);
   assert_near(rotor_thrust_n(&offset, 0), 0.0016024, 1e-7);

@@ -1,4 +1,4 @@
-/* accelerometer and gyro (paper-2022.md 5.7). */
+/* accelerometer and gyro (docs/model/paper-2022.md 5.7). */
 #include "model_test.h"
 
 #include "accelerometer.h"

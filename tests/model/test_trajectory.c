@@ -1,4 +1,4 @@
-/* trajectory: set-point generators (paper-2022.md 7) and the trajectory PID (5.1). */
+/* trajectory: set-point generators (docs/model/paper-2022.md 7) and the trajectory PID (5.1). */
 #include "model_test.h"
 
 #include "trajectory.h"

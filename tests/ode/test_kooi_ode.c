@@ -41,7 +41,7 @@ static void test_force_to_pwm_nominal_hover_of_27g(void **unused) {
   (void)unused;
   kooi_ode_params p;
   kooi_ode_params_default(&p);
-  /* paper-2022.md 5.1: force_to_pwm(0.027 * 9.81) = 36503.25; the constant c is not times 4 */
+  /* docs/model/paper-2022.md 5.1: force_to_pwm(0.027 * 9.81) = 36503.25; c is not times 4 */
   assert_near(kooi_ode_force_to_pwm(&p, 0.26487), 36503.25, 0.01);
   /* at F = c the root is exactly 0 */
   assert_near(kooi_ode_force_to_pwm(&p, 5.485e-4), 0.0, 1e-9);
@@ -155,8 +155,8 @@ static void test_step_uses_rate_parameter(void **unused) {
     assert_near(a.vec[i], b.vec[i], 0);
 }
 
-/* The first trajectory-PID output of the line run (paper-2022.md 5.1), recomputed exactly:
- * set point (-3, 1), vehicle at (0, 2), Ts = 1/48, e_prev = 0 (derivative kick).
+/* The first trajectory-PID output of the line run (docs/model/paper-2022.md 5.1), recomputed
+ * exactly: set point (-3, 1), vehicle at (0, 2), Ts = 1/48, e_prev = 0 (derivative kick).
  *   PID_x: e = -3: 0.05 (-3) + 0.0001 (-3)/48 + 0.06 (-3) 48 = -0.15 - 6.25e-6 - 8.64
  *   PID_z: e = -1: 0.2 (-1) + 0.0001 (-1)/48 + 0.4 (-1) 48 = -0.2 - 2.083e-6 - 19.2
  *   Fz = 0.26487 + PID_z, Fx = PID_x, pitch = clip(-atan(Fx / Fz), +-30 deg) */

@@ -1,6 +1,6 @@
 /* The paper's ODE validation run of the line trajectory in one process: the 48 Hz trajectory
  * PID (clients/trajectory) driving the 50 Hz Kooi ODE with the EAGERx timing of
- * paper-2022.md section 4, compared row by row with the ode_* columns of
+ * docs/model/paper-2022.md section 4, compared row by row with the ode_* columns of
  * reference/reference-line-paper2022.csv. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -70,7 +70,7 @@ static void test_first_trajectory_command_is_the_startup_quirk(void **unused) {
   (void)unused;
   run_line(&the_run);
   const trajectory_command *first = &the_run.commands[0];
-  /* paper-2022.md 5.1: Fz = -19.135 N, Fx = -8.790 N, pitch -24.67 deg, pwm 14000 */
+  /* docs/model/paper-2022.md 5.1: Fz = -19.135 N, Fx = -8.790 N, pitch -24.67 deg, pwm 14000 */
   assert_true(fabs(first->force_z_n - -19.135132) < 1e-5);
   assert_true(fabs(first->force_x_n - -8.790006) < 1e-5);
   assert_true(fabs(first->pitch_deg - -24.67) < 0.005);

@@ -194,7 +194,7 @@ static void test_seed_lemniscate_log_gives_table_iii(void **unused) {
   expect_table(REFERENCE_DIR "/seed-log-lemniscate-f82ce74.csv", "III", 3001);
 }
 
-/* The HEAD log does NOT give Table IV (paper-2022.md 9: x 0.622 / 0.326 / 0.219). */
+/* The HEAD log does NOT give Table IV (docs/model/paper-2022.md 9: x 0.622 / 0.326 / 0.219). */
 static void test_seed_head_line_log_differs_from_table_iv(void **unused) {
   (void)unused;
   char err[256];
