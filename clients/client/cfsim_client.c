@@ -1,6 +1,7 @@
 /* libcfsim-client: the agnostic participant as a library (see cfsim_client.h). */
 #define _DEFAULT_SOURCE /* usleep, realpath, mkdtemp */
 #include "cfsim_client.h"
+#include "cfsim_client_internal.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -240,12 +241,21 @@ cfsim_client *cfsim_client_open(const cfsim_client_config *cfg, char *err, size_
 
 /* ---- stepping ----------------------------------------------------------------------------- */
 
-static void observe(const cfsim_State *s, cfsim_observation *o) {
+void cfsim_observe_state(const cfsim_State *s, cfsim_observation *o) {
   memcpy(o->pos_m, s->pos_m, sizeof o->pos_m);
   memcpy(o->quat_xyzw, s->quat_xyzw, sizeof o->quat_xyzw);
   memcpy(o->rpy_deg, s->rpy_deg, sizeof o->rpy_deg);
   memcpy(o->vel_ms, s->vel_ms, sizeof o->vel_ms);
   memcpy(o->omega_rads, s->omega_rads, sizeof o->omega_rads);
+}
+
+int cfsim_setpoint_of_action(const cfsim_action *a, uint32_t vehicle, int64_t tick,
+                             cfsim_Setpoint *sp, char *why, size_t whylen) {
+  const cfs_type_info *type = cfs_type_find("Setpoint");
+  *sp = (cfsim_Setpoint){vehicle, tick, {0}, a->thrust_pwm, {0}};
+  memcpy(sp->rpy_deg, a->rpy_deg, sizeof sp->rpy_deg);
+  memcpy(sp->target_pos_m, a->target_pos_m, sizeof sp->target_pos_m);
+  return cfs_sample_check(type, sp, why, whylen);
 }
 
 /* The object's state at tick (every vehicle), once the grant allows it. */
@@ -257,7 +267,7 @@ static int read_states(cfsim_client *c, int64_t tick, cfsim_observation *obs) {
   for (int v = 0; v < c->n_vehicles; v++) {
     if (cfs_node_read(c->node, c->r_state, (uint32_t)v, stamp, &c->states[v], err, sizeof err) != 0)
       return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
-    if (obs) observe(&c->states[v], &obs[v]);
+    if (obs) cfsim_observe_state(&c->states[v], &obs[v]);
   }
   c->tick = tick;
   c->have_obs = 1;
@@ -324,17 +334,12 @@ int cfsim_client_step(cfsim_client *c, const cfsim_action *actions, cfsim_observ
     return fail(c, CFSIM_CLIENT_ESTATE,
                 "episode %u is over (it reached the scenario's %.3f s): call reset", c->episode,
                 (double)c->end_tick / c->base_rate_hz);
-  const cfs_type_info *t = cfs_type_find("Setpoint");
   char err[1024], why[200];
   /* check every action before sending any: a refused step leaves the run untouched */
-  for (int v = 0; v < c->n_vehicles; v++) {
-    cfsim_Setpoint *sp = &c->setpoints[v];
-    *sp = (cfsim_Setpoint){(uint32_t)v, c->tick, {0}, actions[v].thrust_pwm, {0}};
-    memcpy(sp->rpy_deg, actions[v].rpy_deg, sizeof sp->rpy_deg);
-    memcpy(sp->target_pos_m, actions[v].target_pos_m, sizeof sp->target_pos_m);
-    if (cfs_sample_check(t, sp, why, sizeof why) != 0)
+  for (int v = 0; v < c->n_vehicles; v++)
+    if (cfsim_setpoint_of_action(&actions[v], (uint32_t)v, c->tick, &c->setpoints[v], why,
+                                 sizeof why) != 0)
       return fail(c, CFSIM_CLIENT_EINVAL, "action for vehicle %d: %s (nothing sent)", v, why);
-  }
   for (int v = 0; v < c->n_vehicles; v++)
     if (cfs_node_write(c->node, c->w_setpoint, &c->setpoints[v], err, sizeof err) != 0)
       return fail(c, CFSIM_CLIENT_ERUN, "%s", err);

@@ -9,8 +9,19 @@
 #include <new>
 #include <vector>
 
+// The bodies have no collision shapes, so the world never makes a contact manifold or collision
+// algorithm: small pools instead of Bullet's default 4096 each (a few MB cleared per world,
+// which made building a world, at every start and episode reset, take tens of ms). Bullet
+// allocates from the heap should a pool ever run out; nothing here changes a number it computes.
+static btDefaultCollisionConstructionInfo small_pools() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 16;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 16;
+  return info;
+}
+
 struct bullet_world {
-  btDefaultCollisionConfiguration collision_config;
+  btDefaultCollisionConfiguration collision_config{small_pools()};
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;

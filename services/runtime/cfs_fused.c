@@ -68,7 +68,8 @@ static void publish(fused *f, int topic, const void *samples, int64_t stamp) {
 /* Data order within a tick (Kahn's algorithm, stable by declaration order). */
 static int order_tasks(fused *f, char *err, size_t errlen) {
   int n = f->n_tasks, indeg[CFS_MAX_LINEUP * CFS_MAX_TASKS] = {0};
-  static unsigned char edge[CFS_MAX_LINEUP * CFS_MAX_TASKS][CFS_MAX_LINEUP * CFS_MAX_TASKS];
+  /* on the stack, not static: vector environments build runs from several threads */
+  unsigned char edge[CFS_MAX_LINEUP * CFS_MAX_TASKS][CFS_MAX_LINEUP * CFS_MAX_TASKS];
   memset(edge, 0, sizeof edge);
   for (int a = 0; a < n; a++)
     for (int b = 0; b < n; b++) {
@@ -198,15 +199,8 @@ static int log_tick(fused *f, const int *sorted, cfs_log_writer *log, int64_t ti
   return 0;
 }
 
-static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
-  int sorted[CFS_MAX_TOPICS];
-  cfs_topic_info infos[CFS_MAX_TOPICS];
-  for (int k = 0; k < f->n_topics; k++)
-    infos[k] = f->topics[k].info;
-  cfs_runlog_sort_topics(infos, f->n_topics);
-  for (int k = 0; k < f->n_topics; k++)
-    sorted[k] = find_topic(f, infos[k].topic);
-  /* outputs one period ahead start with their tick-0 sample */
+/* Outputs one period ahead start with their tick-0 sample. */
+static int initial_outputs(fused *f, char *err, size_t errlen) {
   for (int k = 0; k < f->n_tasks; k++) {
     ftask *ft = &f->tasks[k];
     if (!ft->t->initial) continue;
@@ -218,11 +212,29 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
     for (int o = 0; o < ft->t->n_out; o++)
       if (outs[o]) publish(f, ft->out_topic[o], outs[o], 0);
   }
+  return 0;
+}
+
+/* The tick step: every task period and topic period is a multiple of it. */
+static int64_t tick_step(const fused *f) {
   int64_t gcd = 0;
   for (int k = 0; k < f->n_tasks; k++)
     gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->tasks[k].period);
   for (int k = 0; k < f->n_topics; k++)
     gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->topics[k].info.period_ticks);
+  return gcd;
+}
+
+static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
+  int sorted[CFS_MAX_TOPICS];
+  cfs_topic_info infos[CFS_MAX_TOPICS];
+  for (int k = 0; k < f->n_topics; k++)
+    infos[k] = f->topics[k].info;
+  cfs_runlog_sort_topics(infos, f->n_topics);
+  for (int k = 0; k < f->n_topics; k++)
+    sorted[k] = find_topic(f, infos[k].topic);
+  if (initial_outputs(f, err, errlen) != 0) return -1;
+  int64_t gcd = tick_step(f);
   for (int64_t tick = 0; tick <= end; tick += gcd) {
     for (int k = 0; k < f->n_tasks; k++) {
       ftask *ft = &f->tasks[f->order[k]];
@@ -231,6 +243,17 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
     if (log && log_tick(f, sorted, log, tick, err, errlen) != 0) return -1;
   }
   return 0;
+}
+
+static void free_fused(fused *f) {
+  for (int k = 0; k < f->n_tasks; k++)
+    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
+      free(f->tasks[k].in_buf[i]);
+      free(f->tasks[k].out_buf[i]);
+    }
+  for (int k = 0; k < f->n_topics; k++)
+    free(f->topics[k].slots);
+  free(f);
 }
 
 int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
@@ -290,13 +313,75 @@ done:
       rc = -1;
     }
   }
-  for (int k = 0; k < f->n_tasks; k++)
-    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
-      free(f->tasks[k].in_buf[i]);
-      free(f->tasks[k].out_buf[i]);
-    }
-  for (int k = 0; k < f->n_topics; k++)
-    free(f->topics[k].slots);
-  free(f);
+  free_fused(f);
   return rc;
+}
+
+/* ---- a run stepped piecewise (cfs_fused.h: a policy acts between ticks) ------------------- */
+
+struct cfs_fused_sim {
+  fused *f;
+  int64_t tick_step;
+  int64_t tick; /* the cursor: the next task to run is order[next] at tick */
+  int next;
+};
+
+cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_t base_rate_hz,
+                                    int n_vehicles, char *err, size_t errlen) {
+  cfs_fused_sim *s = calloc(1, sizeof *s);
+  fused *f = calloc(1, sizeof *f);
+  if (!s || !f) {
+    free(s);
+    free(f);
+    snprintf(err, errlen, "out of memory");
+    return NULL;
+  }
+  s->f = f;
+  f->n_vehicles = n_vehicles;
+  if (setup(f, parts, n_parts, base_rate_hz, err, errlen) != 0 ||
+      initial_outputs(f, err, errlen) != 0) {
+    cfs_fused_sim_destroy(s);
+    return NULL;
+  }
+  s->tick_step = tick_step(f);
+  return s;
+}
+
+void cfs_fused_sim_destroy(cfs_fused_sim *s) {
+  if (!s) return;
+  free_fused(s->f);
+  free(s);
+}
+
+int cfs_fused_sim_task(const cfs_fused_sim *s, const cfs_participant *p, int task) {
+  for (int k = 0; k < s->f->n_tasks; k++)
+    if (s->f->tasks[k].p == p && s->f->tasks[k].t == &p->tasks[task]) return k;
+  return -1;
+}
+
+int cfs_fused_sim_advance(cfs_fused_sim *s, int stop_task, int64_t stop_tick, char *err,
+                          size_t errlen) {
+  fused *f = s->f;
+  while (s->tick <= stop_tick) {
+    for (; s->next < f->n_tasks; s->next++) {
+      int k = f->order[s->next];
+      ftask *ft = &f->tasks[k];
+      if (s->tick % ft->period) continue;
+      if (k == stop_task && s->tick == stop_tick) return 0;
+      if (step_task(f, ft, s->tick, err, errlen) != 0) return -1;
+    }
+    s->next = 0;
+    s->tick += s->tick_step;
+  }
+  snprintf(err, errlen, "tick %lld is behind the run (at tick %lld)", (long long)stop_tick,
+           (long long)s->tick);
+  return -1;
+}
+
+const void *cfs_fused_sim_input(const cfs_fused_sim *s, int task, int port, int64_t tick) {
+  const fused *f = s->f;
+  const ftask *ft = &f->tasks[task];
+  if (port < 0 || port >= ft->t->n_in) return NULL;
+  int topic = ft->in_topic[port];
+  return lookup(f, topic, cfs_expected_stamp(tick, f->topics[topic].info.period_ticks));
 }

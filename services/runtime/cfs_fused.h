@@ -17,4 +17,21 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
                    const cfs_run_params *run, const cfs_lineup *lineup, const char *log_path,
                    cfs_fused_result *res, char *err, size_t errlen);
 
+/* A run stepped piecewise, for a program that acts between ticks (the vector environment of
+ * libcfsim-client): the same set-up, data order and selection rule as cfs_exec_fused, with a
+ * cursor. advance runs every due task in data order up to, not including, task stop_task at
+ * stop_tick (an index from cfs_fused_sim_task), and stops there; the next advance goes on from
+ * that task. No log. parts must outlive the sim. */
+typedef struct cfs_fused_sim cfs_fused_sim;
+
+cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_t base_rate_hz,
+                                    int n_vehicles, char *err, size_t errlen);
+void cfs_fused_sim_destroy(cfs_fused_sim *s);
+/* The sim's index of task `task` of participant p, or -1. */
+int cfs_fused_sim_task(const cfs_fused_sim *s, const cfs_participant *p, int task);
+int cfs_fused_sim_advance(cfs_fused_sim *s, int stop_task, int64_t stop_tick, char *err,
+                          size_t errlen);
+/* The samples (one per vehicle) input `port` of task `task` gets at `tick`, or NULL. */
+const void *cfs_fused_sim_input(const cfs_fused_sim *s, int task, int port, int64_t tick);
+
 #endif

@@ -2,7 +2,11 @@
  * observation exactly (%.17g round-trips a double), for tests and as a small example of the C
  * API; clients/client/python/replay.py does the same through the Python binding.
  *
- *   cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D] < script
+ *   cfsim-client-replay [--scenario S] [--set k=v]...  [--run-dir D] [--rate HZ]
+ *                       [--vec] < script
+ *
+ * --vec flies the script in the vector environment (cfsim_vec.h: in this process, no DDS)
+ * instead of the distributed run; the output is the same, bit for bit.
  *
  * Script lines (vehicle 0 only; '#' starts a comment):
  *   reset [seed=N] [key=value]...   start an episode (no options: episode 0 as started)
@@ -14,6 +18,7 @@
 #include <string.h>
 
 #include "cfsim_client.h"
+#include "cfsim_vec.h"
 
 static void print_obs(unsigned episode, int step, double t, const cfsim_observation *o) {
   printf("%u %d %.17g", episode, step, t);
@@ -25,8 +30,40 @@ static void print_obs(unsigned episode, int step, double t, const cfsim_observat
   printf("\n");
 }
 
+/* One backend or the other: the distributed client or a vector environment of one. */
+typedef struct {
+  cfsim_client *c;
+  cfsim_vec *v;
+  unsigned episode;
+  int resets;
+} backend;
+
+static int do_reset(backend *b, const cfsim_reset_options *o, cfsim_observation *obs, double *t) {
+  if (b->c) return cfsim_client_reset(b->c, o, obs, t);
+  /* the first reset without options is episode 0, as the client counts */
+  int rc = cfsim_vec_reset(b->v, 0, o, obs);
+  if (rc == 0 && (b->resets++ > 0 || o)) b->episode++;
+  *t = 0;
+  return rc;
+}
+
+static int do_step(backend *b, const cfsim_action *a, cfsim_observation *obs, double *t) {
+  int done = 0;
+  if (b->c) return cfsim_client_step(b->c, a, obs, t, &done);
+  int rc = cfsim_vec_step(b->v, a, NULL, obs, &done);
+  *t = cfsim_vec_time(b->v, 0);
+  return rc;
+}
+
+static int close_backend(backend *b, char *err, size_t errlen) {
+  if (b->c) return cfsim_client_close(b->c, err, errlen);
+  cfsim_vec_close(b->v);
+  return 0;
+}
+
 int main(int argc, char **argv) {
   cfsim_client_config cfg = {0};
+  int vec = 0;
   const char *sets[64];
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "--scenario") == 0 && i + 1 < argc) {
@@ -35,16 +72,26 @@ int main(int argc, char **argv) {
       sets[cfg.n_sets++] = argv[++i];
     } else if (strcmp(argv[i], "--run-dir") == 0 && i + 1 < argc) {
       cfg.run_dir = argv[++i];
+    } else if (strcmp(argv[i], "--rate") == 0 && i + 1 < argc) {
+      cfg.rate_hz = (uint32_t)strtoul(argv[++i], NULL, 10);
+    } else if (strcmp(argv[i], "--vec") == 0) {
+      vec = 1;
     } else {
       fprintf(stderr, "usage: cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D]"
-                      " < script\n");
+                      " [--rate HZ] [--vec] < script\n");
       return 2;
     }
   }
   cfg.sets = sets;
   char err[1024];
-  cfsim_client *c = cfsim_client_open(&cfg, err, sizeof err);
-  if (!c) {
+  backend b = {NULL, NULL, 0, 0};
+  if (vec) {
+    cfsim_vec_config vc = {cfg.scenario, cfg.sets, cfg.n_sets, 1, cfg.rate_hz, 0, cfg.name};
+    b.v = cfsim_vec_open(&vc, err, sizeof err);
+  } else {
+    b.c = cfsim_client_open(&cfg, err, sizeof err);
+  }
+  if (!b.c && !b.v) {
     fprintf(stderr, "cfsim-client-replay: %s\n", err);
     return 1;
   }
@@ -70,7 +117,7 @@ int main(int argc, char **argv) {
           settings[o.n_settings++] = word;
       }
       o.settings = settings;
-      rc = cfsim_client_reset(c, have ? &o : NULL, &obs, &t);
+      rc = do_reset(&b, have ? &o : NULL, &obs, &t);
       step = 0;
     } else if (strcmp(word, "step") == 0) {
       cfsim_action a = {{0}, 0, {0}};
@@ -81,19 +128,20 @@ int main(int argc, char **argv) {
       }
       memcpy(a.rpy_deg, v, sizeof a.rpy_deg);
       a.thrust_pwm = v[3];
-      int done = 0;
-      rc = cfsim_client_step(c, &a, &obs, &t, &done);
+      rc = do_step(&b, &a, &obs, &t);
       step++;
     } else {
       fprintf(stderr, "cfsim-client-replay: line %d: unknown command '%s'\n", lineno, word);
-      cfsim_client_close(c, NULL, 0);
+      close_backend(&b, NULL, 0);
       return 2;
     }
-    if (rc == 0) print_obs(cfsim_client_episode(c), step, t, &obs);
+    if (rc == 0) print_obs(b.c ? cfsim_client_episode(b.c) : b.episode, step, t, &obs);
   }
-  if (rc != 0) fprintf(stderr, "cfsim-client-replay: line %d: %s\n", lineno, cfsim_client_error(c));
+  if (rc != 0)
+    fprintf(stderr, "cfsim-client-replay: line %d: %s\n", lineno,
+            b.c ? cfsim_client_error(b.c) : cfsim_vec_error(b.v));
   fflush(stdout);
-  int crc = cfsim_client_close(c, err, sizeof err);
+  int crc = close_backend(&b, err, sizeof err);
   if (crc != 0) fprintf(stderr, "cfsim-client-replay: close: %s\n", err);
   return rc == 0 && crc == 0 ? 0 : 1;
 }
