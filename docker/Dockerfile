@@ -8,7 +8,7 @@ FROM debian:12 AS build
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
       build-essential cmake pkg-config cyclonedds-dev cyclonedds-tools libbullet-dev \
-      libcbor-dev libyaml-dev libcairo2-dev libusb-1.0-0-dev libfastrtps-dev fastddsgen \
+      libcbor-dev libyaml-dev libcairo2-dev libusb-1.0-0-dev libfastrtps-dev fastddsgen libzstd-dev \
  && rm -rf /var/lib/apt/lists/*
 # The source sits where the runtime image keeps its data: the programs find qos/*.xml.in, and
 # by default the scenarios, through this compiled-in source path (CFS_SOURCE_DIR).
@@ -25,7 +25,7 @@ FROM debian:12 AS runtime
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
       libddsc0debian libbullet3.24 libcbor0.8 libyaml-0-2 libcairo2 libusb-1.0-0 \
-      libfastrtps2.9 libfastcdr1 openssl \
+      libfastrtps2.9 libfastcdr1 openssl libzstd1 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/cfsim/build/bin/ /opt/cfsim/bin/
 COPY qos/lan.xml.in qos/loopback.xml.in /opt/cfsim/qos/

@@ -4,6 +4,7 @@
  *   ./cfsim export RUN --csv FILE                      the paper layout (240 Hz rows, vehicle 0)
  *   ./cfsim export RUN --topic T [--vehicle N | --all-vehicles] --csv FILE | --json FILE
  *                                                      any topic, one row per sample
+ *   ./cfsim export RUN --mcap FILE                     everything, for Foxglove (cfs_mcap_export.h)
  *
  * Exit status: 0 written, 1 an error or a log without its trailer (written up to its last
  * complete tick, with a warning), 2 bad usage. */
@@ -15,6 +16,7 @@
 
 #include "cfs_export.h"
 #include "cfs_log.h"
+#include "cfs_mcap_export.h"
 #include "cfs_topic_export.h"
 
 static int usage(const char *why) {
@@ -23,6 +25,7 @@ static int usage(const char *why) {
           "usage: ./cfsim export RUN --csv FILE          (paper layout: 240 Hz rows, vehicle 0)\n"
           "       ./cfsim export RUN --topic T [--vehicle N | --all-vehicles] (--csv FILE | --json "
           "FILE)\n"
+          "       ./cfsim export RUN --mcap FILE         (every topic and vehicle, for Foxglove)\n"
           "RUN: a run directory or its run.cbor\n");
   return 2;
 }
@@ -53,7 +56,7 @@ static int finish(int rc, const char *err) {
 }
 
 int main(int argc, char **argv) {
-  const char *run = NULL, *csv = NULL, *json = NULL, *topic = NULL, *vehicle = NULL;
+  const char *run = NULL, *csv = NULL, *json = NULL, *mcap = NULL, *topic = NULL, *vehicle = NULL;
   int all_vehicles = 0;
   for (int i = 1; i < argc; i++) {
     const char **value = NULL;
@@ -61,6 +64,8 @@ int main(int argc, char **argv) {
       value = &csv;
     else if (strcmp(argv[i], "--json") == 0)
       value = &json;
+    else if (strcmp(argv[i], "--mcap") == 0)
+      value = &mcap;
     else if (strcmp(argv[i], "--topic") == 0)
       value = &topic;
     else if (strcmp(argv[i], "--vehicle") == 0)
@@ -84,8 +89,10 @@ int main(int argc, char **argv) {
     }
   }
   if (run == NULL) return usage("no RUN given");
-  if ((csv != NULL) + (json != NULL) != 1)
-    return usage("give exactly one of --csv FILE, --json FILE");
+  if ((csv != NULL) + (json != NULL) + (mcap != NULL) != 1)
+    return usage("give exactly one of --csv FILE, --json FILE, --mcap FILE");
+  if (mcap != NULL && (topic != NULL || vehicle != NULL || all_vehicles))
+    return usage("--mcap writes every topic and vehicle (no --topic, --vehicle, --all-vehicles)");
   if (vehicle != NULL && all_vehicles)
     return usage("--vehicle and --all-vehicles exclude each other");
   if (topic == NULL && (json != NULL || vehicle != NULL || all_vehicles))
@@ -111,6 +118,14 @@ int main(int argc, char **argv) {
     snprintf(path, sizeof path, "%s", run);
   char err[1024] = "";
 
+  if (mcap != NULL) {
+    cfs_mcap_export_report rep;
+    int rc = cfs_mcap_export(path, mcap, &rep, err, sizeof err);
+    if (rc >= 0)
+      printf("cfsim export: %s: %llu messages (%llu samples, %u vehicles)\n", mcap,
+             (unsigned long long)rep.messages, (unsigned long long)rep.samples, rep.vehicles);
+    return finish(rc, err);
+  }
   if (topic == NULL) {
     long vehicles = header_vehicles(path);
     int rc = cfs_export_paper_csv(path, csv, err, sizeof err);

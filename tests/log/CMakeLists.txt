@@ -10,3 +10,8 @@ endforeach()
 add_test(NAME log_format_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_format.sh)
 set_tests_properties(log_format_doc PROPERTIES TIMEOUT 120 LABELS integration
   ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")
+
+# The MCAP export read back by @mcap/core (npm, installed once into build/npm-mcap).
+add_test(NAME mcap_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mcap.sh)
+set_tests_properties(mcap_export PROPERTIES TIMEOUT 400 LABELS integration
+  ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")

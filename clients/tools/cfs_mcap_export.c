@@ -1,0 +1,412 @@
+/* cfs_mcap_export: run log -> MCAP (see cfs_mcap_export.h). Two passes over the log: the
+ * first finds the episodes, the set point paths, the vehicles and where the log can be trusted
+ * to; the second writes the messages. */
+#include "cfs_mcap_export.h"
+
+#include "cfs_build.h"
+#include "cfs_log.h"
+#include "cfs_mcap.h"
+#include "cfsim_idl_text.h" /* cfsim_idl_text: idl/cfsim.idl, generated at build time */
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MCAP_MSG_LEN 768
+#define NS_PER_S 1000000000ull
+#define CF_BOX_M 0.092 /* Crazyflie 2.x, motor to motor */
+#define CF_BOX_HEIGHT_M 0.03
+#define PATH_WIDTH_M 0.01
+
+/* Our own JSON Schemas of the two Foxglove messages, with the fields cfsim writes; Foxglove
+ * recognises the messages by the schema names. */
+static const char frame_transform_schema[] =
+    "{\"title\":\"foxglove.FrameTransform\",\"type\":\"object\",\"properties\":{"
+    "\"timestamp\":{\"type\":\"object\",\"properties\":{\"sec\":{\"type\":\"integer\"},"
+    "\"nsec\":{\"type\":\"integer\"}}},"
+    "\"parent_frame_id\":{\"type\":\"string\"},\"child_frame_id\":{\"type\":\"string\"},"
+    "\"translation\":{\"type\":\"object\",\"properties\":{\"x\":{\"type\":\"number\"},"
+    "\"y\":{\"type\":\"number\"},\"z\":{\"type\":\"number\"}}},"
+    "\"rotation\":{\"type\":\"object\",\"properties\":{\"x\":{\"type\":\"number\"},"
+    "\"y\":{\"type\":\"number\"},\"z\":{\"type\":\"number\"},\"w\":{\"type\":\"number\"}}}}}";
+static const char scene_update_schema[] =
+    "{\"title\":\"foxglove.SceneUpdate\",\"type\":\"object\",\"properties\":{"
+    "\"deletions\":{\"type\":\"array\",\"items\":{\"type\":\"object\"}},"
+    "\"entities\":{\"type\":\"array\",\"items\":{\"type\":\"object\",\"properties\":{"
+    "\"frame_id\":{\"type\":\"string\"},\"id\":{\"type\":\"string\"},"
+    "\"frame_locked\":{\"type\":\"boolean\"},"
+    "\"lines\":{\"type\":\"array\",\"items\":{\"type\":\"object\"}},"
+    "\"cubes\":{\"type\":\"array\",\"items\":{\"type\":\"object\"}}}}}}}";
+
+typedef struct {
+  uint32_t vehicle, episode;
+  size_t order; /* position in the log: keeps each path in time order after sorting */
+  double p[3];
+} path_point;
+
+typedef struct {
+  /* tick offset of each episode: its tick 0 is this many base ticks after the run's */
+  int64_t *episode_offset;
+  size_t n_episodes, cap_episodes;
+  path_point *path;
+  size_t n_path, cap_path;
+  uint32_t *vehicles;
+  size_t n_vehicles, cap_vehicles;
+  bool complete;
+  uint32_t last_episode; /* the newest (episode, tick) of the log */
+  int64_t last_tick;
+  uint64_t samples;
+  char reader_msg[MCAP_MSG_LEN];
+} run_scan;
+
+static int grow(void **p, size_t *cap, size_t need, size_t size) {
+  if (need <= *cap) return 0;
+  size_t cap2 = *cap > 0 ? *cap * 2 : 64;
+  while (cap2 < need)
+    cap2 *= 2;
+  void *q = realloc(*p, cap2 * size);
+  if (q == NULL) return -1;
+  *p = q;
+  *cap = cap2;
+  return 0;
+}
+
+static int note_vehicle(run_scan *sc, uint32_t v) {
+  for (size_t i = 0; i < sc->n_vehicles; i++)
+    if (sc->vehicles[i] == v) return 0;
+  if (grow((void **)&sc->vehicles, &sc->cap_vehicles, sc->n_vehicles + 1, sizeof(uint32_t)) != 0)
+    return -1;
+  sc->vehicles[sc->n_vehicles++] = v;
+  return 0;
+}
+
+static int by_vehicle_id(const void *a, const void *b) {
+  uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+  return x < y ? -1 : x > y;
+}
+
+static int by_path(const void *a, const void *b) {
+  const path_point *x = a, *y = b;
+  if (x->episode != y->episode) return x->episode < y->episode ? -1 : 1;
+  if (x->vehicle != y->vehicle) return x->vehicle < y->vehicle ? -1 : 1;
+  return x->order < y->order ? -1 : x->order > y->order;
+}
+
+/* The episode's tick offset, from the marker the reader holds (episodes come in order). */
+static int note_episode(run_scan *sc, const cfs_log_reader *r, uint32_t episode) {
+  if (episode < sc->n_episodes) return 0;
+  if (grow((void **)&sc->episode_offset, &sc->cap_episodes, (size_t)episode + 1, sizeof(int64_t)) !=
+      0)
+    return -1;
+  if (sc->n_episodes == 0) sc->episode_offset[sc->n_episodes++] = 0;
+  while (sc->n_episodes <= episode) {
+    const cfs_log_episode *e = cfs_log_reader_episode(r);
+    sc->episode_offset[sc->n_episodes] = sc->episode_offset[sc->n_episodes - 1] + e->after_tick + 1;
+    sc->n_episodes++;
+  }
+  return 0;
+}
+
+static int scan_log(const char *path, run_scan *sc, char *err, size_t errlen) {
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(path, &h, err, errlen);
+  if (r == NULL) return -1;
+  cfs_log_sample s;
+  int rc, result = 0;
+  sc->last_tick = -1;
+  if (note_episode(sc, r, 0) != 0) result = -2;
+  while (result == 0 &&
+         (rc = cfs_log_reader_next(r, &s, sc->reader_msg, sizeof sc->reader_msg)) == 1) {
+    if (s.tick < 0) {
+      snprintf(err, errlen, "%s: byte %zu: %s sample at negative tick %lld", path,
+               cfs_log_reader_item_offset(r), s.topic, (long long)s.tick);
+      result = -1;
+      break;
+    }
+    sc->samples++;
+    sc->last_episode = s.episode;
+    sc->last_tick = s.tick;
+    if (note_episode(sc, r, s.episode) != 0) result = -2;
+    if (strcmp(s.topic, "state") == 0 && note_vehicle(sc, s.vehicle) != 0) result = -2;
+    const cfs_log_field *t =
+        strcmp(s.topic, "setpoint") == 0 ? cfs_log_sample_field(&s, "target_pos_m") : NULL;
+    if (t != NULL && t->count == 3 && isfinite(t->v[0]) && isfinite(t->v[1]) && isfinite(t->v[2])) {
+      if (grow((void **)&sc->path, &sc->cap_path, sc->n_path + 1, sizeof(path_point)) != 0) {
+        result = -2;
+        break;
+      }
+      path_point *p = &sc->path[sc->n_path];
+      *p = (path_point){s.vehicle, s.episode, sc->n_path, {t->v[0], t->v[1], t->v[2]}};
+      sc->n_path++;
+    }
+  }
+  if (result == -2) {
+    snprintf(err, errlen, "%s: out of memory", path);
+    result = -1;
+  }
+  sc->complete = result == 0 && rc == 0;
+  cfs_log_reader_close(r);
+  if (sc->n_path > 1) qsort(sc->path, sc->n_path, sizeof *sc->path, by_path);
+  if (sc->n_vehicles > 1) qsort(sc->vehicles, sc->n_vehicles, sizeof *sc->vehicles, by_vehicle_id);
+  return result;
+}
+
+static uint64_t tick_ns(int64_t ticks, uint32_t rate_hz) {
+  uint64_t t = (uint64_t)ticks;
+  /* split so ticks * 1e9 cannot overflow: whole seconds, then the rounded rest */
+  return t / rate_hz * NS_PER_S + ((t % rate_hz) * NS_PER_S + rate_hz / 2) / rate_hz;
+}
+
+/* XCDR1 little-endian of a data sample: encapsulation CDR_LE, uint32 vehicle, int64 tick
+ * (aligned to 8), then every field's doubles in IDL order (the log keeps that order). */
+static size_t encode_cdr(const cfs_log_sample *s, unsigned char *out, size_t cap) {
+  size_t need = 4 + 16;
+  for (int f = 0; f < s->n_fields; f++)
+    need += 8 * (size_t)s->fields[f].count;
+  if (need > cap) return 0;
+  memset(out, 0, 20);
+  out[1] = 0x01; /* CDR_LE */
+  for (int i = 0; i < 4; i++)
+    out[4 + i] = (unsigned char)(s->vehicle >> (8 * i));
+  uint64_t tick = (uint64_t)s->tick;
+  for (int i = 0; i < 8; i++)
+    out[12 + i] = (unsigned char)(tick >> (8 * i));
+  size_t at = 20;
+  for (int f = 0; f < s->n_fields; f++)
+    for (int k = 0; k < s->fields[f].count; k++) {
+      uint64_t bits;
+      memcpy(&bits, &s->fields[f].v[k], 8);
+      for (int i = 0; i < 8; i++)
+        out[at + (size_t)i] = (unsigned char)(bits >> (8 * i));
+      at += 8;
+    }
+  return at;
+}
+
+/* JSON is written with %.17g; a value that is not finite has no JSON number: 0 stands in */
+static double json_number(double v) {
+  return isfinite(v) ? v : 0.0;
+}
+
+/* 1: written, 0: the sample has no pose, -1: failed. */
+static int write_frame_transform(cfs_mcap_writer *w, int channel, uint32_t seq, uint64_t ns,
+                                 const cfs_log_sample *s, char *buf, size_t cap) {
+  const cfs_log_field *pos = cfs_log_sample_field(s, "pos_m");
+  const cfs_log_field *q = cfs_log_sample_field(s, "quat_xyzw");
+  if (pos == NULL || pos->count != 3 || q == NULL || q->count != 4) return 0; /* not a pose */
+  int n = snprintf(buf, cap,
+                   "{\"timestamp\":{\"sec\":%llu,\"nsec\":%llu},\"parent_frame_id\":\"world\","
+                   "\"child_frame_id\":\"cf%u\",\"translation\":{\"x\":%.17g,\"y\":%.17g,"
+                   "\"z\":%.17g},\"rotation\":{\"x\":%.17g,\"y\":%.17g,\"z\":%.17g,\"w\":%.17g}}",
+                   (unsigned long long)(ns / NS_PER_S), (unsigned long long)(ns % NS_PER_S),
+                   s->vehicle, json_number(pos->v[0]), json_number(pos->v[1]),
+                   json_number(pos->v[2]), json_number(q->v[0]), json_number(q->v[1]),
+                   json_number(q->v[2]), json_number(q->v[3]));
+  if (n < 0 || (size_t)n >= cap) return -1;
+  return cfs_mcap_write(w, channel, seq, ns, buf, (size_t)n) == 0 ? 1 : -1;
+}
+
+static const char *const entity_head =
+    "{\"timestamp\":{\"sec\":0,\"nsec\":0},\"frame_id\":\"%s\",\"id\":\"%s\","
+    "\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":%s,\"metadata\":[],\"arrows\":[],"
+    "\"spheres\":[],\"cylinders\":[],\"triangles\":[],\"texts\":[],\"models\":[],";
+
+/* A distinct colour per vehicle (golden-angle hues), as r, g, b in 0..1. */
+static void vehicle_colour(uint32_t v, double rgb[3]) {
+  double h = fmod(v * 0.381966, 1.0) * 6.0;
+  double x = 1.0 - fabs(fmod(h, 2.0) - 1.0);
+  int sector = (int)h;
+  double r[6] = {1, x, 0, 0, x, 1}, g[6] = {x, 1, 1, x, 0, 0}, b[6] = {0, 0, x, 1, 1, x};
+  rgb[0] = 0.2 + 0.8 * r[sector];
+  rgb[1] = 0.2 + 0.8 * g[sector];
+  rgb[2] = 0.2 + 0.8 * b[sector];
+}
+
+/* The scene at time 0: every set point path and every vehicle's box. */
+static int write_scene(cfs_mcap_writer *w, int channel, const run_scan *sc) {
+  char *text = NULL;
+  size_t size = 0;
+  FILE *f = open_memstream(&text, &size);
+  if (f == NULL) return -1;
+  fputs("{\"deletions\":[],\"entities\":[", f);
+  int first = 1;
+  for (size_t i = 0; i < sc->n_path;) {
+    size_t j = i;
+    while (j < sc->n_path && sc->path[j].vehicle == sc->path[i].vehicle &&
+           sc->path[j].episode == sc->path[i].episode)
+      j++;
+    char id[64];
+    double rgb[3];
+    vehicle_colour(sc->path[i].vehicle, rgb);
+    snprintf(id, sizeof id, "setpoint_path/cf%u/episode%u", sc->path[i].vehicle,
+             sc->path[i].episode);
+    fprintf(f, "%s", first ? "" : ",");
+    fprintf(f, entity_head, "world", id, "false");
+    fprintf(f,
+            "\"cubes\":[],\"lines\":[{\"type\":0,\"pose\":{\"position\":{\"x\":0,\"y\":0,\"z\":0},"
+            "\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}},\"thickness\":%g,"
+            "\"scale_invariant\":false,\"color\":{\"r\":%.3f,\"g\":%.3f,\"b\":%.3f,\"a\":1},"
+            "\"colors\":[],\"indices\":[],\"points\":[",
+            PATH_WIDTH_M, rgb[0], rgb[1], rgb[2]);
+    const double *prev = NULL;
+    int n_points = 0;
+    for (size_t k = i; k < j; k++) {
+      const double *p = sc->path[k].p;
+      if (prev != NULL && memcmp(prev, p, 3 * sizeof *p) == 0) continue; /* a held set point */
+      fprintf(f, "%s{\"x\":%.17g,\"y\":%.17g,\"z\":%.17g}", n_points ? "," : "", p[0], p[1], p[2]);
+      prev = p;
+      n_points++;
+    }
+    fputs("]}]}", f);
+    first = 0;
+    i = j;
+  }
+  for (size_t v = 0; v < sc->n_vehicles; v++) {
+    char frame[32], id[48];
+    double rgb[3];
+    vehicle_colour(sc->vehicles[v], rgb);
+    snprintf(frame, sizeof frame, "cf%u", sc->vehicles[v]);
+    snprintf(id, sizeof id, "vehicle/cf%u", sc->vehicles[v]);
+    fprintf(f, "%s", first ? "" : ",");
+    fprintf(f, entity_head, frame, id, "true");
+    fprintf(f,
+            "\"lines\":[],\"cubes\":[{\"pose\":{\"position\":{\"x\":0,\"y\":0,\"z\":0},"
+            "\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}},\"size\":{\"x\":%g,\"y\":%g,"
+            "\"z\":%g},\"color\":{\"r\":%.3f,\"g\":%.3f,\"b\":%.3f,\"a\":0.9}}]}",
+            CF_BOX_M, CF_BOX_M, CF_BOX_HEIGHT_M, rgb[0], rgb[1], rgb[2]);
+    first = 0;
+  }
+  fputs("]}", f);
+  if (fclose(f) != 0) {
+    free(text);
+    return -1;
+  }
+  int rc = cfs_mcap_write(w, channel, 0, 0, text, size);
+  free(text);
+  return rc;
+}
+
+static void scan_free(run_scan *sc) {
+  free(sc->episode_offset);
+  free(sc->path);
+  free(sc->vehicles);
+}
+
+/* Qualified IDL name of a log topic type ("State" -> "cfsim::State"). */
+static void idl_name(const char *type, char *out, size_t cap) {
+  if (strstr(type, "::") != NULL)
+    snprintf(out, cap, "%s", type);
+  else
+    snprintf(out, cap, "cfsim::%s", type);
+}
+
+int cfs_mcap_export(const char *log_path, const char *mcap_path, cfs_mcap_export_report *report,
+                    char *err, size_t errlen) {
+  memset(report, 0, sizeof *report);
+  run_scan sc;
+  memset(&sc, 0, sizeof sc);
+  if (scan_log(log_path, &sc, err, errlen) != 0) {
+    scan_free(&sc);
+    return -1;
+  }
+  report->complete = sc.complete;
+  report->vehicles = (uint32_t)sc.n_vehicles;
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(log_path, &h, err, errlen);
+  if (r == NULL) {
+    scan_free(&sc);
+    return -1;
+  }
+  cfs_mcap_writer *w = cfs_mcap_open(mcap_path, "cfsim " CFS_BUILD_VERSION, err, errlen);
+  if (w == NULL) {
+    cfs_log_reader_close(r);
+    scan_free(&sc);
+    return -1;
+  }
+  /* one omgidl schema per IDL type, one cdr channel per topic */
+  int channel_of_topic[CFS_LOG_MAX_TOPICS];
+  char schema_names[CFS_LOG_MAX_TOPICS][96];
+  int schema_ids[CFS_LOG_MAX_TOPICS], n_schema_names = 0, ok = 1;
+  for (size_t t = 0; t < h.n_topics && ok; t++) {
+    char name[96], topic[CFS_LOG_NAME_LEN + 1];
+    idl_name(h.topics[t].type, name, sizeof name);
+    int sid = -1;
+    for (int k = 0; k < n_schema_names; k++)
+      if (strcmp(schema_names[k], name) == 0) sid = schema_ids[k];
+    if (sid < 0) {
+      sid = cfs_mcap_add_schema(w, name, "omgidl", cfsim_idl_text, sizeof cfsim_idl_text);
+      snprintf(schema_names[n_schema_names], sizeof schema_names[0], "%s", name);
+      schema_ids[n_schema_names++] = sid;
+    }
+    snprintf(topic, sizeof topic, "/%s", h.topics[t].topic);
+    channel_of_topic[t] = sid < 0 ? -1 : cfs_mcap_add_channel(w, sid, topic, "cdr");
+    ok = channel_of_topic[t] >= 0;
+  }
+  int tf_schema = ok ? cfs_mcap_add_schema(w, "foxglove.FrameTransform", "jsonschema",
+                                           frame_transform_schema, strlen(frame_transform_schema))
+                     : -1;
+  int tf = tf_schema > 0 ? cfs_mcap_add_channel(w, tf_schema, "/tf", "json") : -1;
+  int scene_schema = tf >= 0 ? cfs_mcap_add_schema(w, "foxglove.SceneUpdate", "jsonschema",
+                                                   scene_update_schema, strlen(scene_update_schema))
+                             : -1;
+  int scene = scene_schema > 0 ? cfs_mcap_add_channel(w, scene_schema, "/scene", "json") : -1;
+  int result = scene >= 0 && write_scene(w, scene, &sc) == 0 ? 0 : -1;
+  if (result == 0) report->messages++;
+
+  uint32_t seq[CFS_LOG_MAX_TOPICS] = {0}, tf_seq = 0;
+  unsigned char cdr[4 + 16 + 8 * CFS_LOG_MAX_FIELDS * CFS_LOG_MAX_VALUES];
+  char json[1024];
+  cfs_log_sample s;
+  int rc;
+  while (result == 0 && (rc = cfs_log_reader_next(r, &s, err, errlen)) == 1) {
+    /* a log cut short: its newest tick may be partial, and is left out */
+    if (!sc.complete && s.episode == sc.last_episode && s.tick >= sc.last_tick) break;
+    int t = -1;
+    for (size_t k = 0; k < h.n_topics; k++)
+      if (strcmp(h.topics[k].topic, s.topic) == 0) t = (int)k;
+    if (t < 0) {
+      snprintf(err, errlen, "%s: byte %zu: sample of topic '%s', which the header does not list",
+               log_path, cfs_log_reader_item_offset(r), s.topic);
+      result = -1;
+      break;
+    }
+    uint64_t ns = tick_ns(sc.episode_offset[s.episode] + s.tick, h.base_rate_hz);
+    size_t n = encode_cdr(&s, cdr, sizeof cdr);
+    if (cfs_mcap_write(w, channel_of_topic[t], seq[t]++, ns, cdr, n) != 0) result = -1;
+    report->messages++;
+    report->samples++;
+    if (result == 0 && strcmp(s.topic, "state") == 0) {
+      int frc = write_frame_transform(w, tf, tf_seq, ns, &s, json, sizeof json);
+      if (frc < 0) result = -1;
+      if (frc == 1) {
+        tf_seq++;
+        report->messages++;
+      }
+    }
+  }
+  cfs_log_reader_close(r);
+  if (result != 0) {
+    if (cfs_mcap_error(w)[0] != '\0') snprintf(err, errlen, "%s", cfs_mcap_error(w));
+    cfs_mcap_abandon(w);
+    scan_free(&sc);
+    return -1;
+  }
+  if (cfs_mcap_close(w, err, errlen) != 0) {
+    scan_free(&sc);
+    return -1;
+  }
+  if (sc.complete) {
+    if (errlen > 0) err[0] = '\0';
+  } else {
+    snprintf(err, errlen,
+             "log without its trailer: exported %llu samples, up to the last complete tick "
+             "(episode %u tick %lld is left out): %s",
+             (unsigned long long)report->samples, sc.last_episode, (long long)sc.last_tick,
+             sc.reader_msg);
+  }
+  scan_free(&sc);
+  return sc.complete ? 0 : 1;
+}

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# `./cfsim export RUN --mcap FILE` read back by the MCAP format's own TypeScript reader
+# (@mcap/core from npm, with Foxglove's omgidl parser and CDR reader): every message decodes to
+# the sample `./cfsim export --topic T --all-vehicles --json` gives for the same run, /tf and
+# /scene carry the poses and set point paths, the index seeks; the same for a log cut short;
+# and a damaged MCAP file is refused by the reader (the check can fail).
+#
+# The npm packages are installed once into build/npm-mcap (never into the source tree) and kept
+# there; without them and without access to npm's registry this test FAILS, it does not skip.
+set -euo pipefail
+BIN="${CFSIM_BIN:?CFSIM_BIN must point at build/bin}"
+SRC="${CFSIM_SRC:?CFSIM_SRC must point at the source tree}"
+NPM_DIR="$(cd "$BIN/.." && pwd)/npm-mcap"
+PACKAGES=(@mcap/core@2.2.2 fzstd@0.1.1 @foxglove/omgidl-parser@1.1.0
+  @foxglove/omgidl-serialization@1.0.3)
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+WORK="$(mktemp -d /tmp/cfsim-mcap.XXXXXX)"
+trap 'rm -rf "$WORK"' EXIT
+
+command -v node >/dev/null && command -v npm >/dev/null \
+  || fail "node and npm are needed (./cfsim build installs Debian's nodejs and npm)"
+
+installed() { # every pinned package present in NPM_DIR at its version
+  local p name version
+  for p in "${PACKAGES[@]}"; do
+    name="${p%@*}" version="${p##*@}"
+    [ "$(node -p "require('$NPM_DIR/node_modules/$name/package.json').version" 2>/dev/null)" \
+      = "$version" ] || return 1
+  done
+}
+if ! installed; then
+  mkdir -p "$NPM_DIR"
+  echo "installing ${PACKAGES[*]} into $NPM_DIR"
+  timeout 300 npm install --prefix "$NPM_DIR" --no-audit --no-fund --loglevel=error \
+    "${PACKAGES[@]}" >"$WORK/npm.log" 2>&1 \
+    || fail "npm could not install ${PACKAGES[*]} into $NPM_DIR (no access to npm's registry?);" \
+      "this test needs them once, then keeps them there: $(tail -n 5 "$WORK/npm.log")"
+  installed || fail "npm install finished but $NPM_DIR lacks ${PACKAGES[*]}"
+fi
+# ES modules resolve packages next to the script
+cp "$SRC/tests/log/mcap_check.mjs" "$NPM_DIR/mcap_check.mjs"
+
+TOPICS=(attitude imu motors setpoint state)
+export_and_check() { # export_and_check NAME LOG EXPECTED_EXIT
+  local rc=0
+  "$BIN/cfsim-export" "$2" --mcap "$WORK/$1.mcap" >"$WORK/$1.out" 2>"$WORK/$1.err" || rc=$?
+  [ "$rc" -eq "$3" ] || fail "$1: cfsim-export --mcap exit $rc (expected $3): $(cat "$WORK/$1.err")"
+  mkdir -p "$WORK/$1-json"
+  for t in "${TOPICS[@]}"; do
+    rc=0
+    "$BIN/cfsim-export" "$2" --topic "$t" --all-vehicles --json "$WORK/$1-json/$t.json" \
+      2>>"$WORK/$1-json.err" || rc=$?
+    [ "$rc" -eq "$3" ] || fail "$1: export --topic $t exit $rc: $(cat "$WORK/$1-json.err")"
+  done
+  node "$NPM_DIR/mcap_check.mjs" "$WORK/$1.mcap" "$WORK/$1-json" 1200 "${TOPICS[@]}" \
+    || fail "$1: the MCAP file does not read back as the run"
+}
+
+"$BIN/cfsim-launch" swarm/4 --fused --set trajectory.rows=360 --out "$WORK/swarm" >/dev/null \
+  || fail "fused swarm/4"
+export_and_check swarm "$WORK/swarm/run.cbor" 0
+grep -q "4 vehicles" "$WORK/swarm.out" || fail "export summary: $(cat "$WORK/swarm.out")"
+
+# cut short inside an item: the valid prefix up to its last complete tick, with a warning
+size="$(stat -c %s "$WORK/swarm/run.cbor")"
+head -c $((size / 2 + 7)) "$WORK/swarm/run.cbor" >"$WORK/cut.cbor"
+export_and_check cut "$WORK/cut.cbor" 1
+grep -q "warning: log without its trailer: exported .* up to the last complete tick" \
+  "$WORK/cut.err" || fail "cut log: no warning: $(cat "$WORK/cut.err")"
+
+# a damaged file (one byte inside the compressed messages changed) is refused by the reader
+cp "$WORK/swarm.mcap" "$WORK/bad.mcap"
+at=$(($(stat -c %s "$WORK/bad.mcap") / 3))
+byte="$(od -An -tx1 -j "$at" -N1 "$WORK/bad.mcap" | tr -d ' ')"
+printf "\\x$(printf %02x $((0x$byte ^ 0x5a)))" | dd of="$WORK/bad.mcap" bs=1 seek="$at" conv=notrunc status=none
+cmp -s "$WORK/swarm.mcap" "$WORK/bad.mcap" && fail "the damaged copy is unchanged"
+if node "$NPM_DIR/mcap_check.mjs" "$WORK/bad.mcap" "$WORK/swarm-json" 1200 "${TOPICS[@]}" \
+  >"$WORK/bad.log" 2>&1; then
+  fail "a damaged MCAP file passed the check"
+fi
+echo "damaged file refused: $(grep -m1 -o -i 'crc[^.]*\|fail[^.]*' "$WORK/bad.log" | head -1)"
+echo "ok: MCAP export read back by @mcap/core"
