@@ -12,7 +12,10 @@ static void liveliness(dds_qos_t *q, double lease_s) {
 
 dds_qos_t *cfs_qos_data(double lease_s, const char *participant, int writer) {
   dds_qos_t *q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
+  /* a data writer never blocks in dds_write: with a full history it returns a timeout, and
+   * the runtime waits for acknowledgements itself, off Cyclone's receive thread
+   * (cfs_node_try_write) */
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, writer ? 0 : DDS_SECS(10));
   dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   liveliness(q, lease_s);

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cfs_build.h"
 #include "cfs_cli.h"
@@ -181,25 +182,102 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
 }
 
 /* ---- event-driven stepping (run.exec = listener) ------------------------------------------
- * The same steps as run_tasks, but never blocking: advance() runs every step whose inputs and
- * grant are there, from whichever thread saw data arrive (DDS's receive thread, through the
- * node's listener, or the main thread as a safety net). A try-lock plus a pending flag make
- * sure exactly one thread steps and no arrival is missed. */
+ * The same steps as run_tasks, but never blocking per input: advance() runs every step whose
+ * inputs and grant are there, from whichever thread saw data arrive: DDS's receive thread
+ * (through the node's listener) or the participant's own stepping thread (the main thread). A
+ * try-lock plus a pending flag make sure exactly one thread steps and no arrival is missed.
+ *
+ * No self-deadlock, by construction: Cyclone's receive thread, which processes the
+ * acknowledgements a writer with a full history waits for, never waits for anything there. It
+ * only try-locks, and writes with cfs_node_try_write, which never waits; when a history is
+ * full, it leaves the rest of the step's publishing (the cursor) to the stepping thread, which
+ * may wait for acknowledgements, and returns. */
+typedef struct {
+  int active;
+  int task, out, vehicle; /* the next sample to publish */
+  int64_t tick;
+} publish_cursor;
+
 typedef struct {
   cfs_node *node;
   cfs_participant *p;
   task_rt *rts;
   int n_vehicles;
   const cfs_start_info *start;
-  pthread_mutex_t mu;
+  pthread_mutex_t mu; /* held by whoever steps: try-locked on the receive thread */
   atomic_int pending;
   atomic_int state; /* 0 stepping, 1 all ticks done, 2 reset due (main thread), -1 failed */
   atomic_llong steps;
+  publish_cursor cursor; /* a step's outputs left to publish (under mu) */
+  pthread_mutex_t wake_mu; /* the stepping thread's sleep; never held across a DDS call */
+  pthread_cond_t wake_cv;
+  int woken;
   char err[1024];
 } event_exec;
 
-static void advance(event_exec *x) {
+static void wake_stepper(event_exec *x) {
+  pthread_mutex_lock(&x->wake_mu);
+  x->woken = 1;
+  pthread_cond_signal(&x->wake_cv);
+  pthread_mutex_unlock(&x->wake_mu);
+}
+
+/* The stepping thread: sleep up to timeout_s, or until woken. */
+static void stepper_sleep(event_exec *x, double timeout_s) {
+  struct timespec until;
+  clock_gettime(CLOCK_MONOTONIC, &until);
+  long long ns = until.tv_nsec + (long long)(timeout_s * 1e9);
+  until.tv_sec += (time_t)(ns / 1000000000LL);
+  until.tv_nsec = (long)(ns % 1000000000LL);
+  pthread_mutex_lock(&x->wake_mu);
+  while (!x->woken)
+    if (pthread_cond_timedwait(&x->wake_cv, &x->wake_mu, &until) != 0) break;
+  x->woken = 0;
+  pthread_mutex_unlock(&x->wake_mu);
+}
+
+/* Publish task k's outputs from the cursor on (every output o, vehicle v after it), then the
+ * flushes. 0 done, CFS_NODE_WOULD_BLOCK (cursor saved), -1 failed. */
+static int publish_step(event_exec *x, int k, int64_t tick, int o0, int v0, int may_block) {
+  const cfs_task *t = &x->p->tasks[k];
+  task_rt *rt = &x->rts[k];
+  for (int o = o0; o < t->n_out; o++) {
+    int64_t stamp = tick + t->out[o].offset_periods * rt->period;
+    for (int v = o == o0 ? v0 : 0; v < x->n_vehicles; v++) {
+      void *smp = (char *)rt->out_buf[o] + (size_t)v * rt->out_type[o]->size;
+      cfs_sample_stamp(rt->out_type[o], smp, (uint32_t)v, stamp); /* again on a retry: same */
+      int rc = may_block ? cfs_node_write(x->node, rt->writer[o], smp, x->err, sizeof x->err)
+                         : cfs_node_try_write(x->node, rt->writer[o], smp, x->err, sizeof x->err);
+      if (rc == CFS_NODE_WOULD_BLOCK) {
+        x->cursor = (publish_cursor){1, k, o, v, tick};
+        return rc;
+      }
+      if (rc != 0) return -1;
+      x->cursor.active = 0;
+    }
+    if (cfs_node_flush(x->node, rt->writer[o], x->err, sizeof x->err) != 0) return -1;
+  }
+  x->cursor.active = 0;
+  return 0;
+}
+
+/* Steps while possible. may_block: the stepping thread (may wait for acknowledgements). */
+static void advance(event_exec *x, int may_block) {
   cfs_node *node = x->node;
+  if (x->cursor.active) { /* a step whose outputs are not all out yet */
+    if (!may_block) {
+      wake_stepper(x);
+      return;
+    }
+    publish_cursor c = x->cursor;
+    int rc = publish_step(x, c.task, c.tick, c.out, c.vehicle, 1);
+    if (rc != 0) {
+      atomic_store(&x->state, -1);
+      return;
+    }
+    x->rts[c.task].next += x->rts[c.task].period;
+    atomic_fetch_add(&x->steps, 1);
+  }
   cfs_node_drain_control(node);
   if (cfs_node_aborted(node, x->err, sizeof x->err)) {
     atomic_store(&x->state, -1);
@@ -212,7 +290,7 @@ static void advance(event_exec *x) {
     const cfs_episode *reset = cfs_node_reset_pending(node);
     if (reset && tick > reset->end_tick) { /* the reset blocks: the main thread runs it */
       atomic_store(&x->state, 2);
-      cfs_node_wake(node);
+      wake_stepper(x);
       return;
     }
     if (tick > x->start->end_tick) {
@@ -250,12 +328,15 @@ static void advance(event_exec *x) {
         atomic_store(&x->state, -1);
         return;
       }
-      for (int o = 0; o < t->n_out; o++)
-        if (publish(node, rt, t, o, x->n_vehicles, tick + t->out[o].offset_periods * rt->period,
-                    x->err, sizeof x->err) != 0) {
-          atomic_store(&x->state, -1);
-          return;
-        }
+      int rc = publish_step(x, k, tick, 0, 0, may_block);
+      if (rc == CFS_NODE_WOULD_BLOCK) { /* a full history: the stepping thread goes on */
+        wake_stepper(x);
+        return;
+      }
+      if (rc != 0) {
+        atomic_store(&x->state, -1);
+        return;
+      }
       rt->next += rt->period;
       atomic_fetch_add(&x->steps, 1);
     }
@@ -266,15 +347,38 @@ static void advance(event_exec *x) {
   }
 }
 
-static void kick(void *arg) {
-  event_exec *x = arg;
+/* Step from whichever thread calls: DDS's listener (may_block 0) or the stepping thread. */
+static void kick_from(event_exec *x, int may_block) {
   atomic_store(&x->pending, 1);
   while (atomic_load(&x->pending)) {
     if (pthread_mutex_trylock(&x->mu) != 0) return; /* the holder sees pending and goes on */
     atomic_store(&x->pending, 0);
-    if (atomic_load(&x->state) == 0) advance(x);
+    if (atomic_load(&x->state) == 0) advance(x, may_block);
     pthread_mutex_unlock(&x->mu);
   }
+}
+
+static void kick(void *arg) {
+  kick_from(arg, 0);
+}
+
+static int init_wake(event_exec *x) {
+  pthread_condattr_t ca;
+  if (pthread_condattr_init(&ca) != 0) return -1;
+  int rc = pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+  if (rc == 0) rc = pthread_cond_init(&x->wake_cv, &ca);
+  pthread_condattr_destroy(&ca);
+  if (rc != 0) return -1;
+  if (pthread_mutex_init(&x->wake_mu, NULL) != 0) {
+    pthread_cond_destroy(&x->wake_cv);
+    return -1;
+  }
+  if (pthread_mutex_init(&x->mu, NULL) != 0) {
+    pthread_mutex_destroy(&x->wake_mu);
+    pthread_cond_destroy(&x->wake_cv);
+    return -1;
+  }
+  return 0;
 }
 
 static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
@@ -286,13 +390,18 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     return -1;
   }
   *x = (event_exec){.node = node, .p = p, .rts = rts, .n_vehicles = n_vehicles, .start = start};
-  pthread_mutex_init(&x->mu, NULL);
+  if (init_wake(x) != 0) {
+    free(x);
+    snprintf(err, errlen, "cannot create the stepping thread's locks");
+    return -1;
+  }
   int rc = -1;
-  if (cfs_node_set_data_listener(node, kick, x, err, errlen) != 0) goto out;
+  if (cfs_node_set_data_listener(node, kick, x, x->err, sizeof x->err) != 0) goto out;
   long long seen = -1;
   double last_change = cfs_now_s();
   for (;;) {
-    kick(x); /* safety net, and the first steps */
+    /* safety net, the first steps, and whatever a full history left to this thread */
+    kick_from(x, 1);
     int st = atomic_load(&x->state);
     if (st == 1) { /* every tick done: the Stop follows, or a reset after the last tick */
       pthread_mutex_lock(&x->mu);
@@ -334,7 +443,7 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
       int64_t next = INT64_MAX;
       for (int k = 0; k < p->n_tasks; k++)
         if (rts[k].next < next) next = rts[k].next;
-      if (next <= start->end_tick && next <= cfs_node_horizon(node))
+      if (!x->cursor.active && next <= start->end_tick && next <= cfs_node_horizon(node))
         cfs_node_report_blocked(node, next - 1, err, errlen);
       pthread_mutex_unlock(&x->mu);
     }
@@ -346,7 +455,7 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
       pthread_mutex_unlock(&x->mu);
       break;
     }
-    cfs_node_wait_control(node, 0.05);
+    stepper_sleep(x, 0.05); /* woken at once when a full history left work here */
   }
   if (rc != 0) {
     pthread_mutex_lock(&x->mu);
@@ -360,6 +469,8 @@ out:
   pthread_mutex_unlock(&x->mu);
   cfs_node_detach_listener(node);
   pthread_mutex_destroy(&x->mu);
+  pthread_mutex_destroy(&x->wake_mu);
+  pthread_cond_destroy(&x->wake_cv);
   free(x);
   return rc;
 }

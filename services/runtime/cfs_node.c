@@ -61,6 +61,9 @@ typedef struct {
   uint32_t rate_hz;
   int offset_periods;
   uint32_t expect_readers;
+  /* the DDS writers (bit 0 live, 1 log, 2+j thinned j) the sample being written still has to
+   * go to: a non-blocking write that found a full history leaves the rest for a retry */
+  unsigned todo;
 } out_port;
 
 typedef struct {
@@ -77,9 +80,8 @@ struct cfs_node {
   dds_entity_t r_start, r_grant, r_stop, r_abort, r_reset;
   dds_entity_t c_grant, c_stop, c_abort, c_reset, c_grant_status;
   dds_entity_t w_request;   /* episode requests: created by the first cfs_node_request_episode */
-  dds_entity_t ws_ctl;      /* control only: the event-driven loop's main thread */
-  dds_entity_t wake;        /* guard condition on ws_ctl: the listener wakes the main thread */
-  dds_listener_t *listener; /* data and grants -> the event-driven step */
+  /* arrivals -> a signal to the event-driven loop's stepping thread (never a step) */
+  dds_listener_t *listener, *grant_listener;
   void (*on_data)(void *arg);
   void *on_data_arg;
   in_port in[MAX_PORTS];
@@ -1034,20 +1036,48 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
   return read_sample(n, reader, vehicle, stamp, out, 0, err, errlen);
 }
 
-int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
-  const out_port *o = &n->out[writer];
-  dds_return_t rc = dds_write(o->writer, sample);
-  if (rc >= 0 && o->log_writer > 0) rc = dds_write(o->log_writer, sample);
-  if (o->n_thin > 0) {
+/* Every data writer has a zero max blocking time (cfs_qos_data): dds_write never waits for
+ * acknowledgements, it returns DDS_RETCODE_TIMEOUT, without sending, when the writer's history
+ * is full. may_block: then wait here for acknowledgements and try again (never on Cyclone's
+ * receive thread, which is the one that processes them); else CFS_NODE_WOULD_BLOCK, and the
+ * same sample is written to the remaining writers by the next call. */
+#define WRITE_BLOCK_S 10.0 /* as long as a reliable writer would have blocked */
+static int write_sample(cfs_node *n, int writer, const void *sample, int may_block, char *err,
+                        size_t errlen) {
+  out_port *o = &n->out[writer];
+  if (!o->todo) {
+    o->todo = 1u | (o->log_writer > 0 ? 2u : 0u);
     int64_t stamp = cfs_sample_tick(o->type, sample); /* markers (< 0) go everywhere */
-    for (int j = 0; j < o->n_thin && rc >= 0; j++)
-      if (stamp < 0 || stamp % o->thin_modulus[j] == 0) rc = dds_write(o->thin_writer[j], sample);
+    for (int j = 0; j < o->n_thin; j++)
+      if (stamp < 0 || stamp % o->thin_modulus[j] == 0) o->todo |= 4u << j;
   }
-  if (rc < 0) {
-    snprintf(err, errlen, "topic '%s': write failed: %s", o->topic, dds_strretcode(rc));
-    return -1;
+  double deadline = 0;
+  for (int bit = 0; o->todo; bit++) {
+    if (!(o->todo & (1u << bit))) continue;
+    dds_entity_t w = bit == 0 ? o->writer : bit == 1 ? o->log_writer : o->thin_writer[bit - 2];
+    dds_return_t rc;
+    while ((rc = dds_write(w, sample)) == DDS_RETCODE_TIMEOUT) {
+      if (!may_block) return CFS_NODE_WOULD_BLOCK;
+      if (deadline == 0) deadline = cfs_now_s() + WRITE_BLOCK_S;
+      if (cfs_now_s() > deadline) break;
+      dds_wait_for_acks(w, DDS_MSECS(2)); /* until acknowledgements made room (bounded) */
+    }
+    if (rc < 0) {
+      o->todo = 0;
+      snprintf(err, errlen, "topic '%s': write failed: %s", o->topic, dds_strretcode(rc));
+      return -1;
+    }
+    o->todo &= ~(1u << bit);
   }
   return 0;
+}
+
+int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
+  return write_sample(n, writer, sample, 1, err, errlen);
+}
+
+int cfs_node_try_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen) {
+  return write_sample(n, writer, sample, 0, err, errlen);
 }
 
 int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen) {
@@ -1074,6 +1104,13 @@ static void on_data_available(dds_entity_t reader, void *arg) {
   n->on_data(n->on_data_arg);
 }
 
+static void on_master_liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t st,
+                                 void *arg) {
+  (void)reader, (void)st;
+  cfs_node *n = arg;
+  n->on_data(n->on_data_arg);
+}
+
 int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, char *err,
                                size_t errlen) {
   n->on_data = fn;
@@ -1088,32 +1125,21 @@ int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, ch
     dds_return_t rc = dds_set_listener(n->in[i].reader, n->listener);
     if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
   }
-  dds_return_t rc = dds_set_listener(n->r_grant, n->listener);
-  if (rc >= 0) rc = dds_set_listener(n->r_reset, n->listener);
-  if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
-  /* the main thread waits on control only */
-  n->ws_ctl = dds_create_waitset(n->dp);
-  n->wake = dds_create_guardcondition(n->dp);
-  dds_entity_t c1 = dds_create_readcondition(n->r_stop, DDS_ANY_STATE);
-  dds_entity_t c2 = dds_create_readcondition(n->r_abort, DDS_ANY_STATE);
-  if (n->ws_ctl < 0 || n->wake < 0 || c1 < 0 || c2 < 0 ||
-      dds_waitset_attach(n->ws_ctl, c1, 0) < 0 || dds_waitset_attach(n->ws_ctl, c2, 1) < 0 ||
-      dds_waitset_attach(n->ws_ctl, n->wake, 2) < 0) {
-    snprintf(err, errlen, "cannot create the control waitset");
+  /* control wakes the stepping thread too: grants and the master's liveliness (both on the
+   * grant reader), resets, Stop, Abort */
+  n->grant_listener = dds_create_listener(n);
+  if (!n->grant_listener) {
+    snprintf(err, errlen, "cannot create a DDS listener");
     return -1;
   }
+  dds_lset_data_available(n->grant_listener, on_data_available);
+  dds_lset_liveliness_changed(n->grant_listener, on_master_liveliness);
+  dds_return_t rc = dds_set_listener(n->r_grant, n->grant_listener);
+  if (rc >= 0) rc = dds_set_listener(n->r_reset, n->listener);
+  if (rc >= 0) rc = dds_set_listener(n->r_stop, n->listener);
+  if (rc >= 0) rc = dds_set_listener(n->r_abort, n->listener);
+  if (rc < 0) return dds_fail(err, errlen, "set listener", rc);
   return 0;
-}
-
-void cfs_node_wait_control(cfs_node *n, double timeout_s) {
-  dds_attach_t trig[3];
-  dds_waitset_wait(n->ws_ctl, trig, 3, (dds_duration_t)(timeout_s * 1e9));
-  bool woken = false;
-  if (n->wake > 0) dds_take_guardcondition(n->wake, &woken);
-}
-
-void cfs_node_wake(cfs_node *n) {
-  if (n->wake > 0) dds_set_guardcondition(n->wake, true);
 }
 
 int64_t cfs_node_horizon(const cfs_node *n) {
@@ -1139,8 +1165,11 @@ void cfs_node_detach_listener(cfs_node *n) {
     dds_set_listener(n->in[i].reader, NULL);
   dds_set_listener(n->r_grant, NULL);
   dds_set_listener(n->r_reset, NULL);
+  dds_set_listener(n->r_stop, NULL);
+  dds_set_listener(n->r_abort, NULL);
   dds_delete_listener(n->listener);
-  n->listener = NULL;
+  if (n->grant_listener) dds_delete_listener(n->grant_listener);
+  n->listener = n->grant_listener = NULL;
 }
 
 /* ---- episodes ----------------------------------------------------------------------------- */

@@ -110,24 +110,30 @@ int cfs_node_poll(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp, void
                   size_t errlen);
 
 /* Queue a sample; cfs_node_flush sends what a writer has queued (the configuration batches
- * writes so one step's samples for all vehicles share packets). */
+ * writes so one step's samples for all vehicles share packets). A writer whose history is full
+ * waits for acknowledgements (at most 10 s): never call it on a DDS callback (Cyclone's receive
+ * thread processes those acknowledgements). */
 int cfs_node_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen);
+/* The same without ever waiting (safe on a DDS callback): CFS_NODE_WOULD_BLOCK when the
+ * history is full; then the same sample must be written again (try or not) before any other
+ * on that writer. 0, or -1 with err. */
+#define CFS_NODE_WOULD_BLOCK 3
+int cfs_node_try_write(cfs_node *n, int writer, const void *sample, char *err, size_t errlen);
 int cfs_node_flush(cfs_node *n, int writer, char *err, size_t errlen);
 
 /* Every step with tick <= tick is done. Published lazily (when blocking, or every few ticks). */
 int cfs_node_progress(cfs_node *n, int64_t tick, char *err, size_t errlen);
 
-/* Event-driven stepping: fn(arg) is called from DDS's receive thread whenever data or a grant
- * arrives (it must not block). The caller then drives control with cfs_node_wait_control and
- * must serialise every other call on the node with what fn does. */
+/* Event-driven stepping: fn(arg) is called from DDS's receive thread whenever data, a grant,
+ * a reset, Stop, Abort or a liveliness change of the master arrives. It must only signal the
+ * participant's stepping thread, never call DDS or wait for anything that thread holds while
+ * it writes: a write may wait for acknowledgements, which only that receive thread processes. */
 int cfs_node_set_data_listener(cfs_node *n, void (*fn)(void *arg), void *arg, char *err,
                                size_t errlen);
 /* Remove the listener; after it returns no callback runs. */
 void cfs_node_detach_listener(cfs_node *n);
 /* Take pending grants, Stop and Abort (never data). */
 void cfs_node_drain_control(cfs_node *n);
-/* Wait up to timeout_s for Stop, Abort or a liveliness change of the master (never data). */
-void cfs_node_wait_control(cfs_node *n, double timeout_s);
 int64_t cfs_node_horizon(const cfs_node *n);
 int cfs_node_stopped(const cfs_node *n);
 /* A participant blocked this long on an input reports its exact progress (s). */
@@ -136,9 +142,6 @@ int cfs_node_stopped(const cfs_node *n);
 void cfs_node_stepping(cfs_node *n, int64_t tick);
 /* Publish progress now unless already reported (the event-driven loop's "I must wait"). */
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen);
-
-/* Wake the thread in cfs_node_wait_control (from a listener callback). */
-void cfs_node_wake(cfs_node *n);
 
 /* ---- episodes (see Reset and EpisodeRequest in cfsim.idl) ----
  * When await_grant or read returns CFS_NODE_RESET, every step through the ending episode's

@@ -33,7 +33,7 @@ static const cfs_param_def run_defs[] = {
                 "0: as fast as possible; F > 0: paced to wall-clock time x F"),
     /* listener: less CPU per step than the waitset loop in ./cfsim bench */
     CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_LISTENER, exec_choices,
-                "how participants wait for inputs: listener (step in DDS callbacks) or waitset"),
+                "how participants wait for inputs: listener (woken by DDS callbacks) or waitset"),
     CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT, bad_input_choices,
                 "an invalid sample from a topic's writer: abort the run, or drop it"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,

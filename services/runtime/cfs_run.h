@@ -25,7 +25,8 @@ typedef enum {
  * docs/model/cf2-firmware.md). */
 typedef enum { CFS_PROFILE_PAPER2022, CFS_PROFILE_CF2FIRMWARE } cfs_profile;
 
-/* listener: step inside DDS's data callbacks (fewer thread wake-ups); waitset: a blocking loop. */
+/* listener: DDS's data callbacks wake the participant's stepping thread, which steps whatever
+ * has become possible (fewer wake-ups than a blocking read per input); waitset: a blocking loop. */
 typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
 
 /* An invalid sample from a topic's own writer (NaN, out of range, stamp off the grid): abort the
