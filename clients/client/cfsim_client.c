@@ -1,10 +1,12 @@
 /* libcfsim-client: the agnostic participant as a library (see cfsim_client.h). */
-#define _DEFAULT_SOURCE /* usleep, realpath, mkdtemp */
+#define _XOPEN_SOURCE 700 /* nftw */
+#define _DEFAULT_SOURCE   /* usleep, realpath, mkdtemp */
 #include "cfsim_client.h"
 #include "cfsim_client_internal.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -27,6 +29,7 @@
 
 struct cfsim_client {
   char run_dir[512];
+  int own_dir; /* run_dir is a temporary directory of ours: removed on close */
   char name[64];
   pid_t launcher; /* 0 when joining a run started elsewhere */
   cfs_scenario sc;
@@ -226,8 +229,12 @@ cfsim_client *cfsim_client_open(const cfsim_client_config *cfg, char *err, size_
   } else if (cfg->join) {
     rc = fail(c, CFSIM_CLIENT_EINVAL, "join needs the run directory");
   } else {
-    snprintf(c->run_dir, sizeof c->run_dir, "/tmp/cfsim-client.XXXXXX");
-    if (!mkdtemp(c->run_dir)) rc = fail(c, CFSIM_CLIENT_ELAUNCH, "mkdtemp: %s", strerror(errno));
+    const char *tmp = getenv("TMPDIR");
+    snprintf(c->run_dir, sizeof c->run_dir, "%s/cfsim-client.XXXXXX", tmp && tmp[0] ? tmp : "/tmp");
+    if (!mkdtemp(c->run_dir))
+      rc = fail(c, CFSIM_CLIENT_ELAUNCH, "mkdtemp: %s", strerror(errno));
+    else
+      c->own_dir = 1;
   }
   if (rc == 0 && !cfg->join) rc = launch(c, cfg);
   if (rc == 0) rc = join_run(c, cfg);
@@ -353,6 +360,11 @@ int cfsim_client_step(cfsim_client *c, const cfsim_action *actions, cfsim_observ
   return 0;
 }
 
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw) {
+  (void)st, (void)flag, (void)ftw;
+  return remove(path) == 0 || errno == ENOENT ? 0 : -1;
+}
+
 int cfsim_client_close(cfsim_client *c, char *err, size_t errlen) {
   if (!c) return 0;
   int rc = 0;
@@ -373,10 +385,16 @@ int cfsim_client_close(cfsim_client *c, char *err, size_t errlen) {
       }
       usleep(5000);
     }
-    if (rc == 0 && WIFEXITED(status) && WEXITSTATUS(status) != 0)
-      rc = fail(c, CFSIM_CLIENT_ERUN, "cfsim-launch exited with status %d (see %s/launcher.log)",
-                WEXITSTATUS(status), c->run_dir);
+    if (rc == 0 && WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+      char tail[600];
+      launcher_tail(c, tail, sizeof tail);
+      rc = fail(c, CFSIM_CLIENT_ERUN, "cfsim-launch exited with status %d: %s", WEXITSTATUS(status),
+                tail);
+    }
   }
+  /* nothing of a run in a directory of our own stays behind, whatever happened */
+  if (c->own_dir && nftw(c->run_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS) != 0 && rc == 0)
+    rc = fail(c, CFSIM_CLIENT_ERUN, "cannot remove %s: %s", c->run_dir, strerror(errno));
   if (rc != 0 && err) snprintf(err, errlen, "%s", c->err);
   if (c->have_sc) cfs_scenario_free(&c->sc);
   free(c->states);

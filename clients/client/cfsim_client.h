@@ -40,7 +40,8 @@ typedef struct {
   const char *scenario;    /* built-in name or YAML file; default "policy/hover" */
   const char *const *sets; /* n_sets "key=value" overrides for the whole run */
   int n_sets;
-  const char *run_dir; /* the run's files (log, scenario, config); default: new in /tmp */
+  const char *run_dir; /* the run's files (log, scenario, config); default: a new directory in
+                          $TMPDIR or /tmp, removed by cfsim_client_close (also after a failure) */
   const char *bin_dir; /* cfsim programs; default $CFSIM_BIN, else this build's bin/ */
   const char *name;    /* the external participant's name; default "policy" */
   uint32_t rate_hz;    /* client step rate; default 48 (the paper's client rate) */

@@ -62,6 +62,21 @@ CFSIM_CLIENT_API int cfsim_vec_step(cfsim_vec *v, const cfsim_action *actions,
                                     const unsigned char *skip, cfsim_observation *obs, int *done);
 
 CFSIM_CLIENT_API const char *cfsim_vec_error(const cfsim_vec *v);
+
+/* ---- for tasks (the Python package's hover and tracking tasks) ---- */
+
+/* Where a reference path is at t_s: the paper's shapes "lemniscate", "line", "triangle",
+ * "rectangle" (the paper's trajectory client's set points, one per 1/48 s) and the firmware
+ * profile's "hover", "helix", "figure_eight", "yaw_step" (their default parameters). 0, or
+ * CFSIM_CLIENT_EINVAL for an unknown shape. */
+CFSIM_CLIENT_API int cfsim_reference(const char *shape, double t_s, double pos_m[3]);
+
+/* A side view (x-z plane) of a flight as width x height RGB bytes (row-major, 3 per pixel):
+ * path_xyz (n points, m), the reference ref_xyz (n_ref points, may be 0), the target (may be
+ * NULL) and the vehicle at its last point drawn at its pitch rpy_deg[1] (may be NULL). */
+CFSIM_CLIENT_API int cfsim_render(const double *path_xyz, int n, const double *ref_xyz, int n_ref,
+                                  const double target_m[3], const double rpy_deg[3], int width,
+                                  int height, unsigned char *rgb);
 CFSIM_CLIENT_API void cfsim_vec_close(cfsim_vec *v);
 
 #ifdef __cplusplus

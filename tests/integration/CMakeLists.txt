@@ -80,6 +80,8 @@ cfsim_integration_test(late_joiner test_late_joiner.sh 120)
 cfsim_integration_test(client_episodes test_client.sh 180)
 # Issue 21: the vector environment flies the distributed run's episodes bit for bit.
 cfsim_integration_test(vec_env_identical test_vec_env.sh 180)
+# Issue 21: the cfsim package's Gymnasium environments (vector, single, lockstep: the same).
+cfsim_integration_test(gym_env test_gym_env.sh 180)
 set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # joins 2.5 s into a paced run
 # Issue 10: the example policy search learns a hover and flies it on the ODE object and, over
 # CRTP, against cfsim-fakecf (a small search budget; real time for the Crazyflie flight).

@@ -68,6 +68,18 @@ start() {
 # track_pid_file FILE: the processes FILE lists ("name pid" lines) are stopped by the cleanup.
 track_pid_file() { PID_FILES+=("$1"); }
 
+# A python3 that imports numpy: the one on PATH, else Debian's (python3-numpy).
+python_with_numpy() {
+  local p
+  for p in python3 /usr/bin/python3; do
+    if command -v "$p" >/dev/null && "$p" -c "import numpy" 2>/dev/null; then
+      command -v "$p"
+      return 0
+    fi
+  done
+  return 1
+}
+
 # Milliseconds of wall-clock time (no fork of date).
 now_ms() {
   local us="${EPOCHREALTIME//[!0-9]/}"

@@ -1,0 +1,140 @@
+"""Tasks: what an environment asks of the vehicle, its reward and when an episode ends.
+
+Every task works on batches (one row per environment) with numpy. The observation is the
+vehicle's state with its position taken relative to the task's reference point:
+    [x - rx, y - ry, z - rz  (m), qx, qy, qz, qw, roll, pitch, yaw (deg), vx, vy, vz (m/s),
+     wx, wy, wz (rad/s)]
+An episode ends with terminated = True when the vehicle crashed (z below crash_z_m), left the
+box (farther than bounds_m from the reference) or tilted beyond max_tilt_deg in roll or pitch;
+with truncated = True when it reached max_steps (default: the scenario's episode length).
+
+hover(target=(0, 0, 1), start=(0, 0, 0.5), start_noise_m=0.2, ...)
+    Fly to and hold the target. Each episode starts at `start` plus a uniform offset of up to
+    start_noise_m in x and z. Reward per step: 1 - distance to the target (m)
+    - 0.05 |body rates| (rad/s).
+track(shape="lemniscate", ...)
+    Follow a reference path: the paper's "lemniscate", "line", "triangle", "rectangle" or the
+    firmware profile's "helix", "figure_eight", "yaw_step", "hover", from its first point.
+    Reward per step: 1 - distance to the path's point at that time - 0.05 |body rates|.
+
+Action levels (action_level=...):
+    "attitude": [roll, pitch, yaw (deg), thrust (PWM counts)], within
+                [-30, -30, -180, 0] .. [30, 30, 180, 65535] (clipped to it): the object input.
+"""
+import ctypes
+
+import numpy as np
+
+from . import spaces
+
+OBS_SIZE = 16
+ACTION_LEVELS = ("attitude",)
+_UNAVAILABLE_LEVELS = ("rates", "motors", "position")
+
+
+def action_space(level):
+    if level == "attitude":
+        return spaces.Box(np.array([-30.0, -30.0, -180.0, 0.0]),
+                          np.array([30.0, 30.0, 180.0, 65535.0]), dtype=np.float64)
+    if level in _UNAVAILABLE_LEVELS:
+        raise ValueError("action_level '%s' is not available yet; available: %s"
+                         % (level, ", ".join(ACTION_LEVELS)))
+    raise ValueError("unknown action_level '%s'; available: %s" % (level, ", ".join(ACTION_LEVELS)))
+
+
+def observation_space():
+    return spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
+
+
+class Task:
+    """Common part: reference table, observation, reward and termination."""
+
+    name = None
+
+    def __init__(self, crash_z_m=0.05, bounds_m=2.0, max_tilt_deg=60.0, rate_weight=0.05):
+        self.crash_z_m = float(crash_z_m)
+        self.bounds_m = float(bounds_m)
+        self.max_tilt_deg = float(max_tilt_deg)
+        self.rate_weight = float(rate_weight)
+        self.reference_table = None  # (steps + 1, 3): the reference at every step's time
+
+    def prepare(self, dt_s, steps):
+        t = np.arange(steps + 1) * dt_s
+        self.reference_table = np.array([self.reference_at(ti) for ti in t], dtype=np.float64)
+
+    def reference_at(self, t_s):
+        raise NotImplementedError
+
+    def start_settings(self, rng):
+        """Settings of a new episode: where it starts."""
+        raise NotImplementedError
+
+    def reference(self, step):
+        return self.reference_table[np.minimum(step, len(self.reference_table) - 1)]
+
+    def observe(self, raw, step):
+        obs = raw.copy()
+        obs[:, 0:3] -= self.reference(step)
+        return obs
+
+    def evaluate(self, raw, step):
+        """(reward, terminated) per row for states raw at step indices step."""
+        err = raw[:, 0:3] - self.reference(step)
+        dist = np.sqrt((err * err).sum(axis=1))
+        rates = np.sqrt((raw[:, 13:16] ** 2).sum(axis=1))
+        reward = 1.0 - dist - self.rate_weight * rates
+        tilt = np.maximum(np.abs(raw[:, 7]), np.abs(raw[:, 8]))
+        terminated = (raw[:, 2] < self.crash_z_m) | (dist > self.bounds_m) | \
+            (tilt > self.max_tilt_deg) | ~np.isfinite(dist)
+        return reward, terminated
+
+
+class Hover(Task):
+    name = "hover"
+
+    def __init__(self, target=(0.0, 0.0, 1.0), start=(0.0, 0.0, 0.5), start_noise_m=0.2, **kw):
+        super().__init__(**kw)
+        self.target = np.asarray(target, dtype=np.float64)
+        self.start = np.asarray(start, dtype=np.float64)
+        self.start_noise_m = float(start_noise_m)
+
+    def reference_at(self, t_s):
+        return self.target
+
+    def start_settings(self, rng):
+        off = rng.uniform(-self.start_noise_m, self.start_noise_m, size=2) \
+            if self.start_noise_m > 0 else np.zeros(2)
+        x, y, z = self.start[0] + off[0], self.start[1], max(self.start[2] + off[1], 0.1)
+        return ["run.start_x=%.17g" % x, "run.start_y=%.17g" % y, "run.start_z=%.17g" % z]
+
+
+class Track(Task):
+    name = "track"
+
+    def __init__(self, shape="lemniscate", **kw):
+        super().__init__(**kw)
+        self.shape = shape
+        self.reference_at(0.0)  # an unknown shape fails here, named
+
+    def reference_at(self, t_s):
+        from .client import CfsimError, load
+        pos = (ctypes.c_double * 3)()
+        if load().cfsim_reference(self.shape.encode(), float(t_s), pos) != 0:
+            raise CfsimError("track: unknown shape '%s' (lemniscate, line, triangle, rectangle, "
+                             "hover, helix, figure_eight, yaw_step)" % self.shape)
+        return np.array(pos[:])
+
+    def start_settings(self, rng):
+        x, y, z = self.reference_at(0.0)
+        return ["run.start_x=%.17g" % x, "run.start_y=%.17g" % y, "run.start_z=%.17g" % z]
+
+
+TASKS = {"hover": Hover, "track": Track}
+
+
+def make_task(name, **options):
+    if isinstance(name, Task):
+        return name
+    if name not in TASKS:
+        raise ValueError("unknown task '%s'; tasks: %s" % (name, ", ".join(sorted(TASKS))))
+    return TASKS[name](**options)

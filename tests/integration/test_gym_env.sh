@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Issue 21: the cfsim package (Gymnasium API): vector == single == distributed lockstep, the API
+# shape, render, errors, and no files left behind (gym_env.py says what exactly).
+. "$(dirname "$0")/lib.sh"
+PY="$(python_with_numpy)" || fail "no python3 with numpy (Debian: python3-numpy)"
+mkdir -p "$WORK/tmp"
+# the lockstep runs' processes, started by the library, are ours to stop if the test fails
+TMPDIR="$WORK/tmp" CFSIM_SRC="$SRC" "$PY" "$SRC/tests/integration/gym_env.py" || fail "gym_env.py failed"
