@@ -1,7 +1,7 @@
 # Analysis tools: the paper's error statistics and Fig. 3 style plots (no DDS).
 # fontconfig comes with cairo; it is linked only to free its caches at exit.
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
-add_library(cfsim_tools STATIC paper_stats.c paper_plot.c)
+add_library(cfsim_tools STATIC paper_stats.c paper_plot.c plot_canvas.c)
 target_include_directories(cfsim_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cfsim_tools PUBLIC PkgConfig::CAIRO PkgConfig::FONTCONFIG m)
 
@@ -54,3 +54,7 @@ target_include_directories(cfsim_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cfsim_mcap PUBLIC cfsim_core PkgConfig::ZSTD m)
 target_link_libraries(cfsim-export PRIVATE cfsim_mcap)
+
+# `./cfsim plot RUN`: figures of any run (position, attitude, motors, paths), PNG and SVG.
+add_executable(cfsim-plot cfsim_plot.c)
+target_link_libraries(cfsim-plot PRIVATE cfsim_core cfsim_tools)

@@ -47,9 +47,6 @@ typedef struct {
 } path_point;
 
 typedef struct {
-  /* tick offset of each episode: its tick 0 is this many base ticks after the run's */
-  int64_t *episode_offset;
-  size_t n_episodes, cap_episodes;
   path_point *path;
   size_t n_path, cap_path;
   uint32_t *vehicles;
@@ -94,21 +91,6 @@ static int by_path(const void *a, const void *b) {
   return x->order < y->order ? -1 : x->order > y->order;
 }
 
-/* The episode's tick offset, from the marker the reader holds (episodes come in order). */
-static int note_episode(run_scan *sc, const cfs_log_reader *r, uint32_t episode) {
-  if (episode < sc->n_episodes) return 0;
-  if (grow((void **)&sc->episode_offset, &sc->cap_episodes, (size_t)episode + 1, sizeof(int64_t)) !=
-      0)
-    return -1;
-  if (sc->n_episodes == 0) sc->episode_offset[sc->n_episodes++] = 0;
-  while (sc->n_episodes <= episode) {
-    const cfs_log_episode *e = cfs_log_reader_episode(r);
-    sc->episode_offset[sc->n_episodes] = sc->episode_offset[sc->n_episodes - 1] + e->after_tick + 1;
-    sc->n_episodes++;
-  }
-  return 0;
-}
-
 static int scan_log(const char *path, run_scan *sc, char *err, size_t errlen) {
   cfs_log_header h;
   cfs_log_reader *r = cfs_log_reader_open(path, &h, err, errlen);
@@ -116,7 +98,6 @@ static int scan_log(const char *path, run_scan *sc, char *err, size_t errlen) {
   cfs_log_sample s;
   int rc, result = 0;
   sc->last_tick = -1;
-  if (note_episode(sc, r, 0) != 0) result = -2;
   while (result == 0 &&
          (rc = cfs_log_reader_next(r, &s, sc->reader_msg, sizeof sc->reader_msg)) == 1) {
     if (s.tick < 0) {
@@ -128,7 +109,6 @@ static int scan_log(const char *path, run_scan *sc, char *err, size_t errlen) {
     sc->samples++;
     sc->last_episode = s.episode;
     sc->last_tick = s.tick;
-    if (note_episode(sc, r, s.episode) != 0) result = -2;
     if (strcmp(s.topic, "state") == 0 && note_vehicle(sc, s.vehicle) != 0) result = -2;
     const cfs_log_field *t =
         strcmp(s.topic, "setpoint") == 0 ? cfs_log_sample_field(&s, "target_pos_m") : NULL;
@@ -289,7 +269,6 @@ static int write_scene(cfs_mcap_writer *w, int channel, const run_scan *sc) {
 }
 
 static void scan_free(run_scan *sc) {
-  free(sc->episode_offset);
   free(sc->path);
   free(sc->vehicles);
 }
@@ -373,7 +352,7 @@ int cfs_mcap_export(const char *log_path, const char *mcap_path, cfs_mcap_export
       result = -1;
       break;
     }
-    uint64_t ns = tick_ns(sc.episode_offset[s.episode] + s.tick, h.base_rate_hz);
+    uint64_t ns = tick_ns(cfs_log_reader_episode_start(r) + s.tick, h.base_rate_hz);
     size_t n = encode_cdr(&s, cdr, sizeof cdr);
     if (cfs_mcap_write(w, channel_of_topic[t], seq[t]++, ns, cdr, n) != 0) result = -1;
     report->messages++;

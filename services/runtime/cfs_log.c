@@ -635,6 +635,7 @@ struct cfs_log_reader {
   char msg[LOG_MSG_LEN];
   cfs_log_trailer trailer;
   cfs_log_episode episode; /* of the samples being read */
+  int64_t episode_start;   /* run tick of the episode's tick 0 */
   /* header storage */
   char *arena;
   size_t arena_used, arena_cap;
@@ -1197,6 +1198,7 @@ again: /* after an episode item, the next item */
       copy_message(err, errlen, r->msg);
       return -1;
     }
+    r->episode_start += e.after_tick + 1;
     r->episode = e;
     r->pos = it.end;
     goto again;
@@ -1241,6 +1243,10 @@ const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r) {
 
 const cfs_log_episode *cfs_log_reader_episode(const cfs_log_reader *r) {
   return &r->episode;
+}
+
+int64_t cfs_log_reader_episode_start(const cfs_log_reader *r) {
+  return r->episode_start;
 }
 
 uint64_t cfs_log_reader_samples(const cfs_log_reader *r) {

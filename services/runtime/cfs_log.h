@@ -180,6 +180,11 @@ const cfs_log_trailer *cfs_log_reader_trailer(const cfs_log_reader *r);
 /* The episode of the samples being returned (episode 0, all zero, before any episode item). */
 const cfs_log_episode *cfs_log_reader_episode(const cfs_log_reader *r);
 
+/* Where the current episode's tick 0 lies on one clock for the whole run: the sum over the
+ * earlier episodes of their after_tick + 1 (0 in episode 0). Run time of a sample in seconds:
+ * (cfs_log_reader_episode_start + tick) / base_rate_hz. */
+int64_t cfs_log_reader_episode_start(const cfs_log_reader *r);
+
 /* Samples returned so far. */
 uint64_t cfs_log_reader_samples(const cfs_log_reader *r);
 

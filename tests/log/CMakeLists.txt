@@ -15,3 +15,8 @@ set_tests_properties(log_format_doc PROPERTIES TIMEOUT 120 LABELS integration
 add_test(NAME mcap_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mcap.sh)
 set_tests_properties(mcap_export PROPERTIES TIMEOUT 400 LABELS integration
   ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")
+
+# ./cfsim plot: figures per vehicle, a cut log, a missing run.
+add_test(NAME plot_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot.sh)
+set_tests_properties(plot_run PROPERTIES TIMEOUT 120 LABELS integration
+  ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}")
