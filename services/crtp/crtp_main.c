@@ -380,9 +380,9 @@ int main(int argc, char **argv) {
     goto fail;
   }
   fprintf(stderr,
-          ME " (%s): connected to %s: log TOC %u variables (CRC 0x%08x), param TOC %u (CRC "
-             "0x%08x); %d log blocks at %g ms\n",
-          name, o->link.uri, o->session.log_toc.count, o->session.log_toc.crc,
+          ME " (%s): connected to %s: log TOC %d variables logged (of %u, CRC 0x%08x), param "
+             "TOC %u (CRC 0x%08x); %d log blocks at %g ms\n",
+          name, o->link.uri, CRTP_N_VARS, o->session.log_toc.count, o->session.log_toc.crc,
           o->session.param_toc.count, o->session.param_toc.crc, CRTP_N_BLOCKS, o->p.log_period_ms);
   for (int i = 0; i < o->session.n_gains; i++)
     fprintf(stderr, ME " (%s): gain %s = %.9g\n", name, o->session.gain_name[i],

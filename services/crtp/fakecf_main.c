@@ -1,16 +1,20 @@
-/* cfsim-fakecf: a Crazyflie stand-in on UDP, no DDS. It serves what cfsim-crtp (and the subset
- * of cflib in CRTP.md) needs -- link echo and null packets, platform version, the log and param
- * TOCs, log blocks (create, start, stop, reset) with data, parameter reads, legacy RPYT
- * setpoints with the firmware's thrust lock and the generic stop -- and flies the white-box model
- * (the physics, controller, sensors and estimator services of the scenario's profile, run by the
- * fused runner) in real time.
+/* cfsim-fakecf: a Crazyflie stand-in on UDP, no DDS. crtp_device answers every port as the
+ * firmware does (CRTP.md) and holds the firmware's commander; this adapter flies the white-box
+ * model behind it in real time with the fused runner.
  *
- * A bridge task at the model's base rate stands where the trajectory client would: it paces the
- * run to the wall clock, serves the link, sends the log blocks that are due from the latest
- * State, Attitude and Imu, and hands the model the latest setpoint. The model waits at its
- * start position until the first setpoint with thrust; one flight per process: the stop setpoint
- * (or the supervisor's lock, or a signal) ends it. --events FILE writes the flight's events with
- * CLOCK_REALTIME stamps (for the safety test). */
+ * cf2firmware (the default, scenario firmware/hover): the plant and IMU services, and in place of
+ * the estimator and controller services one "firmware" task at the stabilizer's 1 kHz that is the
+ * firmware: it serves the link, takes the commander's setpoint (legacy, generic, high-level),
+ * runs fw_stabilizer (Mahony, PID cascade with position control, power distribution) and writes
+ * the motors. paper2022 (a scenario of that profile, e.g. paper/lemniscate): the paper's
+ * services, with a bridge task writing their Setpoint (roll, pitch, yaw, thrust) from the
+ * commander's; setpoints that need position control have no paper2022 form and give zero thrust.
+ *
+ * The model waits at its start position (frozen at tick 0) until the host asks for thrust (a
+ * setpoint with thrust, or a high-level takeoff / go_to / trajectory); one flight per process:
+ * the stop setpoint, the end of a high-level landing, the supervisor's lock or a signal ends it,
+ * and the link is served for --linger-s more with the last values. --events FILE writes the
+ * flight's events with CLOCK_REALTIME stamps (for the safety test). */
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -26,40 +30,21 @@
 #include "cfs_sched.h"
 #include "cfs_services.h"
 #include "cfs_time.h"
+#include "cfs_units.h"
 #include "cfsim.h"
 #include "controller_params.h"
 #include "crtp.h"
-#include "crtp_session.h"
+#include "crtp_device.h"
 #include "fw_params.h"
+#include "fw_stabilizer.h"
 #include "gw_udp.h"
 
 #define ME "cfsim-fakecf"
-#define MAX_BLOCKS 16
-#define MAX_OPS 128
-#define MAX_PARAMS 64
-#define PROTOCOL_VERSION 12
-#define THRUST_MIN_RAW 1000  /* below: zero thrust (docs/model/cf2-firmware.md 4.3) */
-#define THRUST_CAP_RAW 60000 /* the decoder's cap */
-#define LEVEL_OUT_S 0.5      /* supervisor: setpoint older than this while flying: level out */
-#define LOCK_S 2.0           /* ... older than this: motors stop, locked */
-#define LINGER_S 0.3         /* after the stop: keep listening, counting setpoints with thrust */
+#define DEFAULT_SCENARIO "firmware/hover"
+#define EXTPOS_FRESH_S 0.1 /* an external position younger than this is the position estimate */
 
 typedef struct {
-  int used, started;
-  int n;
-  int var[CRTP_LOG_MAX_ENTRIES * 2]; /* indices into the log TOC */
-  uint8_t type[CRTP_LOG_MAX_ENTRIES * 2];
-  double period_s, next_due;
-} fake_block;
-
-typedef struct {
-  char group[CRTP_NAME_LEN], name[CRTP_NAME_LEN];
-  double value;
-} fake_param;
-
-typedef struct {
-  uint64_t packets, malformed, setpoints, clamped, log_sent, unsupported, after_stop_thrust,
-      resumed_after_zero;
+  uint64_t malformed, after_stop_thrust, resumed_after_zero, unflyable;
 } fake_counts;
 
 /* A mean and a maximum of delays, s. */
@@ -85,23 +70,22 @@ typedef struct {
   int refuse_log;
   double log_period_ms; /* > 0: every block at this period, whatever the host asked */
   FILE *events;
-  double start_wall;
-  /* log and param TOCs */
-  uint32_t log_crc, param_crc;
-  fake_block block[MAX_BLOCKS];
-  int n_params;
-  fake_param param[MAX_PARAMS];
-  /* commander */
-  int thrust_locked, flying, stopped, locked_by_supervisor, zero_seen_after_flying;
-  crtp_rpyt last;
-  double last_setpoint_wall, stop_wall, yaw_sp_deg;
-  /* the model's clock */
-  int64_t base_rate_hz;
+  double start_wall; /* the device's power-on: its clock and log timestamps count from here */
+  crtp_device dev;
+  int profile;
+  uint64_t pad_tick; /* device ticks while the model waits on the pad */
+  /* cf2firmware: the firmware task's model */
+  fw_params fw;
+  fw_stabilizer_state stab;
+  /* paper2022 */
+  double yaw_sp_deg;
+  double start_pos_m[3];
+  /* the flight */
+  int flying, over, zero_seen_after_flying, was_landing;
+  const char *why_over;
   double t0_wall;
-  double vars[CRTP_N_VARS];
-  int over;
   fake_counts n;
-  fake_age behind;  /* the bridge's step after its model time on the wall clock (pacing) */
+  fake_age behind;  /* the firmware step after its model time on the wall clock (pacing) */
   fake_age log_age; /* log data sent after the wall time of the model step it is of */
 } fakecf;
 
@@ -122,251 +106,29 @@ static void event(fakecf *f, const char *what) {
   fflush(f->events);
 }
 
-static void reply(fakecf *f, const crtp_packet *p) {
+static void send_packet(void *ctx, const crtp_packet *p) {
+  fakecf *f = ctx;
   uint8_t buf[CRTP_MAX_PACKET];
   size_t n = crtp_encode(p, buf, sizeof buf);
   if (n && f->have_peer) (void)gw_udp_send(f->fd, buf, n, &f->peer); /* a lost reply is re-asked */
 }
 
-/* ---- TOCs ------------------------------------------------------------------------------------ */
-
-static void log_item(int i, crtp_toc_item *it) {
-  memset(it, 0, sizeof *it);
-  it->id = (uint16_t)i;
-  it->type = CRTP_LOG_FLOAT;
-  snprintf(it->group, sizeof it->group, "%s", crtp_var_group(i));
-  snprintf(it->name, sizeof it->name, "%s", crtp_var_name(i));
+/* The device's clock: s since power-on. */
+static double dev_now(const fakecf *f, double wall) {
+  return wall - f->start_wall;
 }
 
-static void param_item(const fakecf *f, int i, crtp_toc_item *it) {
-  memset(it, 0, sizeof *it);
-  it->id = (uint16_t)i;
-  it->type = CRTP_PARAM_FLOAT;
-  snprintf(it->group, sizeof it->group, "%s", f->param[i].group);
-  snprintf(it->name, sizeof it->name, "%s", f->param[i].name);
-}
+/* ---- what the adapter watches on the way in ------------------------------------------------- */
 
-/* CRC-32 over every item's type, group and name (NULs included), in id order. */
-static uint32_t toc_crc(const crtp_toc_item *items, int n) {
-  uint32_t crc = 0;
-  for (int i = 0; i < n; i++) {
-    crc = crtp_crc32(crc, &items[i].type, 1);
-    crc = crtp_crc32(crc, items[i].group, strlen(items[i].group) + 1);
-    crc = crtp_crc32(crc, items[i].name, strlen(items[i].name) + 1);
-  }
-  return crc;
-}
-
-/* The controller's numeric gains and settings of the profile as float params: attitude_* and
- * rate_* keys become the firmware's groups pid_attitude and pid_rate. */
-static int load_params(fakecf *f, const cfs_scenario *sc, const cfs_run_params *run, char *err,
-                       size_t errlen) {
-  const cfs_param_table *t = run->profile == CFS_PROFILE_CF2FIRMWARE ? &fw_controller_param_table
-                                                                     : &controller_param_table;
-  void *values = calloc(1, t->struct_size);
-  if (!values) return cfs_service_oom(err, errlen);
-  if (cfs_scenario_apply(sc, t, values, err, errlen) != 0) {
-    free(values);
-    return -1;
-  }
-  size_t sec = strlen(t->section) + 1;
-  for (size_t i = 0; i < t->n_defs && f->n_params < MAX_PARAMS; i++) {
-    const cfs_param_def *d = &t->defs[i];
-    if (d->type != CFS_PARAM_DOUBLE && d->type != CFS_PARAM_INT) continue;
-    const char *key = d->key + sec, *group = t->section;
-    if (strncmp(key, "attitude_", 9) == 0) {
-      group = "pid_attitude";
-      key += 9;
-    } else if (strncmp(key, "rate_", 5) == 0) {
-      group = "pid_rate";
-      key += 5;
-    }
-    fake_param *p = &f->param[f->n_params];
-    crtp_toc_item it = {.type = CRTP_PARAM_FLOAT};
-    snprintf(it.group, sizeof it.group, "%s", group);
-    snprintf(it.name, sizeof it.name, "%s", key);
-    crtp_packet probe;
-    if (crtp_toc_item_reply(&probe, CRTP_PORT_PARAM, &it) != 0) continue; /* too long a name */
-    char text[64];
-    cfs_params_format(d, values, text, sizeof text);
-    snprintf(p->group, sizeof p->group, "%s", it.group);
-    snprintf(p->name, sizeof p->name, "%s", it.name);
-    p->value = strtod(text, NULL);
-    f->n_params++;
-  }
-  free(values);
-  crtp_toc_item items[MAX_PARAMS > CRTP_N_VARS ? MAX_PARAMS : CRTP_N_VARS];
-  for (int i = 0; i < f->n_params; i++)
-    param_item(f, i, &items[i]);
-  f->param_crc = toc_crc(items, f->n_params);
-  for (int i = 0; i < CRTP_N_VARS; i++)
-    log_item(i, &items[i]);
-  f->log_crc = toc_crc(items, CRTP_N_VARS);
-  return 0;
-}
-
-/* ---- requests -------------------------------------------------------------------------------- */
-
-static void on_toc(fakecf *f, const crtp_packet *q, int is_log) {
-  crtp_packet r;
-  if (q->len >= 1 && q->data[0] == CRTP_TOC_GET_INFO_V2) {
-    crtp_toc_info info = {is_log ? CRTP_N_VARS : (uint16_t)f->n_params,
-                          is_log ? f->log_crc : f->param_crc, is_log ? MAX_BLOCKS : 0,
-                          is_log ? MAX_OPS : 0};
-    crtp_toc_info_reply(&r, q->port, &info, is_log);
-    reply(f, &r);
-    return;
-  }
-  if (q->len >= 3 && q->data[0] == CRTP_TOC_GET_ITEM_V2) {
-    int id = q->data[1] | (q->data[2] << 8);
-    if (id < (is_log ? CRTP_N_VARS : f->n_params)) {
-      crtp_toc_item it;
-      if (is_log)
-        log_item(id, &it);
-      else
-        param_item(f, id, &it);
-      if (crtp_toc_item_reply(&r, q->port, &it) == 0) reply(f, &r);
-      return;
-    }
-  }
-  f->n.unsupported++;
-}
-
-static void control_reply(fakecf *f, uint8_t cmd, uint8_t block, uint8_t result) {
-  uint8_t b[3] = {cmd, block, result};
-  crtp_packet r;
-  crtp_packet_init(&r, CRTP_PORT_LOG, CRTP_CH_LOG_CONTROL, b, 3);
-  reply(f, &r);
-}
-
-static uint8_t create_block(fakecf *f, const crtp_packet *q) {
-  uint8_t id = q->data[1];
-  if (id >= MAX_BLOCKS) return ENOENT;
-  if (f->refuse_log) return ENOMEM;
-  fake_block *b = &f->block[id];
-  if (b->used) return EEXIST;
-  int n = (q->len - 2) / 3;
-  size_t bytes = 0;
-  if (n < 1 || (q->len - 2) % 3 != 0) return EINVAL;
-  for (int k = 0; k < n; k++) {
-    uint8_t type = q->data[2 + 3 * k];
-    int var = q->data[3 + 3 * k] | (q->data[4 + 3 * k] << 8);
-    if (var >= CRTP_N_VARS || crtp_log_type_size(type) == 0) return ENOENT;
-    bytes += crtp_log_type_size(type);
-    b->var[k] = var;
-    b->type[k] = type;
-  }
-  if (bytes > CRTP_MAX_PAYLOAD - 4) return E2BIG;
-  b->n = n;
-  b->used = 1;
-  b->started = 0;
-  return 0;
-}
-
-static void on_log_control(fakecf *f, const crtp_packet *q) {
-  if (q->len < 1) return;
-  uint8_t cmd = q->data[0], id = q->len >= 2 ? q->data[1] : 0;
-  fake_block *b = id < MAX_BLOCKS ? &f->block[id] : NULL;
-  switch (cmd) {
-  case CRTP_LOG_RESET:
-    memset(f->block, 0, sizeof f->block);
-    control_reply(f, cmd, 0, 0);
-    return;
-  case CRTP_LOG_CREATE_BLOCK_V2:
-    if (q->len >= 2) control_reply(f, cmd, id, create_block(f, q));
-    return;
-  case CRTP_LOG_START:
-  case CRTP_LOG_START_V2: {
-    if (!b || !b->used || q->len < (cmd == CRTP_LOG_START ? 3 : 4)) {
-      control_reply(f, cmd, id, ENOENT);
-      return;
-    }
-    double ms =
-        cmd == CRTP_LOG_START ? 10.0 * q->data[2] : (double)(q->data[2] | (q->data[3] << 8));
-    if (f->log_period_ms > 0) ms = f->log_period_ms; /* --log-period-ms: a measurement aid */
-    b->period_s = (ms < 1 ? 1 : ms) * 1e-3;
-    b->next_due = cfs_now_s();
-    b->started = 1;
-    char what[64];
-    snprintf(what, sizeof what, "log_started block=%u period_ms=%g", id, ms);
-    event(f, what);
-    control_reply(f, cmd, id, 0);
-    return;
-  }
-  case CRTP_LOG_STOP:
-  case CRTP_LOG_DELETE:
-    if (!b || !b->used) {
-      control_reply(f, cmd, id, ENOENT);
-      return;
-    }
-    b->started = 0;
-    if (cmd == CRTP_LOG_DELETE) b->used = 0;
-    control_reply(f, cmd, id, 0);
-    return;
-  default:
-    f->n.unsupported++;
-  }
-}
-
-static void on_param_read(fakecf *f, const crtp_packet *q) {
-  if (q->len < 2) return;
-  int id = q->data[0] | (q->data[1] << 8);
-  uint8_t b[7] = {q->data[0], q->data[1], 0};
-  size_t len = 3;
-  if (id < f->n_params) {
-    float v = (float)f->param[id].value;
-    memcpy(b + 3, &v, 4); /* little-endian host (x86, ARM): the wire's byte order */
-    len = 7;
-  } else {
-    b[2] = ENOENT;
-  }
-  crtp_packet r;
-  crtp_packet_init(&r, CRTP_PORT_PARAM, CRTP_CH_PARAM_READ, b, len);
-  reply(f, &r);
-}
-
-static void on_platform(fakecf *f, const crtp_packet *q) {
-  if (q->channel != 1 || q->len < 1) {
-    f->n.unsupported++;
-    return;
-  }
-  uint8_t b[CRTP_MAX_PAYLOAD] = {q->data[0]};
-  size_t len = 1;
-  if (q->data[0] == 0) {
-    b[1] = PROTOCOL_VERSION;
-    len = 2;
-  } else if (q->data[0] == 1 || q->data[0] == 2) {
-    const char *s = q->data[0] == 1 ? "cfsim-fakecf" : "CF2.1";
-    memcpy(b + 1, s, strlen(s));
-    len = 1 + strlen(s);
-  }
-  crtp_packet r;
-  crtp_packet_init(&r, CRTP_PORT_PLATFORM, 1, b, len);
-  reply(f, &r);
-}
-
-/* The RPYT decoder of crtp_commander_rpyt.c: the thrust lock, the 1000 floor, the 60000 cap. */
-static void on_rpyt(fakecf *f, const crtp_packet *q) {
+/* The legacy setpoint's safety events (as the realtime and safety tests read them). */
+static void watch_rpyt(fakecf *f, const crtp_packet *q, int was_locked) {
   crtp_rpyt sp;
-  if (crtp_rpyt_decode(q, &sp) != 0 || !isfinite(sp.roll_deg) || !isfinite(sp.pitch_deg) ||
-      !isfinite(sp.yaw)) {
-    f->n.malformed++;
-    return;
-  }
-  f->n.setpoints++;
-  if (f->stopped) {
+  if (crtp_rpyt_decode(q, &sp) != 0) return;
+  if (f->over) {
     if (sp.thrust > 0) f->n.after_stop_thrust++;
     return;
   }
-  if (f->locked_by_supervisor) return;
-  if (sp.thrust == 0 && f->thrust_locked) {
-    f->thrust_locked = 0;
-    event(f, "unlock");
-  }
-  if (sp.thrust >= THRUST_MIN_RAW && !f->thrust_locked && !f->flying) {
-    f->flying = 1;
-    event(f, "fly");
-  }
+  if (was_locked && !f->dev.rpyt_thrust_locked) event(f, "unlock");
   if (f->flying && sp.thrust == 0 && !f->zero_seen_after_flying) {
     f->zero_seen_after_flying = 1;
     event(f, "zero_thrust");
@@ -375,52 +137,36 @@ static void on_rpyt(fakecf *f, const crtp_packet *q) {
     f->zero_seen_after_flying = 0;
     event(f, "thrust_resumed");
   }
-  if (sp.thrust > THRUST_CAP_RAW) f->n.clamped++;
-  f->last = sp;
-  f->last_setpoint_wall = cfs_now_s();
 }
 
-static void on_packet(fakecf *f, const crtp_packet *q) {
-  f->n.packets++;
-  switch (q->port) {
-  case CRTP_PORT_LINK:
-    if (q->channel == 0 || q->channel == 3) reply(f, q); /* echo; null answered by null */
+static void on_packet(fakecf *f, const crtp_packet *q, double now_s) {
+  const int is_log_control = q->port == CRTP_PORT_LOG && q->channel == CRTP_CH_LOG_CONTROL;
+  if (is_log_control && f->refuse_log && q->len >= 2 && q->data[0] == CRTP_LOG_CREATE_BLOCK_V2) {
+    /* --refuse-log: out of block memory, as a full firmware says */
+    const uint8_t b[3] = {q->data[0], q->data[1], ENOMEM};
+    crtp_packet r;
+    crtp_packet_init(&r, CRTP_PORT_LOG, CRTP_CH_LOG_CONTROL, b, 3);
+    send_packet(f, &r);
     return;
-  case CRTP_PORT_PLATFORM:
-    on_platform(f, q);
-    return;
-  case CRTP_PORT_LOG:
-    if (q->channel == CRTP_CH_TOC)
-      on_toc(f, q, 1);
-    else if (q->channel == CRTP_CH_LOG_CONTROL)
-      on_log_control(f, q);
-    else
-      f->n.unsupported++;
-    return;
-  case CRTP_PORT_PARAM:
-    if (q->channel == CRTP_CH_TOC)
-      on_toc(f, q, 0);
-    else if (q->channel == CRTP_CH_PARAM_READ)
-      on_param_read(f, q);
-    else
-      f->n.unsupported++;
-    return;
-  case CRTP_PORT_SETPOINT:
-    if (q->channel == 0) on_rpyt(f, q);
-    return;
-  case CRTP_PORT_SETPOINT_GENERIC:
-    if (crtp_is_stop(q)) {
-      if (!f->stopped) {
-        f->stopped = 1;
-        f->stop_wall = cfs_now_s();
-        event(f, "stop");
+  }
+  const int was_locked = f->dev.rpyt_thrust_locked, was_stopped = f->dev.stop_seen;
+  crtp_device_packet(&f->dev, q, now_s);
+  if (q->port == CRTP_PORT_SETPOINT && q->channel == 0) watch_rpyt(f, q, was_locked);
+  if (!was_stopped && f->dev.stop_seen) event(f, "stop");
+  if (is_log_control && q->len >= 2 &&
+      (q->data[0] == CRTP_LOG_START || q->data[0] == CRTP_LOG_START_V2)) {
+    for (int i = 0; i < CRTP_DEVICE_BLOCKS; i++) {
+      crtp_device_block *b = &f->dev.block[i];
+      if (b->id != q->data[1] || !b->started) continue;
+      if (f->log_period_ms > 0) { /* --log-period-ms: a measurement aid */
+        b->period_s = f->log_period_ms * 1e-3;
+        b->next_due_s = now_s;
       }
-    } else {
-      f->n.unsupported++;
+      char what[64];
+      snprintf(what, sizeof what, "log_started block=%u period_ms=%g", q->data[1],
+               b->period_s * 1e3);
+      event(f, what);
     }
-    return;
-  default:
-    f->n.unsupported++;
   }
 }
 
@@ -441,51 +187,17 @@ static void serve(fakecf *f, double wait_s) {
       f->have_peer = 1;
       event(f, "peer");
     }
-    on_packet(f, &q);
+    on_packet(f, &q, dev_now(f, cfs_now_s()));
   }
 }
 
-/* The blocks due by now, with the variables of the model step just taken, stamped with that
- * step's time on the firmware's clock (ms since it started): data_wall, the wall-clock time the
- * data is of (now on the pad). */
-static void send_due_blocks(fakecf *f, double data_wall) {
-  double now = cfs_now_s();
-  uint32_t ms = (uint32_t)lrint((data_wall - f->start_wall) * 1e3) & 0xFFFFFF;
-  for (int id = 0; id < MAX_BLOCKS; id++) {
-    fake_block *b = &f->block[id];
-    if (!b->used || !b->started || now < b->next_due) continue;
-    b->next_due += b->period_s;
-    if (b->next_due < now) b->next_due = now + b->period_s; /* fell behind: no burst */
-    uint8_t d[CRTP_MAX_PAYLOAD] = {(uint8_t)id, (uint8_t)ms, (uint8_t)(ms >> 8),
-                                   (uint8_t)(ms >> 16)};
-    size_t at = 4;
-    for (int k = 0; k < b->n; k++) {
-      int w = crtp_log_value_encode(b->type[k], f->vars[b->var[k]], d + at, sizeof d - at);
-      if (w < 0) break;
-      at += (size_t)w;
-    }
-    crtp_packet r;
-    crtp_packet_init(&r, CRTP_PORT_LOG, CRTP_CH_LOG_DATA, d, at);
-    reply(f, &r);
-    f->n.log_sent++;
-    if (f->flying) age_add(&f->log_age, now - data_wall);
-  }
-}
-
-/* What the firmware would log, from the model: position, velocity and quaternion of the truth
- * State (a motion-capture-fed estimate), roll/pitch/yaw of the onboard estimator, the gyro. */
-static void take_model(fakecf *f, const cfsim_State *st, const cfsim_Attitude *att,
-                       const cfsim_Imu *imu) {
-  for (int k = 0; k < 3; k++) {
-    f->vars[CRTP_V_X + k] = st->pos_m[k];
-    f->vars[CRTP_V_VX + k] = st->vel_ms[k];
-    f->vars[CRTP_V_ROLL + k] = att->rpy_deg[k];
-  }
-  for (int k = 0; k < 4; k++)
-    f->vars[CRTP_V_QX + k] = st->quat_xyzw[k];
-  f->vars[CRTP_V_RROLL] = imu->gyro_rads[0];
-  f->vars[CRTP_V_RPITCH] = -imu->gyro_rads[1];
-  f->vars[CRTP_V_RYAW] = imu->gyro_rads[2];
+static void send_logs(fakecf *f, double data_wall) {
+  const uint64_t before = f->dev.n.log_sent;
+  const uint32_t ms = (uint32_t)lrint(dev_now(f, data_wall) * 1e3) & 0xFFFFFF;
+  crtp_device_send_logs(&f->dev, dev_now(f, cfs_now_s()), ms);
+  if (f->flying)
+    for (uint64_t k = before; k < f->dev.n.log_sent; k++)
+      age_add(&f->log_age, cfs_now_s() - data_wall);
 }
 
 static void sleep_until(double t) {
@@ -496,100 +208,343 @@ static void sleep_until(double t) {
   }
 }
 
+/* Does the commander ask for the motors to run? */
+static int wants_thrust(const fakecf *f) {
+  const crtp_device *d = &f->dev;
+  const int hl = d->planner.state == CRTP_PLAN_FLYING || d->planner.state == CRTP_PLAN_LANDING;
+  const fw_setpoint *sp = &d->setpoint;
+  return !d->stop_seen && (hl || sp->thrust >= 1000 || sp->mode.z != FW_MODE_DISABLE);
+}
+
+/* On the pad (the model at tick 0, at the start position): serve until the host asks for thrust,
+ * the device's tick running as the firmware's would. */
+static void wait_on_pad(fakecf *f) {
+  const double zero[3] = {0, 0, 0};
+  while (!f->flying && !f->dev.stop_seen && !got_signal) {
+    serve(f, 0.001);
+    fw_setpoint sp;
+    crtp_device_setpoint(&f->dev, ++f->pad_tick, dev_now(f, cfs_now_s()), f->start_pos_m, zero, 0.0,
+                         &sp);
+    send_logs(f, cfs_now_s());
+    if (wants_thrust(f)) {
+      f->flying = 1;
+      event(f, "fly");
+    }
+  }
+}
+
+/* The wall time of this step (its model time on the wall clock): paced to it, and what arrived
+ * by then is the setpoint of this step. index * dt is the model time whatever the runner's base
+ * rate (the fused runner's base tick is finer than 1 kHz when the row rate is 240 Hz). */
+static double pace(fakecf *f, const cfs_step_ctx *ctx) {
+  if (!f->flying) {
+    wait_on_pad(f);
+    f->t0_wall = cfs_now_s() - (double)ctx->index * ctx->dt_s;
+  }
+  const double tick_wall = f->t0_wall + (double)ctx->index * ctx->dt_s;
+  sleep_until(tick_wall);
+  age_add(&f->behind, cfs_now_s() - tick_wall);
+  serve(f, 0);
+  return tick_wall;
+}
+
+/* Ends the flight (the step then fails with "the flight is over"). */
+static int flight_over(fakecf *f, char *err, size_t errlen) {
+  const crtp_device *d = &f->dev;
+  if (got_signal)
+    f->why_over = "signal";
+  else if (d->stop_seen)
+    f->why_over = "stop setpoint";
+  else if (d->locked_by_supervisor)
+    f->why_over = "supervisor lock";
+  else if (crtp_device_param_value(d, CDP_STAB_STOP) != 0)
+    f->why_over = "stabilizer.stop";
+  else if (f->was_landing && d->planner.state == CRTP_PLAN_IDLE)
+    f->why_over = "landed";
+  f->was_landing = d->planner.state == CRTP_PLAN_LANDING;
+  if (!f->why_over) return 0;
+  if (d->locked_by_supervisor) event(f, "supervisor_locked");
+  f->over = 1;
+  snprintf(err, errlen, "the flight is over");
+  return -1;
+}
+
+/* ---- cf2firmware: the firmware task --------------------------------------------------------- */
+
+static void fw_vars(fakecf *f, const cfsim_State *st, const fw_stabilizer_input *in,
+                    const fw_stabilizer_output *out) {
+  double *v = f->dev.vars;
+  const fw_controller_state *c = &f->stab.controller;
+  for (int k = 0; k < 3; k++) {
+    v[CDV_STAB_ROLL + k] = out->state.attitude_deg[k];
+    v[CDV_EST_ROLL + k] = out->state.attitude_deg[k];
+    v[CDV_EST_X + k] = out->state.position_m[k];
+    v[CDV_EST_VX + k] = out->state.velocity_ms[k];
+    v[CDV_GYRO_X + k] = in->sensors.gyro_dps[k];
+    v[CDV_ACC_X + k] = in->sensors.acc_g[k];
+    v[CDV_CTL_R_ROLL + k] = in->sensors.gyro_dps[k] * CFS_DEG_TO_RAD;
+    v[CDV_CTL_ROLL + k] = c->attitude_desired_deg[k];
+    v[CDV_CTL_ROLL_RATE + k] = c->rate_desired_dps[k];
+  }
+  v[CDV_CTL_R_PITCH] = -v[CDV_CTL_R_PITCH]; /* controller.r_pitch: the legacy sign */
+  (void)st;
+  for (int k = 0; k < 4; k++) {
+    v[CDV_EST_QX + k] = out->state.quat_xyzw[k];
+    v[CDV_MOTOR_M1 + k] = out->motor_ratio[k];
+  }
+  v[CDV_EST_AZ] = in->sensors.acc_g[2] - 1.0; /* the complementary estimator's vertical acc */
+  v[CDV_STAB_THRUST] = out->control.thrust;
+  v[CDV_CTL_CMD_THRUST] = out->control.thrust;
+  v[CDV_CTL_CMD_ROLL] = out->control.roll;
+  v[CDV_CTL_CMD_PITCH] = out->control.pitch;
+  v[CDV_CTL_CMD_YAW] = out->control.yaw;
+  v[CDV_CTL_ACTUATOR_THRUST] = c->actuator_thrust;
+  v[CDV_PM_VBAT] = in->battery_v;
+  v[CDV_PM_STATE] = 0; /* battery */
+}
+
+static int firmware_step(void *self, const cfs_step_ctx *ctx, const void *const *in,
+                         void *const *out, char *err, size_t errlen) {
+  fakecf *f = self;
+  const cfsim_State *st = in[0];
+  const cfsim_Imu *imu = in[1];
+  cfsim_Motors *m = out[0];
+  const double tick_wall = pace(f, ctx), now = dev_now(f, tick_wall);
+  fw_stabilizer_input sin;
+  memset(&sin, 0, sizeof sin);
+  const double g = f->fw.sensors.gravity_ms2;
+  for (int k = 0; k < 3; k++) {
+    sin.sensors.gyro_dps[k] = imu->gyro_rads[k] * CFS_RAD_TO_DEG;
+    sin.sensors.acc_g[k] = imu->acc_ms2[k] / g;
+    /* position and velocity: a motion-capture-fed estimate (the truth), or the external
+     * position the host sends (port 6) while it is fresh */
+    sin.position_m[k] = st->pos_m[k];
+    sin.velocity_ms[k] = st->vel_ms[k];
+  }
+  if (f->dev.have_extpos && now - f->dev.extpos_time_s < EXTPOS_FRESH_S)
+    memcpy(sin.position_m, f->dev.extpos_m, sizeof sin.position_m);
+  sin.battery_v = f->fw.plant.motor.battery_v;
+  fw_setpoint sp;
+  crtp_device_setpoint(&f->dev, f->stab.tick, now, sin.position_m, sin.velocity_ms,
+                       f->stab.state.attitude_deg[2], &sp);
+  fw_stabilizer_output o;
+  fw_stabilizer_step(&f->fw, &f->stab, &sp, &sin, &o);
+  memset(m, 0, sizeof *m);
+  f->dev.flying = 0;
+  for (int k = 0; k < FW_MOTORS; k++) {
+    m->pwm[k] = o.motor_ratio[k];
+    if (o.motor_ratio[k] > 0) f->dev.flying = 1;
+  }
+  fw_vars(f, st, &sin, &o);
+  send_logs(f, tick_wall);
+  return flight_over(f, err, errlen);
+}
+
+/* ---- paper2022: the bridge writes the paper controller's Setpoint ---------------------------- */
+
+static void paper_vars(fakecf *f, const cfsim_State *st, const cfsim_Attitude *att,
+                       const cfsim_Imu *imu) {
+  double *v = f->dev.vars;
+  for (int k = 0; k < 3; k++) {
+    v[CDV_EST_X + k] = st->pos_m[k];
+    v[CDV_EST_VX + k] = st->vel_ms[k];
+    v[CDV_EST_ROLL + k] = v[CDV_STAB_ROLL + k] = att->rpy_deg[k];
+    v[CDV_GYRO_X + k] = imu->gyro_rads[k] * CFS_RAD_TO_DEG;
+    v[CDV_ACC_X + k] = imu->acc_ms2[k] / 9.81;
+    v[CDV_CTL_R_ROLL + k] = imu->gyro_rads[k];
+  }
+  v[CDV_CTL_R_PITCH] = -imu->gyro_rads[1];
+  for (int k = 0; k < 4; k++)
+    v[CDV_EST_QX + k] = st->quat_xyzw[k];
+}
+
 static int bridge_step(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
                        char *err, size_t errlen) {
   fakecf *f = self;
-  cfsim_Setpoint *sp = out[0];
-  take_model(f, in[0], in[1], in[2]);
-  if (!f->flying) { /* on the pad (at the start position): serve until the first thrust */
-    while (!f->flying && !f->stopped && !got_signal) {
-      serve(f, 0.001);
-      send_due_blocks(f, cfs_now_s());
-    }
-    f->t0_wall = cfs_now_s() - (double)ctx->tick / (double)f->base_rate_hz;
-  } else {
-    /* this step's model time on the wall clock: the log data of it goes out then, and what
-     * arrived by then is the setpoint the controller takes at this tick (it runs after the
-     * bridge, data order); nothing is held back longer */
-    double tick_wall = f->t0_wall + (double)ctx->tick / (double)f->base_rate_hz;
-    sleep_until(tick_wall);
-    age_add(&f->behind, cfs_now_s() - tick_wall);
-    serve(f, 0);
-    send_due_blocks(f, tick_wall);
+  cfsim_Setpoint *out_sp = out[0];
+  const cfsim_State *st = in[0];
+  paper_vars(f, st, in[1], in[2]);
+  const double tick_wall = pace(f, ctx), now = dev_now(f, tick_wall);
+  fw_setpoint sp;
+  crtp_device_setpoint(&f->dev, (uint64_t)ctx->index + 1, now, st->pos_m, st->vel_ms,
+                       f->dev.vars[CDV_EST_YAW], &sp);
+  send_logs(f, tick_wall);
+  if (flight_over(f, err, errlen) != 0) return -1;
+  memset(out_sp, 0, sizeof *out_sp);
+  const int attitude_only = sp.mode.x == FW_MODE_DISABLE && sp.mode.y == FW_MODE_DISABLE &&
+                            sp.mode.z == FW_MODE_DISABLE && sp.mode.roll == FW_MODE_ABS &&
+                            sp.mode.pitch == FW_MODE_ABS && sp.mode.quat == FW_MODE_DISABLE;
+  f->dev.flying = 0;
+  if (!attitude_only) {
+    if (sp.mode.z != FW_MODE_DISABLE || sp.thrust > 0) f->n.unflyable++;
+    return 0; /* no position control in the paper's model: motors off */
   }
-  double now = cfs_now_s(), age = now - f->last_setpoint_wall;
-  if (f->flying && !f->stopped && !f->locked_by_supervisor && age > LOCK_S) {
-    f->locked_by_supervisor = 1;
-    event(f, "supervisor_locked");
-  }
-  if (got_signal || (f->stopped && now - f->stop_wall > LINGER_S) || f->locked_by_supervisor) {
-    f->over = 1;
-    snprintf(err, errlen, "the flight is over");
-    return -1;
-  }
-  memset(sp, 0, sizeof *sp);
-  if (f->stopped || f->thrust_locked || f->last.thrust < THRUST_MIN_RAW) return 0;
-  /* the default stabilisation modes: roll and pitch angles, yaw a rate (inverted) */
-  f->yaw_sp_deg -= (double)f->last.yaw * ctx->dt_s;
-  int level = age > LEVEL_OUT_S;
-  sp->rpy_deg[0] = level ? 0 : f->last.roll_deg;
-  sp->rpy_deg[1] = level ? 0 : f->last.pitch_deg;
-  sp->rpy_deg[2] = f->yaw_sp_deg;
-  sp->thrust_pwm = f->last.thrust > THRUST_CAP_RAW ? THRUST_CAP_RAW : f->last.thrust;
+  if (sp.mode.yaw == FW_MODE_VELOCITY)
+    f->yaw_sp_deg += sp.attitude_rate_dps[2] * ctx->dt_s;
+  else if (sp.mode.yaw == FW_MODE_ABS)
+    f->yaw_sp_deg = sp.attitude_deg[2];
+  out_sp->rpy_deg[0] = sp.attitude_deg[0];
+  out_sp->rpy_deg[1] = sp.attitude_deg[1];
+  out_sp->rpy_deg[2] = f->yaw_sp_deg;
+  out_sp->thrust_pwm = sp.thrust;
+  f->dev.flying = sp.thrust > 0;
   return 0;
 }
 
+/* ---- params bound to the model -------------------------------------------------------------- */
+
+static void bind_pid(crtp_device *d, int first, fw_pid_gains *g) {
+  crtp_device_bind(d, first, &g->kp);
+  crtp_device_bind(d, first + 1, &g->ki);
+  crtp_device_bind(d, first + 2, &g->kd);
+  crtp_device_bind(d, first + 3, &g->kff);
+}
+
+/* cf2firmware: the params are the model's own numbers (a write changes the next step). */
+static void bind_firmware_params(fakecf *f) {
+  crtp_device *d = &f->dev;
+  fw_params *p = &f->fw;
+  static const int att[3] = {CDP_ATT_ROLL_KP, CDP_ATT_PITCH_KP, CDP_ATT_YAW_KP};
+  static const int rate[3] = {CDP_RATE_ROLL_KP, CDP_RATE_PITCH_KP, CDP_RATE_YAW_KP};
+  static const int vel[3] = {CDP_VEL_VX_KP, CDP_VEL_VY_KP, CDP_VEL_VZ_KP};
+  static const int pos[3] = {CDP_POS_X_KP, CDP_POS_Y_KP, CDP_POS_Z_KP};
+  for (int k = 0; k < 3; k++) {
+    bind_pid(d, att[k], &p->controller.attitude[k]);
+    bind_pid(d, rate[k], &p->controller.rate[k]);
+    bind_pid(d, vel[k], &p->position.vel[k]);
+    bind_pid(d, pos[k], &p->position.pos[k]);
+  }
+  crtp_device_bind(d, CDP_ATT_YAW_MAX_DELTA, &p->controller.yaw_max_delta_deg);
+  crtp_device_bind(d, CDP_POS_THRUST_BASE, &p->position.thrust_base);
+  crtp_device_bind(d, CDP_POS_THRUST_MIN, &p->position.thrust_min);
+  crtp_device_bind(d, CDP_POS_R_LIMIT, &p->position.roll_limit_deg);
+  crtp_device_bind(d, CDP_POS_P_LIMIT, &p->position.pitch_limit_deg);
+  crtp_device_bind(d, CDP_POS_X_VEL_MAX, &p->position.vel_max_ms[0]);
+  crtp_device_bind(d, CDP_POS_Y_VEL_MAX, &p->position.vel_max_ms[1]);
+  crtp_device_bind(d, CDP_POS_Z_VEL_MAX, &p->position.vel_max_ms[2]);
+}
+
+/* paper2022: the paper controller's attitude and rate gains as pid_attitude / pid_rate (read
+ * only in effect: the paper controller service keeps its own copy). */
+static int bind_paper_params(fakecf *f, const cfs_scenario *sc, char *err, size_t errlen) {
+  static controller_params cp;
+  if (cfs_scenario_apply(sc, &controller_param_table, &cp, err, errlen) != 0) return -1;
+  crtp_device *d = &f->dev;
+  static const char *const keys[] = {"attitude_roll", "attitude_pitch", "attitude_yaw",
+                                     "rate_roll",     "rate_pitch",     "rate_yaw"};
+  static const int first[] = {CDP_ATT_ROLL_KP,  CDP_ATT_PITCH_KP,  CDP_ATT_YAW_KP,
+                              CDP_RATE_ROLL_KP, CDP_RATE_PITCH_KP, CDP_RATE_YAW_KP};
+  static const char *const gains[] = {"kp", "ki", "kd"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+    for (int g = 0; g < 3; g++) {
+      char key[96];
+      snprintf(key, sizeof key, "controller.%s_%s", keys[i], gains[g]);
+      const cfs_param_def *def = cfs_params_find(&controller_param_table, key);
+      if (!def || def->type != CFS_PARAM_DOUBLE) continue;
+      d->param[first[i] + g].value = d->param[first[i] + g].default_value =
+          *(const double *)((const char *)&cp + def->offset);
+    }
+  return 0;
+}
+
+/* ---- main --------------------------------------------------------------------------------- */
+
 int main(int argc, char **argv) {
-  const char *listen = NULL, *events = NULL, *refuse = NULL, *max_arg = NULL, *period_arg = NULL;
+  const char *listen = NULL, *events = NULL, *refuse = NULL, *max_arg = NULL, *period_arg = NULL,
+             *linger_arg = NULL;
   const cfs_cli_option own[] = {{"listen", 1, &listen},
                                 {"events", 1, &events},
                                 {"refuse-log", 0, &refuse},
                                 {"max-seconds", 1, &max_arg},
-                                {"log-period-ms", 1, &period_arg}};
+                                {"log-period-ms", 1, &period_arg},
+                                {"linger-s", 1, &linger_arg}};
   const cfs_cli cli = {
       ME,
-      "--listen udp://A.B.C.D:PORT --scenario NAME|FILE [--set key=value]...\n"
+      "--listen udp://A.B.C.D:PORT [--scenario NAME|FILE] [--set key=value]...\n"
       "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
-      "                    [--log-period-ms MS]\n"
+      "                    [--log-period-ms MS] [--linger-s S]\n"
       "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
-      "  time; one flight, ended by the stop setpoint. --refuse-log refuses log blocks.\n"
-      "  --log-period-ms streams every log block at MS whatever the host asked (cflib's\n"
-      "  START is in 10 ms units): to measure what the 10 ms log period costs the loop.\n",
-      own, 5, 0};
+      "  time (default scenario " DEFAULT_SCENARIO ": the cf2firmware profile); one flight,\n"
+      "  ended by the stop setpoint, a high-level landing or the supervisor; the link is then\n"
+      "  served for --linger-s (0.3). --refuse-log refuses log blocks. --log-period-ms streams\n"
+      "  every log block at MS whatever the host asked (cflib's START is in 10 ms units): to\n"
+      "  measure what the 10 ms log period costs the loop.\n",
+      own, 6, 0};
+  /* no --scenario: the firmware profile's hover scenario */
+  int has_scenario = 0;
+  for (int i = 1; i < argc; i++)
+    if (strcmp(argv[i], "--scenario") == 0) has_scenario = 1;
+  char **args = calloc((size_t)argc + 3, sizeof *args);
+  if (!args) return CFS_EXIT_ERROR;
+  for (int i = 0; i < argc; i++)
+    args[i] = argv[i];
+  int n_args = argc;
+  if (!has_scenario) {
+    args[n_args++] = "--scenario";
+    args[n_args++] = DEFAULT_SCENARIO;
+  }
   cfs_scenario sc;
-  int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
+  int parsed = cfs_cli_parse(&cli, n_args, args, &sc, NULL);
+  free(args);
   if (parsed >= 0) return parsed;
-  int refuse_log = refuse != NULL;
   double max_seconds = max_arg ? strtod(max_arg, NULL) : 3600;
   double log_period_ms = period_arg ? strtod(period_arg, NULL) : 0;
-  if (!listen || !(max_seconds > 0) || !(log_period_ms >= 0 && log_period_ms <= 2550)) {
+  double linger_s = linger_arg ? strtod(linger_arg, NULL) : 0.3;
+  if (!listen || !(max_seconds > 0) || !(log_period_ms >= 0 && log_period_ms <= 2550) ||
+      !(linger_s >= 0 && linger_s <= 60)) {
     cfs_cli_usage(&cli);
     cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
   }
-  char err[1024];
+  char err[1024] = "";
   static fakecf fake;
   fakecf *f = &fake;
   f->fd = -1;
-  f->thrust_locked = 1;
-  f->refuse_log = refuse_log;
+  f->refuse_log = refuse != NULL;
   f->log_period_ms = log_period_ms;
   f->start_wall = cfs_now_s();
-  static const char *const roles[] = {"physics", "controller", "sensors", "estimator"};
-  enum { N_MODEL = 4 };
-  cfs_participant parts[N_MODEL + 1];
+  crtp_device_init(&f->dev, send_packet, f);
+  enum { MAX_MODEL = 4 };
+  cfs_participant parts[MAX_MODEL + 1];
   memset(parts, 0, sizeof parts);
-  int n_parts = 0, rc = CFS_EXIT_USAGE;
+  int n_parts = 0, n_model = 0, rc = CFS_EXIT_USAGE;
   cfs_run_params run;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0) goto out;
   if (run.vehicles != 1) {
     snprintf(err, sizeof err, "a Crazyflie is one vehicle: run.vehicles = %ld", run.vehicles);
     goto out;
   }
-  if (load_params(f, &sc, &run, err, sizeof err) != 0) goto out;
-  uint32_t rates[N_MODEL * CFS_MAX_TASKS];
+  f->profile = run.profile;
+  cfs_service_start_position(&run, 0, f->start_pos_m);
+  for (int k = 0; k < 3; k++)
+    f->dev.hl_pos[k] = (float)f->start_pos_m[k];
+  const int firmware = run.profile == CFS_PROFILE_CF2FIRMWARE;
+  static const char *const fw_roles[] = {"physics", "sensors"};
+  static const char *const paper_roles[] = {"physics", "controller", "sensors", "estimator"};
+  const char *const *roles = firmware ? fw_roles : paper_roles;
+  n_model = firmware ? 2 : 4;
+  if (firmware) {
+    fw_params_default(&f->fw);
+    if (cfs_scenario_apply(&sc, &fw_controller_param_table, &f->fw.controller, err, sizeof err) ||
+        cfs_scenario_apply(&sc, &fw_mahony_param_table, &f->fw.controller.mahony, err,
+                           sizeof err) ||
+        cfs_scenario_apply(&sc, &fw_position_param_table, &f->fw.position, err, sizeof err) ||
+        cfs_scenario_apply(&sc, &fw_motor_param_table, &f->fw.plant, err, sizeof err) ||
+        cfs_scenario_apply(&sc, &fw_sensors_param_table, &f->fw.sensors, err, sizeof err))
+      goto out;
+    if (fw_stabilizer_init(&f->fw, &f->stab) != 0) {
+      snprintf(err, sizeof err,
+               "fw_controller: the estimator, attitude and position rates must "
+               "divide main_rate_hz");
+      goto out;
+    }
+    bind_firmware_params(f);
+  } else if (bind_paper_params(f, &sc, err, sizeof err) != 0) {
+    goto out;
+  }
+  uint32_t rates[MAX_MODEL * CFS_MAX_TASKS];
   int n_rates = 0;
-  for (int i = 0; i < N_MODEL; i++, n_parts++) {
+  for (int i = 0; i < n_model; i++, n_parts++) {
     cfs_participant *p = &parts[i];
     snprintf(p->name, sizeof p->name, "%s", roles[i]);
     snprintf(p->role, sizeof p->role, "%s", roles[i]);
@@ -600,20 +555,35 @@ int main(int argc, char **argv) {
     for (int k = 0; k < p->n_tasks; k++)
       rates[n_rates++] = p->tasks[k].rate_hz;
   }
-  f->base_rate_hz = cfs_base_rate(rates, n_rates);
-  cfs_participant *bridge = &parts[n_parts++];
-  snprintf(bridge->name, sizeof bridge->name, "crtp-bridge");
-  snprintf(bridge->role, sizeof bridge->role, "crtp-bridge");
-  bridge->n_tasks = 1;
-  bridge->tasks[0] =
-      (cfs_task){.name = "bridge",
-                 .rate_hz = (uint32_t)f->base_rate_hz,
-                 .n_in = 3,
-                 .in = {{"state", "State", 0}, {"attitude", "Attitude", 0}, {"imu", "Imu", 0}},
-                 .n_out = 1,
-                 .out = {{"setpoint", "Setpoint", 0}},
-                 .step = bridge_step};
-  bridge->self = f;
+  cfs_participant *own_part = &parts[n_parts++];
+  own_part->n_tasks = 1;
+  own_part->self = f;
+  if (firmware) {
+    uint32_t main_hz;
+    if (cfs_service_rate(f->fw.controller.main_rate_hz, "fw_controller.main_rate_hz", &main_hz, err,
+                         sizeof err) != 0)
+      goto out;
+    snprintf(own_part->name, sizeof own_part->name, "firmware");
+    snprintf(own_part->role, sizeof own_part->role, "firmware");
+    own_part->tasks[0] = (cfs_task){.name = "stabilizer",
+                                    .rate_hz = main_hz,
+                                    .n_in = 2,
+                                    .in = {{"state", "State", 0}, {"imu", "Imu", 0}},
+                                    .n_out = 1,
+                                    .out = {{"motors", "Motors", 0}},
+                                    .step = firmware_step};
+  } else {
+    snprintf(own_part->name, sizeof own_part->name, "crtp-bridge");
+    snprintf(own_part->role, sizeof own_part->role, "crtp-bridge");
+    own_part->tasks[0] =
+        (cfs_task){.name = "bridge",
+                   .rate_hz = (uint32_t)cfs_base_rate(rates, n_rates),
+                   .n_in = 3,
+                   .in = {{"state", "State", 0}, {"attitude", "Attitude", 0}, {"imu", "Imu", 0}},
+                   .n_out = 1,
+                   .out = {{"setpoint", "Setpoint", 0}},
+                   .step = bridge_step};
+  }
   rc = CFS_EXIT_ERROR;
   if (gw_udp_parse(listen, &f->listen, err, sizeof err) != 0 ||
       (f->fd = gw_udp_bind(&f->listen, err, sizeof err)) < 0)
@@ -627,11 +597,9 @@ int main(int argc, char **argv) {
   sa.sa_handler = on_signal;
   sigaction(SIGTERM, &sa, NULL);
   sigaction(SIGINT, &sa, NULL);
-  fprintf(stderr,
-          ME ": listening on %s: %s profile, model base rate %" PRId64
-             " Hz, %d log variables, %d params\n",
-          f->listen.text, run.profile == CFS_PROFILE_CF2FIRMWARE ? "cf2firmware" : "paper2022",
-          f->base_rate_hz, CRTP_N_VARS, f->n_params);
+  fprintf(stderr, ME ": listening on %s: %s profile (%s), %d log variables, %d params\n",
+          f->listen.text, firmware ? "cf2firmware" : "paper2022", sc.name[0] ? sc.name : "scenario",
+          CDV_N_VARS, CDP_N_PARAMS);
   cfs_run_params model_run = run;
   model_run.rows = (long)(max_seconds * (double)run.row_rate_hz);
   cfs_lineup lineup;
@@ -639,16 +607,33 @@ int main(int argc, char **argv) {
   cfs_fused_result res;
   int frc = cfs_exec_fused(parts, n_parts, &sc, &model_run, &lineup, NULL, &res, err, sizeof err);
   if (frc != 0 && !f->over) goto out;
+  /* the flight is over: the link stays served a little, with the last values */
+  f->over = 1;
+  for (double end = cfs_now_s() + linger_s; cfs_now_s() < end && !got_signal;) {
+    serve(f, 0.001);
+    send_logs(f, cfs_now_s());
+  }
   rc = got_signal ? 128 + got_signal : CFS_EXIT_OK;
   event(f, "end");
+  const crtp_device_counts *dn = &f->dev.n;
   fprintf(stderr,
-          ME ": flight over (%s): %" PRIu64 " packets, %" PRIu64 " setpoints (%" PRIu64
-             " above the 60000 cap), %" PRIu64 " log data sent, malformed %" PRIu64
-             ", unsupported %" PRIu64 ", thrust resumed after zero %" PRIu64
+          ME ": flight over (%s): %" PRIu64 " packets, %" PRIu64 " setpoints, %" PRIu64
+             " log data sent, malformed %" PRIu64 ", not answered by the firmware %" PRIu64
+             ", thrust resumed after zero %" PRIu64
              ", setpoints with thrust after the stop %" PRIu64 "\n",
-          got_signal ? "signal" : (f->stopped ? "stop setpoint" : "supervisor lock"), f->n.packets,
-          f->n.setpoints, f->n.clamped, f->n.log_sent, f->n.malformed, f->n.unsupported,
+          f->why_over ? f->why_over : (got_signal ? "signal" : "time limit"), dn->packets,
+          dn->setpoints, dn->log_sent, dn->malformed + f->n.malformed, dn->ignored,
           f->n.resumed_after_zero, f->n.after_stop_thrust);
+  if (f->n.unflyable)
+    fprintf(stderr,
+            ME ": %" PRIu64 " steps had a setpoint the paper2022 model cannot fly "
+               "(position or velocity control): motors off\n",
+            f->n.unflyable);
+  if (dn->controller_writes)
+    fprintf(stderr,
+            ME ": stabilizer.controller was set to a controller other than PID %" PRIu64
+               " times: the model flies PID\n",
+            dn->controller_writes);
   fprintf(stderr,
           ME ": pacing: a model step ran %.3f ms after its wall-clock time (mean; max %.2f); log "
              "data sent %.3f ms after the model step it is of (mean; max %.2f)\n",
@@ -657,8 +642,8 @@ int main(int argc, char **argv) {
   err[0] = '\0';
 out:
   if (err[0]) fprintf(stderr, ME ": %s\n", err);
-  for (int i = 0; i < n_parts; i++)
-    if (i < N_MODEL) cfs_participant_destroy(&parts[i]);
+  for (int i = 0; i < n_parts && i < n_model; i++)
+    cfs_participant_destroy(&parts[i]);
   if (f->fd >= 0) close(f->fd);
   if (f->events) fclose(f->events);
   cfs_scenario_free(&sc);

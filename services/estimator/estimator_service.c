@@ -82,6 +82,7 @@ static int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc,
   p->destroy = fw_estimator_destroy;
   fw_imu_params sensors;
   if (cfs_scenario_apply(sc, &fw_controller_param_table, &s->p, err, errlen) != 0 ||
+      cfs_scenario_apply(sc, &fw_mahony_param_table, &s->p.mahony, err, errlen) != 0 ||
       cfs_scenario_apply(sc, &fw_sensors_param_table, &sensors, err, errlen) != 0)
     return -1;
   s->gravity_ms2 = sensors.gravity_ms2;

@@ -2,6 +2,35 @@
 #include "cfs_units.h"
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+float fw_mahony_fast_invsqrt(float x) {
+  const float halfx = 0.5f * x;
+  float y = x;
+  int32_t i;
+  memcpy(&i, &y, sizeof i);
+  i = 0x5f3759df - (i >> 1);
+  memcpy(&y, &i, sizeof y);
+  return y * (1.5f - halfx * y * y);
+}
+
+/* v /= |v| (n components): exactly (divided by the square root, as before the option) or times
+ * the firmware's fast inverse square root. */
+static void normalise(const fw_mahony_params *p, double *v, int n) {
+  double sum_sq = 0.0;
+  for (int i = 0; i < n; i++)
+    sum_sq += v[i] * v[i];
+  if (p->fast_invsqrt) {
+    const double r = (double)fw_mahony_fast_invsqrt((float)sum_sq);
+    for (int i = 0; i < n; i++)
+      v[i] *= r;
+  } else {
+    const double norm = sqrt(sum_sq);
+    for (int i = 0; i < n; i++)
+      v[i] /= norm;
+  }
+}
 
 static void update_up_vector(fw_mahony_state *s) {
   const double w = s->q_wxyz[0], x = s->q_wxyz[1], y = s->q_wxyz[2], z = s->q_wxyz[3];
@@ -25,8 +54,9 @@ void fw_mahony_update(const fw_mahony_params *p, fw_mahony_state *s, const doubl
 
   const double ax = acc_g[0], ay = acc_g[1], az = acc_g[2];
   if (!(ax == 0.0 && ay == 0.0 && az == 0.0)) {
-    const double norm = sqrt(ax * ax + ay * ay + az * az);
-    const double nx = ax / norm, ny = ay / norm, nz = az / norm;
+    double a[3] = {ax, ay, az};
+    normalise(p, a, 3);
+    const double nx = a[0], ny = a[1], nz = a[2];
     /* half the estimated up direction in body */
     const double hx = qx * qz - qw * qy, hy = qw * qx + qy * qz, hz = qw * qw - 0.5 + qz * qz;
     const double ex = ny * hz - nz * hy, ey = nz * hx - nx * hz, ez = nx * hy - ny * hx;
@@ -53,11 +83,11 @@ void fw_mahony_update(const fw_mahony_params *p, fw_mahony_state *s, const doubl
   double x = qx + (qw * gx + qy * gz - qz * gy);
   double y = qy + (qw * gy - qx * gz + qz * gx);
   double z = qz + (qw * gz + qx * gy - qy * gx);
-  const double n = sqrt(w * w + x * x + y * y + z * z);
-  s->q_wxyz[0] = w / n;
-  s->q_wxyz[1] = x / n;
-  s->q_wxyz[2] = y / n;
-  s->q_wxyz[3] = z / n;
+  s->q_wxyz[0] = w;
+  s->q_wxyz[1] = x;
+  s->q_wxyz[2] = y;
+  s->q_wxyz[3] = z;
+  normalise(p, s->q_wxyz, 4);
   update_up_vector(s);
 }
 

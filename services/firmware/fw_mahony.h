@@ -7,16 +7,22 @@
  *               integral += two_ki e dt (zeroed when two_ki <= 0);  w += integral + two_kp e
  *   q += (dt/2) q (x) (0, w), from the old q;  q /= |q|
  * Euler output in deg: yaw = atan2 (ZYX yaw), LEGACY pitch = asin(g_x) (+ = nose up),
- * roll = atan2(g_y, g_z), with g = the up vector in body. Normalisation is exact here; the
- * firmware's fast inverse square root differs by about 1e-3 relative per call and is not
- * reproduced. */
+ * roll = atan2(g_y, g_z), with g = the up vector in body. Normalisation is exact by default; with
+ * fast_invsqrt it is the firmware's: sensfusion6's Mahony update (the firmware's only build of it)
+ * normalises a and q with the one-Newton-step "0x5f3759df" inverse square root in float, whose
+ * bias leaves |q| at about 0.9983 (up to 0.14 deg of pitch). Off by default so existing runs keep
+ * their logs. */
 #ifndef FW_MAHONY_H
 #define FW_MAHONY_H
 
 typedef struct {
-  double two_kp; /* 2 x proportional gain, 1/s per unit error */
-  double two_ki; /* 2 x integral gain, 1/s^2 per unit error; <= 0 disables the integral */
+  double two_kp;    /* 2 x proportional gain, 1/s per unit error */
+  double two_ki;    /* 2 x integral gain, 1/s^2 per unit error; <= 0 disables the integral */
+  int fast_invsqrt; /* 1: normalise with the firmware's fast inverse square root (float) */
 } fw_mahony_params;
+
+/* The firmware's invSqrt: the bit trick and one Newton step, in float. */
+float fw_mahony_fast_invsqrt(float x);
 
 typedef struct {
   double q_wxyz[4];        /* body to world, (1, 0, 0, 0) at start */

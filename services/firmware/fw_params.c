@@ -57,6 +57,14 @@ static const cfs_param_def controller_defs[] = {
 #undef CD
 TABLE(fw_controller_param_table, "fw_controller", controller_defs, fw_controller_params);
 
+/* ---- fw_mahony: options of the Mahony update (its gains are fw_controller's) -------------- */
+static const cfs_param_def mahony_defs[] = {
+    CFS_PARAM_I(fw_mahony_params, fast_invsqrt, "fw_mahony.fast_invsqrt", 0,
+                "1: normalise with the firmware's fast inverse square root, as the flashed "
+                "firmware does (|q| settles near 0.9983); 0: exactly (keeps existing logs)"),
+};
+TABLE(fw_mahony_param_table, "fw_mahony", mahony_defs, fw_mahony_params);
+
 /* ---- fw_sensors ------------------------------------------------------------------------- */
 #define SD(field, key, def, help) CFS_PARAM_D(fw_imu_params, field, key, def, help)
 static const cfs_param_def sensors_defs[] = {
@@ -101,7 +109,7 @@ static const cfs_param_def motor_defs[] = {
     MD(motor.thrust_c1, "fw_motor.thrust_c1", 0.065237935, "thrust fit linear term, N/V"),
     MD(motor.thrust_c2, "fw_motor.thrust_c2", -0.026792505, "thrust fit quadratic term, N/V^2"),
     MD(motor.thrust_c3, "fw_motor.thrust_c3", 0.006776789, "thrust fit cubic term, N/V^3"),
-    MD(motor.thrust_min_n, "fw_motor.thrust_min", 0.0128176,
+    MD(motor.thrust_min_n, "fw_motor.thrust_min", 0.012817578393224994,
        "battery compensation dead zone: commands below this thrust give 0, N per motor"),
     MD(motor.thrust_max_n, "fw_motor.thrust_max", 0.12,
        "thrust a 65535 command asks for, N per motor"),
@@ -211,6 +219,7 @@ TABLE(fw_trajectory_param_table, "fw_trajectory", trajectory_defs, fw_trajectory
 
 void fw_controller_params_default(fw_controller_params *p) {
   cfs_params_default(&fw_controller_param_table, p);
+  cfs_params_default(&fw_mahony_param_table, &p->mahony);
 }
 void fw_sensors_params_default(fw_imu_params *p) {
   cfs_params_default(&fw_sensors_param_table, p);

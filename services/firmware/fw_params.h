@@ -1,5 +1,6 @@
 /* fw_params: every constant of the cf2-firmware profile, in five scenario sections:
  *   fw_controller  stabilizer rates, Mahony gains, attitude and rate PIDs, mixer
+ *   fw_mahony      Mahony options (the firmware's fast inverse square root)
  *   fw_sensors     IMU noise, bias, quantisation and filters (fw_imu_params)
  *   fw_motor       the plant: motors, battery compensation, lag, ground effect, airframe
  *   fw_position    position and velocity PIDs (fw_position_params)
@@ -56,6 +57,7 @@ typedef struct {
 } fw_params;
 
 extern const cfs_param_table fw_controller_param_table;
+extern const cfs_param_table fw_mahony_param_table; /* fw_mahony.*: into fw_controller.mahony */
 extern const cfs_param_table fw_sensors_param_table;
 extern const cfs_param_table fw_motor_param_table;
 extern const cfs_param_table fw_position_param_table;

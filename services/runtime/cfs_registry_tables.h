@@ -14,6 +14,7 @@ extern const cfs_param_table estimator_param_table;
 extern const cfs_param_table trajectory_param_table;
 extern const cfs_param_table kooi_ode_param_table;
 extern const cfs_param_table fw_controller_param_table;
+extern const cfs_param_table fw_mahony_param_table;
 extern const cfs_param_table fw_sensors_param_table;
 extern const cfs_param_table fw_motor_param_table;
 extern const cfs_param_table fw_position_param_table;
@@ -25,7 +26,7 @@ static const cfs_param_table *const cfs_registry_all[] = {
     &sensors_param_table,       &estimator_param_table, &trajectory_param_table,
     &kooi_ode_param_table,      &cfs_test_param_table,  &fw_controller_param_table,
     &fw_sensors_param_table,    &fw_motor_param_table,  &fw_position_param_table,
-    &fw_trajectory_param_table, &crtp_param_table,
+    &fw_trajectory_param_table, &crtp_param_table,      &fw_mahony_param_table,
 };
 
 #endif

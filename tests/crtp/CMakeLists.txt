@@ -7,3 +7,8 @@ add_executable(test_crtp_radio test_crtp_radio.c)
 target_link_libraries(test_crtp_radio PRIVATE cfsim_crtp_session PkgConfig::CMOCKA)
 add_test(NAME crtp.test_crtp_radio COMMAND test_crtp_radio)
 set_tests_properties(crtp.test_crtp_radio PROPERTIES TIMEOUT 60 LABELS unit)
+# The Crazyflie side, port by port (services/crtp/crtp_device.c, crtp_planner.c).
+add_executable(test_crtp_device test_crtp_device.c)
+target_link_libraries(test_crtp_device PRIVATE cfsim_crtp_device PkgConfig::CMOCKA)
+add_test(NAME crtp.test_crtp_device COMMAND test_crtp_device)
+set_tests_properties(crtp.test_crtp_device PROPERTIES TIMEOUT 60 LABELS unit)

@@ -20,6 +20,35 @@ static void test_defaults(void **state) {
   const fw_mahony_params p = defaults();
   assert_near(p.two_kp, 0.8, 0);
   assert_near(p.two_ki, 0.002, 0);
+  assert_int_equal(p.fast_invsqrt, 0); /* off: existing runs keep their logs */
+}
+
+/* fw_mahony.fast_invsqrt: the firmware's normalisation. Its one Newton step gives 0.99831 for 1,
+ * so at rest |q| settles just below 1 (the flashed firmware's 0.9983); exact normalisation keeps
+ * |q| = 1. */
+static void test_fast_invsqrt(void **state) {
+  (void)state;
+  assert_near(fw_mahony_fast_invsqrt(1.0f), 0.998307, 1e-6);
+  assert_near(fw_mahony_fast_invsqrt(4.0f), 0.5 * 0.998307, 1e-6);
+  for (float x = 0.01f; x < 100.0f; x *= 1.7f) /* within the method's 0.18 % everywhere */
+    assert_near(fw_mahony_fast_invsqrt(x) * sqrtf(x), 1.0, 1.8e-3);
+  fw_mahony_params p = defaults();
+  const double gyro[3] = {1.0, -2.0, 0.5}, acc[3] = {0.0, 0.0, 1.0};
+  for (int fast = 0; fast <= 1; fast++) {
+    p.fast_invsqrt = fast;
+    fw_mahony_state s;
+    fw_mahony_reset(&s);
+    for (int k = 0; k < 2500; k++)
+      fw_mahony_update(&p, &s, gyro, acc, DT);
+    double n2 = 0;
+    for (int i = 0; i < 4; i++)
+      n2 += s.q_wxyz[i] * s.q_wxyz[i];
+    if (fast) {
+      assert_true(sqrt(n2) > 0.998 && sqrt(n2) < 0.9986);
+    } else {
+      assert_near(sqrt(n2), 1.0, 1e-12);
+    }
+  }
 }
 
 static void test_gyro_only_step_deg_to_rad(void **state) {
@@ -143,6 +172,7 @@ static void test_atan2_roll_and_zero_acc(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_defaults),
+      cmocka_unit_test(test_fast_invsqrt),
       cmocka_unit_test(test_gyro_only_step_deg_to_rad),
       cmocka_unit_test(test_accelerometer_feedback_step),
       cmocka_unit_test(test_tilt_time_constant),

@@ -36,13 +36,21 @@ static void test_compensation_matches_document(void **state) {
 static void test_dead_zone_and_low_battery(void **state) {
   (void)state;
   const fw_motor_params p = motor_defaults();
-  /* 7000 x 0.12 / 65535 = 0.01281758 N is just below THRUST_MIN 0.0128176 N */
-  assert_int_equal(fw_motor_compensate(&p, 6999, 4.0), 0);
-  assert_int_equal(fw_motor_compensate(&p, 7000, 4.0), 0);
-  const int32_t ratio = fw_motor_compensate(&p, 7001, 4.0);
-  assert_true(ratio > 0);
-  /* at the threshold the thrust jumps from 0 to about 0.0128 N */
-  assert_near(fw_motor_thrust_at_voltage(&p, ratio / 65535.0 * 4.0), 0.0128, 5e-5);
+  /* THRUST_MIN is exactly 7000 x THRUST_MAX / 65535 (platform_defaults_cf2.h): 6999 is in the
+   * dead zone, 7000 and up are not, at any battery voltage */
+  assert_true(p.thrust_min_n == 0.012817578393224994);
+  assert_true(p.thrust_min_n == 7000.0 / 65535.0 * 0.12);
+  const double volts[] = {3.0, 3.7, 3.9, 4.2};
+  for (size_t i = 0; i < sizeof volts / sizeof volts[0]; i++) {
+    const double v = volts[i];
+    assert_int_equal(fw_motor_compensate(&p, 6999, v), 0);
+    const int32_t at = fw_motor_compensate(&p, 7000, v), above = fw_motor_compensate(&p, 7001, v);
+    /* not 0: about 0.77 V of motor voltage, 12k (4.2 V) .. 17k (3.0 V) counts */
+    assert_true(at > 12000 && at < 17000);
+    assert_true(above >= at && above - at < 20);
+    /* and that ratio is the thrust asked for, 0.0128 N */
+    assert_near(fw_motor_thrust_at_voltage(&p, at / 65535.0 * v), 0.0128176, 5e-5);
+  }
   assert_int_equal(fw_motor_compensate(&p, -500, 4.0), 0);
   assert_int_equal(fw_motor_compensate(&p, 38840, 1.99), 0); /* filtered battery below 2 V */
 }

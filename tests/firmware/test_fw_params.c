@@ -6,16 +6,16 @@
 
 #include "fw_params.h"
 
-static const cfs_param_table *const tables[] = {&fw_controller_param_table, &fw_sensors_param_table,
-                                                &fw_motor_param_table, &fw_position_param_table,
-                                                &fw_trajectory_param_table};
-static const char *const sections[] = {"fw_controller", "fw_sensors", "fw_motor", "fw_position",
-                                       "fw_trajectory"};
+static const cfs_param_table *const tables[] = {
+    &fw_controller_param_table, &fw_sensors_param_table,    &fw_motor_param_table,
+    &fw_position_param_table,   &fw_trajectory_param_table, &fw_mahony_param_table};
+static const char *const sections[] = {"fw_controller", "fw_sensors",    "fw_motor",
+                                       "fw_position",   "fw_trajectory", "fw_mahony"};
 
 static void test_tables_well_formed(void **state) {
   (void)state;
   size_t total = 0;
-  for (size_t t = 0; t < 5; t++) {
+  for (size_t t = 0; t < sizeof tables / sizeof tables[0]; t++) {
     const cfs_param_table *tab = tables[t];
     assert_string_equal(tab->section, sections[t]);
     const size_t prefix = strlen(sections[t]);
