@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """cfsim bench: speed figures of this machine, measured in one run (README "Speed").
 
-  ./cfsim bench [--out FILE] [--quick]
+  ./cfsim bench [--out FILE] [--quick] [--vec-only]
 
 Measures the real-time factor (simulated seconds per wall second, stepping only) of
 paper/lemniscate distributed with window 1 and with the default window, fused in one process,
 the DDS floor (ddsperf ping-pong on the same loopback configuration) and how many one-way
 latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, and per
-service the peak RSS and the CPU time per simulated second. Writes JSON (default
+service the peak RSS and the CPU time per simulated second, and the vector environment's
+environment steps per second (cfsim.make_vec at 1, 64 and 1024 environments, both profiles;
+--vec-only measures only that). Writes JSON (default
 out/bench.json) and prints a table with the machine it ran on. Ratios between figures of one
 run are what to compare; absolute times drift on shared machines."""
 import argparse
@@ -94,6 +96,71 @@ def reset_times(src, work, resets=40):
             "max_ms": times[-1], "all_ms": times}
 
 
+def vec_env_speed(src, sizes=(1, 64, 1024), budget_s=2.0):
+    """Environment steps per second of the vector environment (cfsim.make_vec: every service in
+    this process, stepped in C, no DDS) at 100 Hz control, per profile, size and thread count:
+    the C step alone (constant actions, no reward) and the Gymnasium step (reward, termination,
+    autoreset in numpy). Each figure steps for about budget_s after all environments were reset
+    (the reset time per environment is given too). Measured, not asserted."""
+    sys.path.insert(0, os.path.join(src, "clients", "python"))
+    try:
+        import numpy as np
+        import cfsim
+        from cfsim import vector
+    except ImportError as e:
+        return {"error": "needs numpy (python3-numpy): %s" % e}
+    out = []
+    for profile in ("paper2022", "cf2firmware"):
+        for n in sizes:
+            for threads in (1, 2):
+                if n == 1 and threads == 2:
+                    continue
+                env = cfsim.make_vec("hover", num_envs=n, threads=threads, rate_hz=100,
+                                     sets=["profile=" + profile], start_noise_m=0.0)
+                t0 = time.perf_counter()
+                env.reset(seed=1)
+                reset_s = time.perf_counter() - t0
+                # hold a hover-ish constant command: the C step alone
+                core = env._b.core
+                act = np.tile([0.0, 0.0, 0.0, 44000.0], (n, 1))
+                steps, t0, c0 = 0, time.perf_counter(), time.process_time()
+                limit = core.episode_steps - 1
+                while steps < limit and time.perf_counter() - t0 < budget_s:
+                    core.step(act, None)
+                    steps += 1
+                core_rate = n * steps / (time.perf_counter() - t0)
+                # per CPU second of this process (all its threads): what a loaded machine hides
+                core_cpu_rate = n * steps / max(time.process_time() - c0, 1e-9)
+                # the Gymnasium step (autoreset keeps every environment flying)
+                env.reset(seed=2)
+                gsteps, t0 = 0, time.perf_counter()
+                while time.perf_counter() - t0 < budget_s:
+                    env.step(act)
+                    gsteps += 1
+                gym_rate = n * gsteps / (time.perf_counter() - t0)
+                env.close()
+                out.append({"profile": profile, "num_envs": n, "threads": threads,
+                            "control_hz": 100, "c_step_env_steps_per_s": core_rate,
+                            "gym_step_env_steps_per_s": gym_rate,
+                            "c_step_env_steps_per_cpu_s": core_cpu_rate,
+                            "reset_ms_per_env": 1e3 * reset_s / n,
+                            "sim_s_per_wall_s_per_env": core_rate / 100.0 / n})
+    return {"figures": out}
+
+
+def print_vec(v):
+    if "error" in v:
+        print("vector environment: " + v["error"])
+        return
+    print("vector environment (cfsim.make_vec, hover, 100 Hz control): environment steps/s")
+    print(f"  {'profile':12s} {'envs':>5s} {'threads':>7s} {'C step':>10s} {'/CPU s':>10s} "
+          f"{'gym step':>10s} {'reset ms/env':>12s}")
+    for f in v["figures"]:
+        print(f"  {f['profile']:12s} {f['num_envs']:5d} {f['threads']:7d} "
+              f"{f['c_step_env_steps_per_s']:10.0f} {f['c_step_env_steps_per_cpu_s']:10.0f} "
+              f"{f['gym_step_env_steps_per_s']:10.0f} {f['reset_ms_per_env']:12.2f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="out/bench.json")
@@ -101,10 +168,20 @@ def main():
                                                   "..", "..", "build", "bin"))
     ap.add_argument("--quick", action="store_true", help="skip swarm/64")
     ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median is kept)")
+    ap.add_argument("--vec-only", action="store_true",
+                    help="only the vector environment's figures (cfsim.make_vec)")
     a = ap.parse_args()
     src = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
     work = tempfile.mkdtemp(prefix="cfsim-bench.")
     result = {"machine": machine(), "load_average_start": os.getloadavg()[0], "runs": {}}
+    if a.vec_only:
+        result["vec_env"] = vec_env_speed(src)
+        os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+        with open(a.out, "w") as f:
+            json.dump(result, f, indent=2)
+        print_vec(result["vec_env"])
+        print(f"load average {os.getloadavg()[0]:.1f} at the end; written: {a.out}")
+        return
 
     def record(label, scenario, *args):
         # the median of a few runs: single runs on a shared machine scatter widely
@@ -144,6 +221,7 @@ def main():
     }
 
     result["episode_reset"] = reset_times(src, work)
+    result["vec_env"] = vec_env_speed(src)
 
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:
@@ -167,6 +245,7 @@ def main():
     er = result["episode_reset"]
     print(f"episode reset (policy/hover, all {er['participants']} participants, loopback): "
           f"median {er['median_ms']:.2f} ms, max {er['max_ms']:.2f} ms over {er['resets']} resets")
+    print_vec(result["vec_env"])
     print(f"written: {a.out}")
 
 

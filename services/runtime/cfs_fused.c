@@ -321,7 +321,6 @@ done:
 
 struct cfs_fused_sim {
   fused *f;
-  int64_t tick_step;
   int64_t tick; /* the cursor: the next task to run is order[next] at tick */
   int next;
 };
@@ -343,7 +342,6 @@ cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_
     cfs_fused_sim_destroy(s);
     return NULL;
   }
-  s->tick_step = tick_step(f);
   return s;
 }
 
@@ -359,6 +357,17 @@ int cfs_fused_sim_task(const cfs_fused_sim *s, const cfs_participant *p, int tas
   return -1;
 }
 
+/* The first tick after `tick` at which some task is due (the ticks between have nothing to do;
+ * without a log, no topic needs them either). */
+static int64_t next_due(const fused *f, int64_t tick) {
+  int64_t next = INT64_MAX;
+  for (int k = 0; k < f->n_tasks; k++) {
+    int64_t due = (tick / f->tasks[k].period + 1) * f->tasks[k].period;
+    if (due < next) next = due;
+  }
+  return next;
+}
+
 int cfs_fused_sim_advance(cfs_fused_sim *s, int stop_task, int64_t stop_tick, char *err,
                           size_t errlen) {
   fused *f = s->f;
@@ -371,7 +380,7 @@ int cfs_fused_sim_advance(cfs_fused_sim *s, int stop_task, int64_t stop_tick, ch
       if (step_task(f, ft, s->tick, err, errlen) != 0) return -1;
     }
     s->next = 0;
-    s->tick += s->tick_step;
+    s->tick = next_due(f, s->tick);
   }
   snprintf(err, errlen, "tick %lld is behind the run (at tick %lld)", (long long)stop_tick,
            (long long)s->tick);
