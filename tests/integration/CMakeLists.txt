@@ -82,6 +82,10 @@ cfsim_integration_test(client_episodes test_client.sh 180)
 cfsim_integration_test(vec_env_identical test_vec_env.sh 180)
 # Issue 21: the cfsim package's Gymnasium environments (vector, single, lockstep: the same).
 cfsim_integration_test(gym_env test_gym_env.sh 180)
+# Issue 21: a hover policy trained on the vector environment (numpy CEM, small budget), flown
+# from its file fused, in lockstep, on the ODE object and against cfsim-fakecf in real time.
+cfsim_integration_test(hover_policy test_hover_policy.sh 240)
+set_tests_properties(hover_policy PROPERTIES RUN_SERIAL TRUE)
 set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # joins 2.5 s into a paced run
 # Issue 10: the example policy search learns a hover and flies it on the ODE object and, over
 # CRTP, against cfsim-fakecf (a small search budget; real time for the Crazyflie flight).
