@@ -258,30 +258,30 @@ const char *crtp_device_param_name(int param, const char **group, uint8_t *type)
 }
 
 /* The firmware's TOC hash (logInit, paramLogicInit): chained CRC-32 over [previous CRC, type,
- * name] of every entry of its table, group start and end markers included. */
+ * name] of every entry of its table, the group markers included (a group starts with an entry
+ * named after it and ends with one named "stop_<group>", as LOG_GROUP_STOP/PARAM_GROUP_STOP). */
+static uint32_t crc_step(uint32_t crc, uint8_t type, const char *a, const char *b) {
+  uint8_t buf[5 + 2 * CRTP_NAME_LEN];
+  size_t len = 5;
+  memcpy(buf, &crc, 4);
+  buf[4] = type;
+  const size_t na = strlen(a), nb = strlen(b);
+  memcpy(buf + 5, a, na);
+  memcpy(buf + 5 + na, b, nb);
+  len += na + nb;
+  return crtp_crc32(0, buf, len);
+}
+
 static uint32_t toc_crc(const toc_entry *t, int n, uint8_t group_flag, uint8_t start_flag) {
   uint32_t crc = 0;
-  uint8_t buf[5 + CRTP_NAME_LEN];
-  for (int i = 0; i <= n; i++) {
-    const int new_group = i == n || i == 0 || strcmp(t[i].group, t[i - 1].group) != 0;
-    for (int marker = (i == 0 ? 1 : 0); new_group && marker < (i == n ? 1 : 2); marker++) {
-      /* marker 0 ends the previous group (no name), marker 1 starts this one */
-      const char *name = marker ? t[i].group : NULL;
-      size_t len = 5;
-      memcpy(buf, &crc, 4);
-      buf[4] = (uint8_t)(group_flag | (marker ? start_flag : 0));
-      if (name) {
-        memcpy(buf + 5, name, strlen(name));
-        len += strlen(name);
-      }
-      crc = crtp_crc32(0, buf, len);
+  for (int i = 0; i < n; i++) {
+    if (i == 0 || strcmp(t[i].group, t[i - 1].group) != 0) {
+      if (i > 0) crc = crc_step(crc, group_flag, "stop_", t[i - 1].group);
+      crc = crc_step(crc, (uint8_t)(group_flag | start_flag), t[i].group, "");
     }
-    if (i == n) break;
-    memcpy(buf, &crc, 4);
-    buf[4] = t[i].type;
-    memcpy(buf + 5, t[i].name, strlen(t[i].name));
-    crc = crtp_crc32(0, buf, 5 + strlen(t[i].name));
+    crc = crc_step(crc, t[i].type, t[i].name, "");
   }
+  if (n > 0) crc = crc_step(crc, group_flag, "stop_", t[n - 1].group);
   return crc;
 }
 
@@ -699,8 +699,10 @@ void crtp_device_send_logs(crtp_device *d, double now_s, uint32_t timestamp_ms) 
     if (b->started == 2) {
       b->started = 0;
     } else {
+      /* one sample per period, as the firmware's timer: a late caller catches up over its next
+       * calls, unless it fell more than 10 periods behind (then it starts afresh) */
       b->next_due_s += b->period_s;
-      if (b->next_due_s <= now_s) b->next_due_s = now_s + b->period_s; /* no burst */
+      if (b->next_due_s < now_s - 10.0 * b->period_s) b->next_due_s = now_s + b->period_s;
     }
     uint8_t p[CRTP_MAX_PAYLOAD] = {(uint8_t)b->id, (uint8_t)timestamp_ms,
                                    (uint8_t)(timestamp_ms >> 8), (uint8_t)(timestamp_ms >> 16)};

@@ -12,3 +12,13 @@ add_executable(test_crtp_device test_crtp_device.c)
 target_link_libraries(test_crtp_device PRIVATE cfsim_crtp_device PkgConfig::CMOCKA)
 add_test(NAME crtp.test_crtp_device COMMAND test_crtp_device)
 set_tests_properties(crtp.test_crtp_device PROPERTIES TIMEOUT 60 LABELS unit)
+
+# Golden traces of real cflib conversations (tests/crtp/traces/README.md), replayed against
+# cfsim-fakecf in real time: byte-for-byte replies, log data by value.
+foreach(trace connect_log_param commander high_level trajectory)
+  add_test(NAME crtp.replay_${trace}
+           COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/traces/${trace}.trace
+                   --fakecf $<TARGET_FILE:cfsim-fakecf>)
+  set_tests_properties(crtp.replay_${trace} PROPERTIES TIMEOUT 120 LABELS integration)
+endforeach()
