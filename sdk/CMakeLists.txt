@@ -82,3 +82,29 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/services/scenarios/ DESTINATION ${CFSIM_IN
   FILES_MATCHING PATTERN "*.yaml")
 install(FILES ${CMAKE_SOURCE_DIR}/qos/loopback.xml.in ${CMAKE_SOURCE_DIR}/qos/lan.xml.in
   DESTINATION ${CFSIM_INSTALL_DATADIR}/qos)
+
+# Policies from Python or C (issue 21): libcfsim-client and its headers, the cfsim Python
+# package where Debian's python3 finds it with PYTHONPATH=PREFIX/lib/python3/dist-packages,
+# the IDL for other DDS programs, the programs an object: crazyflie run needs, the example.
+#   lib/libcfsim-client.so, include/cfsim/cfsim_client.h, cfsim_vec.h
+#   lib/python3/dist-packages/cfsim/   (with _install.py: where the library and programs are)
+#   share/cfsim/idl/cfsim.idl, share/cfsim/examples/hover_policy.py
+if(TARGET cfsim-client)
+  install(TARGETS cfsim-client LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${CMAKE_SOURCE_DIR}/clients/client/cfsim_client.h
+    ${CMAKE_SOURCE_DIR}/clients/client/cfsim_vec.h DESTINATION ${CFSIM_INSTALL_INCLUDEDIR})
+  set(CFSIM_PY_DIR lib/python3/dist-packages)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/clients/python/cfsim DESTINATION ${CFSIM_PY_DIR}
+    FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+  configure_file(${CMAKE_SOURCE_DIR}/clients/python/_install.py.in
+    ${CMAKE_CURRENT_BINARY_DIR}/_install.py @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_install.py DESTINATION ${CFSIM_PY_DIR}/cfsim)
+  install(FILES ${CMAKE_SOURCE_DIR}/clients/python/examples/hover_policy.py
+    DESTINATION ${CFSIM_INSTALL_DATADIR}/examples)
+endif()
+install(FILES ${CMAKE_SOURCE_DIR}/idl/cfsim.idl DESTINATION ${CFSIM_INSTALL_DATADIR}/idl)
+foreach(prog cfsim-crtp cfsim-fakecf)
+  if(TARGET ${prog})
+    install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()

@@ -68,12 +68,13 @@ start() {
 # track_pid_file FILE: the processes FILE lists ("name pid" lines) are stopped by the cleanup.
 track_pid_file() { PID_FILES+=("$1"); }
 
-# A python3 that imports numpy: the one on PATH, else Debian's (python3-numpy).
+# A python3 that imports numpy: the one on PATH, else Debian's (python3-numpy). The real
+# executable, not a shim that may pick another interpreter in another directory.
 python_with_numpy() {
   local p
   for p in python3 /usr/bin/python3; do
     if command -v "$p" >/dev/null && "$p" -c "import numpy" 2>/dev/null; then
-      command -v "$p"
+      "$p" -c "import sys; print(sys.executable)"
       return 0
     fi
   done

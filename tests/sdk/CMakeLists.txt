@@ -12,4 +12,6 @@ if(COMMAND cfsim_integration_test)
   cfsim_integration_test(sdk_install_example test_sdk_install.sh 600)
   cfsim_integration_test(sdk_check_golden test_check.sh 180)
   cfsim_integration_test(sdk_registration_checks test_registration.sh 90)
+  # issue 21: libcfsim-client and the cfsim Python package from an install
+  cfsim_integration_test(python_install test_python_install.sh 240)
 endif()

@@ -17,6 +17,7 @@ raise CfsimError with the library's message; a NaN action is refused before anyt
 """
 
 import ctypes
+import ctypes.util
 import os
 
 OBS_SIZE = 16
@@ -61,13 +62,17 @@ class CfsimError(RuntimeError):
 
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
-# installed: PREFIX/lib/python3/dist-packages/cfsim -> PREFIX/lib; source tree: clients/python/cfsim
-_INSTALLED_LIB_DIR = os.path.normpath(os.path.join(_HERE, "..", "..", ".."))
-_SOURCE_ROOT = os.path.normpath(os.path.join(_HERE, "..", "..", ".."))
+try:  # written by cmake --install: the prefix's layout
+    from . import _install
+    _PREFIX = os.path.normpath(os.path.join(_HERE, "..", *[".."] * len(
+        _install.PY_DIR.split("/"))))
+except ImportError:  # the source tree: clients/python/cfsim
+    _install = None
+    _SOURCE_ROOT = os.path.normpath(os.path.join(_HERE, "..", "..", ".."))
 
 
 def _installed():
-    return os.path.isfile(os.path.join(_INSTALLED_LIB_DIR, "libcfsim-client.so"))
+    return _install is not None
 
 
 def _find_library():
@@ -75,8 +80,12 @@ def _find_library():
     if env:
         return env
     if _installed():
-        return os.path.join(_INSTALLED_LIB_DIR, "libcfsim-client.so")
-    return os.path.join(_SOURCE_ROOT, "build", "lib", "libcfsim-client.so")
+        return os.path.join(_PREFIX, _install.LIB_DIR, "libcfsim-client.so")
+    built = os.path.join(_SOURCE_ROOT, "build", "lib", "libcfsim-client.so")
+    if os.path.exists(built):
+        return built
+    # e.g. pip-installed package beside a system-wide library
+    return ctypes.util.find_library("cfsim-client") or built
 
 
 def default_bin_dir():
@@ -84,15 +93,14 @@ def default_bin_dir():
     if os.environ.get("CFSIM_BIN"):
         return os.environ["CFSIM_BIN"]
     if _installed():
-        return os.path.join(os.path.dirname(_INSTALLED_LIB_DIR), "bin")
+        return os.path.join(_PREFIX, _install.BIN_DIR)
     return os.path.join(_SOURCE_ROOT, "build", "bin")
 
 
 def _use_installed_scenarios():
     # the in-process vector environment reads the built-in scenarios from here
     if _installed() and not os.environ.get("CFSIM_SCENARIO_DIR"):
-        os.environ["CFSIM_SCENARIO_DIR"] = os.path.join(
-            os.path.dirname(_INSTALLED_LIB_DIR), "share", "cfsim", "scenarios")
+        os.environ["CFSIM_SCENARIO_DIR"] = os.path.join(_PREFIX, _install.DATA_DIR, "scenarios")
 
 
 _lib = None
