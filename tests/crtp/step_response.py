@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""A 10 deg roll step through CRTP into cfsim-fakecf (cf2firmware), against the same model closed
+in one process (fw_step_reference: the chain the lockstep firmware run steps).
+
+    step_response.py --fakecf BIN --reference BIN
+
+Twice: as a legacy RPYT setpoint (thrust 38000) and as a generic z-distance setpoint (z held at
+0.5 m), each streamed at 100 Hz, 0.5 s level then 1 s at roll 10 deg. stabilizer.roll is logged
+every 10 ms; its rise time (10 % to 90 % of the step) and overshoot must be the reference's
+within 40 ms + 25 % and 1.5 deg + 25 %: the real-time run adds the link's and the log period's
+10 ms quantisation, not a different attitude loop. A fakecf that does not follow (the old 6x slow
+pacing gave a 0.7 s rise) or flies other gains is far outside.
+"""
+import argparse
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import time
+
+STEP_DEG = 10.0
+THRUST = 38000
+
+
+def crtp(port, ch, payload):
+    return bytes([(port << 4) | 0x0C | ch]) + payload
+
+
+def rise_and_overshoot(samples):
+    """samples: [(t since the step, roll)] -> (rise s, overshoot deg) or None."""
+    t10 = next((t for t, r in samples if r >= 0.1 * STEP_DEG), None)
+    t90 = next((t for t, r in samples if r >= 0.9 * STEP_DEG), None)
+    if t10 is None or t90 is None:
+        return None
+    return t90 - t10, max(r for _, r in samples) - STEP_DEG
+
+
+def reference(binary, mode):
+    out = subprocess.run([binary, mode], capture_output=True, text=True, timeout=60, check=True)
+    return [tuple(map(float, line.split())) for line in out.stdout.split('\n') if line.strip()]
+
+
+def fly(fakecf, mode):
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    probe.bind(('127.0.0.1', 0))
+    port = probe.getsockname()[1]
+    probe.close()
+    proc = subprocess.Popen([fakecf, '--listen', 'udp://127.0.0.1:%d' % port, '--linger-s', '0.2'],
+                            stderr=subprocess.PIPE, text=True)
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    samples = []
+    try:
+        deadline = time.monotonic() + 20
+        while 'listening on' not in proc.stderr.readline():
+            if time.monotonic() > deadline or proc.poll() is not None:
+                raise RuntimeError('cfsim-fakecf did not start')
+        time.sleep(0.5)
+        sock.connect(('127.0.0.1', port))
+        sock.settimeout(0.002)
+        roll_id = None
+        sock.send(crtp(5, 0, bytes([2, 0, 0])))  # log TOC item 0: stabilizer.roll
+        t_end = time.monotonic() + 5
+        while roll_id is None and time.monotonic() < t_end:
+            try:
+                b = sock.recv(64)
+            except socket.timeout:
+                continue
+            if b[0] >> 4 == 5 and b[0] & 3 == 0 and b[1] == 2 and b[5:].startswith(b'stabilizer\0roll\0'):
+                roll_id = b[2] | (b[3] << 8)
+        if roll_id is None:
+            raise RuntimeError('no stabilizer.roll in the log TOC')
+        sock.send(crtp(5, 1, bytes([6, 1, 7, roll_id & 0xFF, roll_id >> 8])))
+        sock.send(crtp(5, 1, bytes([3, 1, 1])))  # 10 ms
+
+        def setpoint(roll):
+            if mode == 'legacy':
+                return crtp(3, 0, struct.pack('<fffH', roll, 0.0, 0.0, THRUST))
+            return crtp(7, 0, bytes([9]) + struct.pack('<ffff', roll, 0.0, 0.0, 0.5))
+
+        if mode == 'legacy':
+            sock.send(crtp(3, 0, struct.pack('<fffH', 0, 0, 0, 0)))  # unlock
+        t0 = time.monotonic()
+        step_wall = t0 + 0.5
+        next_send = t0
+        arrivals = []
+        while time.monotonic() < t0 + 1.5:
+            now = time.monotonic()
+            if now >= next_send:
+                sock.send(setpoint(STEP_DEG if now >= step_wall else 0.0))
+                next_send += 0.01
+            try:
+                b = sock.recv(64)
+            except socket.timeout:
+                continue
+            if b[0] >> 4 == 5 and b[0] & 3 == 2 and b[1] == 1 and len(b) >= 9:
+                ts = (b[2] | (b[3] << 8) | (b[4] << 16)) / 1000.0
+                arrivals.append((time.monotonic(), ts, struct.unpack_from('<f', b, 5)[0]))
+        sock.send(crtp(7, 0, bytes([0])))
+        # the device's clock against ours: the earliest arrival is the least delayed sample
+        offset = min(wall - ts for wall, ts, _ in arrivals)
+        samples = [(ts + offset - step_wall, r) for _, ts, r in arrivals if ts + offset >= step_wall]
+    finally:
+        sock.close()
+        if proc.poll() is None:
+            try:
+                proc.wait(3)
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGTERM)
+                proc.wait(5)
+    return samples
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--fakecf', required=True)
+    ap.add_argument('--reference', required=True)
+    a = ap.parse_args()
+    bad = []
+    for mode in ('legacy', 'zdistance'):
+        ref = rise_and_overshoot(reference(a.reference, mode))
+        got = rise_and_overshoot(fly(a.fakecf, mode))
+        if ref is None:
+            bad.append('%s: the reference never reached 90 %% of the step' % mode)
+            continue
+        print('%-9s reference: rise %.3f s, overshoot %+.2f deg' % (mode, ref[0], ref[1]))
+        if got is None:
+            bad.append('%s: the fakecf never reached 90 %% of the step' % mode)
+            continue
+        print('%-9s fakecf:    rise %.3f s, overshoot %+.2f deg' % (mode, got[0], got[1]))
+        if abs(got[0] - ref[0]) > 0.04 + 0.25 * ref[0]:
+            bad.append('%s: rise %.3f s, the model gives %.3f s' % (mode, got[0], ref[0]))
+        if abs(got[1] - ref[1]) > 1.5 + 0.25 * abs(ref[1]):
+            bad.append('%s: overshoot %.2f deg, the model gives %.2f' % (mode, got[1], ref[1]))
+    if bad:
+        print('FAIL: ' + '; '.join(bad))
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
