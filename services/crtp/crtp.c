@@ -51,32 +51,19 @@ uint32_t crtp_crc32(uint32_t crc, const void *data, size_t len) {
   return ~crc;
 }
 
-/* ---- little-endian fields ---------------------------------------------------------------- */
+/* ---- little-endian floats ----------------------------------------------------------------- */
 
-static uint16_t get_u16(const uint8_t *b) {
-  return (uint16_t)(b[0] | (b[1] << 8));
-}
-static uint32_t get_u32(const uint8_t *b) {
-  return (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) | ((uint32_t)b[3] << 24);
-}
-static void put_u16(uint8_t *b, uint16_t v) {
-  b[0] = (uint8_t)v;
-  b[1] = (uint8_t)(v >> 8);
-}
-static void put_u32(uint8_t *b, uint32_t v) {
-  for (int i = 0; i < 4; i++)
-    b[i] = (uint8_t)(v >> (8 * i));
-}
-static float get_f32(const uint8_t *b) {
-  uint32_t u = get_u32(b);
+float crtp_get_f32(const uint8_t *b) {
+  uint32_t u = crtp_get_u32(b);
   float f;
   memcpy(&f, &u, sizeof f);
   return f;
 }
-static void put_f32(uint8_t *b, float f) {
+
+void crtp_put_f32(uint8_t *b, float f) {
   uint32_t u;
   memcpy(&u, &f, sizeof u);
-  put_u32(b, u);
+  crtp_put_u32(b, u);
 }
 
 /* ---- log and param values ---------------------------------------------------------------- */
@@ -140,22 +127,22 @@ int crtp_log_value_decode(uint8_t type, const uint8_t *b, size_t avail, double *
     *out = (int8_t)b[0];
     break;
   case CRTP_LOG_UINT16:
-    *out = get_u16(b);
+    *out = crtp_get_u16(b);
     break;
   case CRTP_LOG_INT16:
-    *out = (int16_t)get_u16(b);
+    *out = (int16_t)crtp_get_u16(b);
     break;
   case CRTP_LOG_FP16:
-    *out = crtp_fp16_to_double(get_u16(b));
+    *out = crtp_fp16_to_double(crtp_get_u16(b));
     break;
   case CRTP_LOG_UINT32:
-    *out = get_u32(b);
+    *out = crtp_get_u32(b);
     break;
   case CRTP_LOG_INT32:
-    *out = (int32_t)get_u32(b);
+    *out = (int32_t)crtp_get_u32(b);
     break;
   default:
-    *out = get_f32(b);
+    *out = crtp_get_f32(b);
   }
   return (int)n;
 }
@@ -176,22 +163,22 @@ int crtp_log_value_encode(uint8_t type, double v, uint8_t *b, size_t cap) {
     b[0] = (uint8_t)(int8_t)lrint(saturate(v, -128, 127));
     break;
   case CRTP_LOG_UINT16:
-    put_u16(b, (uint16_t)lrint(saturate(v, 0, 65535)));
+    crtp_put_u16(b, (uint16_t)lrint(saturate(v, 0, 65535)));
     break;
   case CRTP_LOG_INT16:
-    put_u16(b, (uint16_t)(int16_t)lrint(saturate(v, -32768, 32767)));
+    crtp_put_u16(b, (uint16_t)(int16_t)lrint(saturate(v, -32768, 32767)));
     break;
   case CRTP_LOG_FP16:
-    put_u16(b, crtp_double_to_fp16(v));
+    crtp_put_u16(b, crtp_double_to_fp16(v));
     break;
   case CRTP_LOG_UINT32:
-    put_u32(b, (uint32_t)llrint(saturate(v, 0, 4294967295.0)));
+    crtp_put_u32(b, (uint32_t)llrint(saturate(v, 0, 4294967295.0)));
     break;
   case CRTP_LOG_INT32:
-    put_u32(b, (uint32_t)(int32_t)llrint(saturate(v, -2147483648.0, 2147483647.0)));
+    crtp_put_u32(b, (uint32_t)(int32_t)llrint(saturate(v, -2147483648.0, 2147483647.0)));
     break;
   default:
-    put_f32(b, (float)v);
+    crtp_put_f32(b, (float)v);
   }
   return (int)n;
 }
@@ -221,7 +208,7 @@ size_t crtp_param_type_size(uint8_t type) {
 int crtp_param_value_decode(uint8_t type, const uint8_t *b, size_t avail, double *out) {
   size_t n = crtp_param_type_size(type);
   if (n == 0 || avail < n) return -1;
-  uint64_t u64 = (uint64_t)get_u32(b) | (n == 8 ? (uint64_t)get_u32(b + 4) << 32 : 0);
+  uint64_t u64 = (uint64_t)crtp_get_u32(b) | (n == 8 ? (uint64_t)crtp_get_u32(b + 4) << 32 : 0);
   switch (type & CRTP_PARAM_TYPE_MASK) {
   case CRTP_PARAM_INT8:
     *out = (int8_t)b[0];
@@ -230,22 +217,22 @@ int crtp_param_value_decode(uint8_t type, const uint8_t *b, size_t avail, double
     *out = b[0];
     break;
   case CRTP_PARAM_INT16:
-    *out = (int16_t)get_u16(b);
+    *out = (int16_t)crtp_get_u16(b);
     break;
   case CRTP_PARAM_UINT16:
-    *out = get_u16(b);
+    *out = crtp_get_u16(b);
     break;
   case CRTP_PARAM_FP16:
-    *out = crtp_fp16_to_double(get_u16(b));
+    *out = crtp_fp16_to_double(crtp_get_u16(b));
     break;
   case CRTP_PARAM_INT32:
-    *out = (int32_t)get_u32(b);
+    *out = (int32_t)crtp_get_u32(b);
     break;
   case CRTP_PARAM_UINT32:
-    *out = get_u32(b);
+    *out = crtp_get_u32(b);
     break;
   case CRTP_PARAM_FLOAT:
-    *out = get_f32(b);
+    *out = crtp_get_f32(b);
     break;
   case CRTP_PARAM_INT64:
     *out = (double)(int64_t)u64;
@@ -268,8 +255,8 @@ int crtp_toc_info_parse(const crtp_packet *p, int is_log, crtp_toc_info *out) {
   memset(out, 0, sizeof *out);
   size_t need = is_log ? 9 : 7;
   if (p->channel != CRTP_CH_TOC || p->len < need || p->data[0] != CRTP_TOC_GET_INFO_V2) return -1;
-  out->count = get_u16(p->data + 1);
-  out->crc = get_u32(p->data + 3);
+  out->count = crtp_get_u16(p->data + 1);
+  out->crc = crtp_get_u32(p->data + 3);
   if (is_log) {
     out->max_blocks = p->data[7];
     out->max_ops = p->data[8];
@@ -293,7 +280,7 @@ static int take_string(const uint8_t *data, size_t len, size_t *at, char *out, s
 int crtp_toc_item_parse(const crtp_packet *p, crtp_toc_item *out) {
   memset(out, 0, sizeof *out);
   if (p->channel != CRTP_CH_TOC || p->len < 4 || p->data[0] != CRTP_TOC_GET_ITEM_V2) return -1;
-  out->id = get_u16(p->data + 1);
+  out->id = crtp_get_u16(p->data + 1);
   out->type = p->data[3];
   size_t at = 4;
   if (take_string(p->data, p->len, &at, out->group, sizeof out->group) != 0 ||
@@ -306,8 +293,8 @@ int crtp_toc_item_parse(const crtp_packet *p, crtp_toc_item *out) {
 
 void crtp_toc_info_reply(crtp_packet *p, uint8_t port, const crtp_toc_info *info, int is_log) {
   uint8_t b[9] = {CRTP_TOC_GET_INFO_V2};
-  put_u16(b + 1, info->count);
-  put_u32(b + 3, info->crc);
+  crtp_put_u16(b + 1, info->count);
+  crtp_put_u32(b + 3, info->crc);
   b[7] = info->max_blocks;
   b[8] = info->max_ops;
   crtp_packet_init(p, port, CRTP_CH_TOC, b, is_log ? 9 : 7);
@@ -317,7 +304,7 @@ int crtp_toc_item_reply(crtp_packet *p, uint8_t port, const crtp_toc_item *item)
   size_t g = strlen(item->group), n = strlen(item->name);
   if (4 + g + 1 + n + 1 > CRTP_MAX_PAYLOAD) return -1;
   uint8_t b[CRTP_MAX_PAYLOAD] = {CRTP_TOC_GET_ITEM_V2};
-  put_u16(b + 1, item->id);
+  crtp_put_u16(b + 1, item->id);
   b[3] = item->type;
   memcpy(b + 4, item->group, g + 1);
   memcpy(b + 5 + g, item->name, n + 1);
@@ -332,7 +319,7 @@ void crtp_toc_info_request(crtp_packet *p, uint8_t port) {
 
 void crtp_toc_item_request(crtp_packet *p, uint8_t port, uint16_t id) {
   uint8_t b[3] = {CRTP_TOC_GET_ITEM_V2};
-  put_u16(b + 1, id);
+  crtp_put_u16(b + 1, id);
   crtp_packet_init(p, port, CRTP_CH_TOC, b, 3);
 }
 
@@ -343,7 +330,7 @@ int crtp_log_create_request(crtp_packet *p, uint8_t block, const crtp_log_entry 
   uint8_t b[CRTP_MAX_PAYLOAD] = {CRTP_LOG_CREATE_BLOCK_V2, block};
   for (int i = 0; i < n; i++) {
     b[2 + 3 * i] = e[i].type;
-    put_u16(b + 3 + 3 * i, e[i].id);
+    crtp_put_u16(b + 3 + 3 * i, e[i].id);
   }
   crtp_packet_init(p, CRTP_PORT_LOG, CRTP_CH_LOG_CONTROL, b, 2 + 3 * (size_t)n);
   return 0;
@@ -394,14 +381,14 @@ int crtp_log_block_decode(const crtp_log_data *d, const uint8_t *types, int n, d
 
 void crtp_param_read_request(crtp_packet *p, uint16_t id) {
   uint8_t b[2];
-  put_u16(b, id);
+  crtp_put_u16(b, id);
   crtp_packet_init(p, CRTP_PORT_PARAM, CRTP_CH_PARAM_READ, b, 2);
 }
 
 int crtp_param_read_parse(const crtp_packet *p, crtp_param_value *out) {
   memset(out, 0, sizeof *out);
   if (p->port != CRTP_PORT_PARAM || p->channel != CRTP_CH_PARAM_READ || p->len < 3) return -1;
-  out->id = get_u16(p->data);
+  out->id = crtp_get_u16(p->data);
   out->status = p->data[2];
   out->value = p->data + 3;
   out->value_len = p->len - 3u;
@@ -412,20 +399,20 @@ int crtp_param_read_parse(const crtp_packet *p, crtp_param_value *out) {
 
 void crtp_rpyt_encode(crtp_packet *p, const crtp_rpyt *sp) {
   uint8_t b[14];
-  put_f32(b, sp->roll_deg);
-  put_f32(b + 4, sp->pitch_deg);
-  put_f32(b + 8, sp->yaw);
-  put_u16(b + 12, sp->thrust);
+  crtp_put_f32(b, sp->roll_deg);
+  crtp_put_f32(b + 4, sp->pitch_deg);
+  crtp_put_f32(b + 8, sp->yaw);
+  crtp_put_u16(b + 12, sp->thrust);
   crtp_packet_init(p, CRTP_PORT_SETPOINT, 0, b, sizeof b);
 }
 
 int crtp_rpyt_decode(const crtp_packet *p, crtp_rpyt *out) {
   memset(out, 0, sizeof *out);
   if (p->port != CRTP_PORT_SETPOINT || p->channel != 0 || p->len != 14) return -1;
-  out->roll_deg = get_f32(p->data);
-  out->pitch_deg = get_f32(p->data + 4);
-  out->yaw = get_f32(p->data + 8);
-  out->thrust = get_u16(p->data + 12);
+  out->roll_deg = crtp_get_f32(p->data);
+  out->pitch_deg = crtp_get_f32(p->data + 4);
+  out->yaw = crtp_get_f32(p->data + 8);
+  out->thrust = crtp_get_u16(p->data + 12);
   return 0;
 }
 

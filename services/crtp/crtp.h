@@ -16,11 +16,33 @@ enum {
   CRTP_PORT_CONSOLE = 0,
   CRTP_PORT_PARAM = 2,
   CRTP_PORT_SETPOINT = 3, /* legacy roll/pitch/yaw/thrust, channel 0 */
+  CRTP_PORT_MEM = 4,
   CRTP_PORT_LOG = 5,
+  CRTP_PORT_LOCALIZATION = 6,
   CRTP_PORT_SETPOINT_GENERIC = 7,
+  CRTP_PORT_SETPOINT_HL = 8,
+  CRTP_PORT_SUPERVISOR = 9,
   CRTP_PORT_PLATFORM = 13,
   CRTP_PORT_LINK = 15
 };
+
+/* Little-endian fields of a payload (the wire's order whatever the host's). */
+static inline uint16_t crtp_get_u16(const uint8_t *b) {
+  return (uint16_t)(b[0] | (b[1] << 8));
+}
+static inline uint32_t crtp_get_u32(const uint8_t *b) {
+  return (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) | ((uint32_t)b[3] << 24);
+}
+static inline void crtp_put_u16(uint8_t *b, uint16_t v) {
+  b[0] = (uint8_t)v;
+  b[1] = (uint8_t)(v >> 8);
+}
+static inline void crtp_put_u32(uint8_t *b, uint32_t v) {
+  for (int i = 0; i < 4; i++)
+    b[i] = (uint8_t)(v >> (8 * i));
+}
+float crtp_get_f32(const uint8_t *b);
+void crtp_put_f32(uint8_t *b, float f);
 
 /* channels of the log and param ports */
 enum { CRTP_CH_TOC = 0, CRTP_CH_LOG_CONTROL = 1, CRTP_CH_LOG_DATA = 2 };

@@ -285,34 +285,6 @@ static uint32_t toc_crc(const toc_entry *t, int n, uint8_t group_flag, uint8_t s
   return crc;
 }
 
-/* ---- little-endian helpers ------------------------------------------------------------------- */
-
-static uint16_t get_u16(const uint8_t *b) {
-  return (uint16_t)(b[0] | (b[1] << 8));
-}
-static uint32_t get_u32(const uint8_t *b) {
-  return (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) | ((uint32_t)b[3] << 24);
-}
-static float get_f32(const uint8_t *b) {
-  uint32_t u = get_u32(b);
-  float f;
-  memcpy(&f, &u, sizeof f);
-  return f;
-}
-static void put_u16(uint8_t *b, uint16_t v) {
-  b[0] = (uint8_t)v;
-  b[1] = (uint8_t)(v >> 8);
-}
-static void put_u32(uint8_t *b, uint32_t v) {
-  for (int i = 0; i < 4; i++)
-    b[i] = (uint8_t)(v >> (8 * i));
-}
-static void put_f32(uint8_t *b, float f) {
-  uint32_t u;
-  memcpy(&u, &f, sizeof u);
-  put_u32(b, u);
-}
-
 /* ---- init, send ------------------------------------------------------------------------------ */
 
 void crtp_device_init(crtp_device *d, crtp_device_send_fn send, void *ctx) {
@@ -414,7 +386,7 @@ static void on_platform(crtp_device *d, const crtp_packet *q) {
   const char *text = NULL;
   switch (b[0]) {
   case 0: /* protocol version, an int */
-    put_u32(b + 1, PROTOCOL_VERSION);
+    crtp_put_u32(b + 1, PROTOCOL_VERSION);
     send(d, CRTP_PORT_PLATFORM, 1, b, 5);
     return;
   case 1:
@@ -445,7 +417,7 @@ static void on_mem(crtp_device *d, const crtp_packet *q) {
       send(d, CRTP_PORT_MEM, 0, b, 2);
     } else if (b[0] == MEM_CMD_GET_INFO && b[1] == 0) {
       b[2] = MEM_TYPE_TRAJ;
-      put_u32(b + 3, CRTP_TRAJ_MEMORY);
+      crtp_put_u32(b + 3, CRTP_TRAJ_MEMORY);
       memset(b + 7, 0, MEM_SERIAL_LEN);
       send(d, CRTP_PORT_MEM, 0, b, 7 + MEM_SERIAL_LEN);
     } else {
@@ -453,7 +425,7 @@ static void on_mem(crtp_device *d, const crtp_packet *q) {
     }
     return;
   case 1: { /* read [id, addr u32, len] -> [id, addr, status, data] */
-    const uint32_t addr = get_u32(b + 1);
+    const uint32_t addr = crtp_get_u32(b + 1);
     const uint8_t len = b[5];
     if (b[0] != 0) {
       d->n.malformed++;
@@ -470,7 +442,7 @@ static void on_mem(crtp_device *d, const crtp_packet *q) {
       d->n.malformed++;
       return;
     }
-    const uint32_t addr = get_u32(b + 1);
+    const uint32_t addr = crtp_get_u32(b + 1);
     const uint8_t len = (uint8_t)(q->len - 5);
     const int ok = (uint64_t)addr + len <= CRTP_TRAJ_MEMORY;
     if (ok) memcpy(d->traj_memory + addr, b + 5, len);
@@ -492,13 +464,13 @@ static void on_toc(crtp_device *d, const crtp_packet *q, int is_log) {
   const uint8_t port = is_log ? CRTP_PORT_LOG : CRTP_PORT_PARAM;
   const int count = is_log ? CDV_N_VARS : CDP_N_PARAMS;
   if (b[0] == CRTP_TOC_GET_INFO_V2) {
-    put_u16(b + 1, (uint16_t)count);
-    put_u32(b + 3, is_log ? d->log_crc : d->param_crc);
+    crtp_put_u16(b + 1, (uint16_t)count);
+    crtp_put_u32(b + 3, is_log ? d->log_crc : d->param_crc);
     b[7] = CRTP_DEVICE_BLOCKS;
     b[8] = CRTP_DEVICE_OPS;
     send(d, port, CRTP_CH_TOC, b, is_log ? 9 : 7);
   } else if (b[0] == CRTP_TOC_GET_ITEM_V2) {
-    const uint16_t id = get_u16(b + 1);
+    const uint16_t id = crtp_get_u16(b + 1);
     if (id >= count) { /* out of range: the command alone */
       send(d, port, CRTP_CH_TOC, b, 1);
       return;
@@ -543,7 +515,7 @@ static int append_block(crtp_device *d, int id, const uint8_t *e, int n) {
   if (!b) return ENOENT;
   for (int i = 0; i < n; i++, e += 3) {
     const uint8_t fetch = e[0] & 0x0F;
-    const uint16_t var = get_u16(e + 1);
+    const uint16_t var = crtp_get_u16(e + 1);
     if (block_bytes(b) + crtp_log_type_size(fetch) > LOG_MAX_LEN) return E2BIG;
     if (d->ops_used >= CRTP_DEVICE_OPS) return ENOMEM;
     if (var == 0xFFFF) return ENOENT; /* a raw memory address: there is no firmware memory */
@@ -619,7 +591,7 @@ static void on_log_control(crtp_device *d, const crtp_packet *q, double now_s) {
     ret = append_block(d, b[1], b + 2, n_entries);
     break;
   case CRTP_LOG_START_V2:
-    ret = start_block(d, b[1], get_u16(b + 2), now_s);
+    ret = start_block(d, b[1], crtp_get_u16(b + 2), now_s);
     break;
   default:
     break;
@@ -678,11 +650,11 @@ static size_t log_value(const crtp_device_op *op, double v, uint8_t *out, size_t
     if (op->storage != CRTP_LOG_FLOAT) valuef = (float)valuei;
     if (op->fetch == CRTP_LOG_FLOAT) {
       if (room < 4) return 0;
-      put_f32(out, valuef);
+      crtp_put_f32(out, valuef);
       return 4;
     }
     if (room < 2) return 0;
-    put_u16(out, fw_single2half(valuef));
+    crtp_put_u16(out, fw_single2half(valuef));
     return 2;
   }
   const size_t n = crtp_log_type_size(op->fetch);
@@ -729,10 +701,10 @@ static void param_bytes(const crtp_device *d, int i, uint8_t *out) {
   const double v = crtp_device_param_value(d, i);
   switch (param_toc[i].type & CRTP_PARAM_TYPE_MASK) {
   case CRTP_PARAM_FLOAT:
-    put_f32(out, (float)v);
+    crtp_put_f32(out, (float)v);
     break;
   case CRTP_PARAM_UINT16:
-    put_u16(out, (uint16_t)float_to_int((float)v));
+    crtp_put_u16(out, (uint16_t)float_to_int((float)v));
     break;
   default: /* u8, i8 */
     out[0] = (uint8_t)float_to_int((float)v);
@@ -743,10 +715,10 @@ static void param_set_bytes(crtp_device *d, int i, const uint8_t *b) {
   double v;
   switch (param_toc[i].type & CRTP_PARAM_TYPE_MASK) {
   case CRTP_PARAM_FLOAT:
-    v = get_f32(b);
+    v = crtp_get_f32(b);
     break;
   case CRTP_PARAM_UINT16:
-    v = get_u16(b);
+    v = crtp_get_u16(b);
     break;
   case CRTP_PARAM_INT8:
     v = (int8_t)b[0];
@@ -776,7 +748,7 @@ static void on_param(crtp_device *d, const crtp_packet *q) {
     on_toc(d, q, 0);
     return;
   case 1: { /* read [id u16] -> [id, 0, value] or [id, ENOENT] */
-    const uint16_t id = get_u16(b);
+    const uint16_t id = crtp_get_u16(b);
     if (id >= CDP_N_PARAMS) {
       b[2] = ENOENT;
       send(d, CRTP_PORT_PARAM, 1, b, 3);
@@ -788,7 +760,7 @@ static void on_param(crtp_device *d, const crtp_packet *q) {
     return;
   }
   case 2: { /* write [id u16, value] -> the request back, or [id, PARAM_NOT_FOUND] */
-    const uint16_t id = get_u16(b);
+    const uint16_t id = crtp_get_u16(b);
     if (id >= CDP_N_PARAMS) {
       b[2] = PARAM_NOT_FOUND;
       send(d, CRTP_PORT_PARAM, 2, b, 3);
@@ -806,7 +778,7 @@ static void on_param(crtp_device *d, const crtp_packet *q) {
     return;
   }
   /* misc */
-  const uint16_t id = get_u16(b + 1);
+  const uint16_t id = crtp_get_u16(b + 1);
   const int known = id < CDP_N_PARAMS;
   switch (b[0]) {
   case MISC_SETBYNAME: { /* [0, group\0, name\0, type, value] -> [0, group\0, name\0, error] */
@@ -1012,8 +984,8 @@ static void on_generic(crtp_device *d, const crtp_packet *q, double now_s) {
     d->n.malformed++;
     return;
   }
-  const float f0 = n >= 4 ? get_f32(v) : 0, f1 = n >= 8 ? get_f32(v + 4) : 0,
-              f2 = n >= 12 ? get_f32(v + 8) : 0, f3 = n >= 16 ? get_f32(v + 12) : 0;
+  const float f0 = n >= 4 ? crtp_get_f32(v) : 0, f1 = n >= 8 ? crtp_get_f32(v + 4) : 0,
+              f2 = n >= 12 ? crtp_get_f32(v + 8) : 0, f3 = n >= 16 ? crtp_get_f32(v + 12) : 0;
   switch (type) {
   case GEN_STOP:
     d->stop_seen = 1;
@@ -1067,13 +1039,13 @@ static void on_generic(crtp_device *d, const crtp_packet *q, double now_s) {
     break;
   case GEN_FULL_STATE: {
     for (int k = 0; k < 3; k++) {
-      sp.position_m[k] = (float)(int16_t)get_u16(v + 2 * k) / 1000.0f;
-      sp.velocity_ms[k] = (float)(int16_t)get_u16(v + 6 + 2 * k) / 1000.0f;
+      sp.position_m[k] = (float)(int16_t)crtp_get_u16(v + 2 * k) / 1000.0f;
+      sp.velocity_ms[k] = (float)(int16_t)crtp_get_u16(v + 6 + 2 * k) / 1000.0f;
     }
     const float millirad_to_deg = 180.0f / ((float)PI * 1000.0f);
     for (int k = 0; k < 3; k++)
-      sp.attitude_rate_dps[k] = millirad_to_deg * (float)(int16_t)get_u16(v + 22 + 2 * k);
-    quat_decompress(get_u32(v + 18), sp.quat_xyzw);
+      sp.attitude_rate_dps[k] = millirad_to_deg * (float)(int16_t)crtp_get_u16(v + 22 + 2 * k);
+    quat_decompress(crtp_get_u32(v + 18), sp.quat_xyzw);
     sp.mode.x = sp.mode.y = sp.mode.z = FW_MODE_ABS;
     sp.mode.quat = FW_MODE_ABS;
     sp.mode.roll = sp.mode.pitch = sp.mode.yaw = FW_MODE_DISABLE;
@@ -1091,7 +1063,7 @@ static void on_generic(crtp_device *d, const crtp_packet *q, double now_s) {
     }
     sp.mode.yaw = FW_MODE_VELOCITY;
     sp.attitude_rate_dps[2] = f2;
-    sp.thrust = get_u16(v + 12);
+    sp.thrust = crtp_get_u16(v + 12);
     break;
   }
   default: { /* CPPM emulation: 1 header byte (aux count), 4 + aux channels of u16 */
@@ -1099,11 +1071,11 @@ static void on_generic(crtp_device *d, const crtp_packet *q, double now_s) {
       d->n.malformed++;
       return;
     }
-    const int self_level = !((v[0] & 0x0F) >= 1 && get_u16(v + 9) < 1500);
-    const float unit_r = ((float)get_u16(v + 1) - 1500.0f) / 500.0f,
-                unit_p = ((float)get_u16(v + 3) - 1500.0f) / 500.0f,
-                unit_y = ((float)get_u16(v + 5) - 1500.0f) / 500.0f,
-                unit_t = ((float)get_u16(v + 7) - 1000.0f) / 1000.0f;
+    const int self_level = !((v[0] & 0x0F) >= 1 && crtp_get_u16(v + 9) < 1500);
+    const float unit_r = ((float)crtp_get_u16(v + 1) - 1500.0f) / 500.0f,
+                unit_p = ((float)crtp_get_u16(v + 3) - 1500.0f) / 500.0f,
+                unit_y = ((float)crtp_get_u16(v + 5) - 1500.0f) / 500.0f,
+                unit_t = ((float)crtp_get_u16(v + 7) - 1000.0f) / 1000.0f;
     sp.mode.yaw = FW_MODE_VELOCITY;
     sp.mode.roll = sp.mode.pitch = self_level ? FW_MODE_ABS : FW_MODE_VELOCITY;
     if (self_level) {
@@ -1154,23 +1126,25 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
   case HL_TAKEOFF:
   case HL_LAND: /* [mask, height, duration]: yaw 0 */
     if (!in_group(d, mask)) return 0;
-    return b[0] == HL_TAKEOFF
-               ? crtp_planner_takeoff(pl, d->hl_pos, d->hl_yaw, get_f32(a), 0.0f, get_f32(a + 4), t)
-               : crtp_planner_land(pl, d->hl_pos, d->hl_yaw, get_f32(a), 0.0f, get_f32(a + 4), t);
+    return b[0] == HL_TAKEOFF ? crtp_planner_takeoff(pl, d->hl_pos, d->hl_yaw, crtp_get_f32(a),
+                                                     0.0f, crtp_get_f32(a + 4), t)
+                              : crtp_planner_land(pl, d->hl_pos, d->hl_yaw, crtp_get_f32(a), 0.0f,
+                                                  crtp_get_f32(a + 4), t);
   case HL_TAKEOFF_2:
   case HL_LAND_2: { /* [mask, height, yaw, use current yaw, duration] */
     if (!in_group(d, mask)) return 0;
-    const float yaw = a[8] ? d->hl_yaw : get_f32(a + 4);
-    return b[0] == HL_TAKEOFF_2
-               ? crtp_planner_takeoff(pl, d->hl_pos, d->hl_yaw, get_f32(a), yaw, get_f32(a + 9), t)
-               : crtp_planner_land(pl, d->hl_pos, d->hl_yaw, get_f32(a), yaw, get_f32(a + 9), t);
+    const float yaw = a[8] ? d->hl_yaw : crtp_get_f32(a + 4);
+    return b[0] == HL_TAKEOFF_2 ? crtp_planner_takeoff(pl, d->hl_pos, d->hl_yaw, crtp_get_f32(a),
+                                                       yaw, crtp_get_f32(a + 9), t)
+                                : crtp_planner_land(pl, d->hl_pos, d->hl_yaw, crtp_get_f32(a), yaw,
+                                                    crtp_get_f32(a + 9), t);
   }
   case HL_TAKEOFF_WITH_VELOCITY:
   case HL_LAND_WITH_VELOCITY: { /* [mask, height, relative, yaw, use current yaw, velocity] */
     if (!in_group(d, mask)) return 0;
     const int takeoff = b[0] == HL_TAKEOFF_WITH_VELOCITY;
-    const float yaw = a[9] ? d->hl_yaw : get_f32(a + 5), vin = get_f32(a + 10);
-    float height = get_f32(a);
+    const float yaw = a[9] ? d->hl_yaw : crtp_get_f32(a + 5), vin = crtp_get_f32(a + 10);
+    float height = crtp_get_f32(a);
     if (a[4]) height = takeoff ? height + d->hl_pos[2] : d->hl_pos[2] - height;
     const float vdef = (float)crtp_device_param_value(d, takeoff ? CDP_HL_VTOFF : CDP_HL_VLAND);
     const float duration = fabsf(height - d->hl_pos[2]) / (vin > 0 ? vin : vdef);
@@ -1185,7 +1159,7 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
     if (!in_group(d, mask)) return 0;
     const int v2 = b[0] == HL_GO_TO_2;
     const uint8_t *f = a + (v2 ? 2 : 1);
-    const float hover[3] = {get_f32(f), get_f32(f + 4), get_f32(f + 8)};
+    const float hover[3] = {crtp_get_f32(f), crtp_get_f32(f + 4), crtp_get_f32(f + 8)};
     crtp_traj_eval from;
     if (pl->state == CRTP_PLAN_DISABLED || pl->state == CRTP_PLAN_IDLE) {
       memset(&from, 0, sizeof from);
@@ -1195,15 +1169,15 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
     } else {
       from = crtp_planner_goal(pl, t);
     }
-    return crtp_planner_go_to_from(pl, &from, a[0], v2 ? a[1] : 0, hover, get_f32(f + 12),
-                                   get_f32(f + 16), t);
+    return crtp_planner_go_to_from(pl, &from, a[0], v2 ? a[1] : 0, hover, crtp_get_f32(f + 12),
+                                   crtp_get_f32(f + 16), t);
   }
   case HL_START_TRAJECTORY:
   case HL_START_TRAJECTORY_2: { /* [mask, rel pos, (rel yaw,) reversed, id, timescale] */
     if (!in_group(d, mask)) return 0;
     const int v2 = b[0] == HL_START_TRAJECTORY_2;
     const int rel_pos = a[0], rel_yaw = v2 ? a[1] : 0, reversed = a[v2 ? 2 : 1], id = a[v2 ? 3 : 2];
-    const float timescale = get_f32(a + (v2 ? 4 : 3));
+    const float timescale = crtp_get_f32(a + (v2 ? 4 : 3));
     if (id >= CRTP_TRAJ_DEFINITIONS) return 0;
     const int n = d->traj[id].n_pieces;
     const uint32_t off = d->traj[id].offset;
@@ -1219,7 +1193,7 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
     if (id >= CRTP_TRAJ_DEFINITIONS) return ENOEXEC;
     d->traj[id].location = b[2];
     d->traj[id].type = b[3];
-    d->traj[id].offset = get_u32(b + 4);
+    d->traj[id].offset = crtp_get_u32(b + 4);
     d->traj[id].n_pieces = b[8];
     return 0;
   }
@@ -1256,7 +1230,7 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
       d->n.malformed++;
       return;
     }
-    const double p[3] = {get_f32(b), get_f32(b + 4), get_f32(b + 8)};
+    const double p[3] = {crtp_get_f32(b), crtp_get_f32(b + 4), crtp_get_f32(b + 8)};
     ext_position(d, p, now_s);
     return;
   }
@@ -1265,19 +1239,19 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
       d->n.malformed++;
       return;
     }
-    const double p[3] = {get_f32(b + 1), get_f32(b + 5), get_f32(b + 9)};
+    const double p[3] = {crtp_get_f32(b + 1), crtp_get_f32(b + 5), crtp_get_f32(b + 9)};
     ext_position(d, p, now_s);
     for (int k = 0; k < 4; k++)
-      d->extquat_xyzw[k] = d->vars[CDV_LOC_QX + k] = get_f32(b + 13 + 4 * k);
+      d->extquat_xyzw[k] = d->vars[CDV_LOC_QX + k] = crtp_get_f32(b + 13 + 4 * k);
     d->have_extpose = 1;
     return;
   }
   if (q->channel == LOC_EXT_POSITION_PACKED) { /* items [id, x, y, z mm int16]: ours is id 0xE7 */
     for (size_t at = 0; at + 7 <= q->len; at += 7)
       if (b[at] == 0xE7) {
-        const double p[3] = {(int16_t)get_u16(b + at + 1) / 1000.0,
-                             (int16_t)get_u16(b + at + 3) / 1000.0,
-                             (int16_t)get_u16(b + at + 5) / 1000.0};
+        const double p[3] = {(int16_t)crtp_get_u16(b + at + 1) / 1000.0,
+                             (int16_t)crtp_get_u16(b + at + 3) / 1000.0,
+                             (int16_t)crtp_get_u16(b + at + 5) / 1000.0};
         ext_position(d, p, now_s);
       }
     return;
@@ -1313,7 +1287,7 @@ static void on_supervisor(crtp_device *d, const crtp_packet *q) {
   const uint16_t bits = supervisor_bits(d);
   if (q->channel == 0) { /* info */
     if (cmd == 0x0C) {
-      put_u16(r + 1, bits);
+      crtp_put_u16(r + 1, bits);
       send(d, CRTP_PORT_SUPERVISOR, 0, r, 3);
     } else if (cmd >= 0x01 && cmd <= 0x0B) {
       r[1] = (uint8_t)((bits >> (cmd - 1)) & 1u);

@@ -19,13 +19,6 @@
 #include "crtp_planner.h"
 #include "fw_types.h"
 
-enum {
-  CRTP_PORT_MEM = 4,
-  CRTP_PORT_LOCALIZATION = 6,
-  CRTP_PORT_SETPOINT_HL = 8,
-  CRTP_PORT_SUPERVISOR = 9,
-};
-
 /* The model values the log TOC offers, in the order of the log TOC. */
 enum {
   CDV_STAB_ROLL, /* stabilizer.*: the estimate's roll, legacy pitch, yaw [deg]; thrust command */

@@ -3,6 +3,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "crtp.h"
+
 #define GRAVITY_MS2 9.81f
 #define PI_F 3.14159265358979323846f
 
@@ -57,14 +59,6 @@ static void poly7_no_jerk(float c[CRTP_PP_SIZE], float T, float x0, float v0, fl
       (2.0f * (10.0f * x0 - 10.0f * x1 + 5.0f * T * v0 + 5.0f * T * v1 + T2 * a0 - T2 * a1)) / T7;
 }
 
-static float get_f32(const uint8_t *b) {
-  uint32_t u =
-      (uint32_t)b[0] | ((uint32_t)b[1] << 8) | ((uint32_t)b[2] << 16) | ((uint32_t)b[3] << 24);
-  float f;
-  memcpy(&f, &u, sizeof f);
-  return f;
-}
-
 void crtp_piece(const crtp_piecewise *t, int i, crtp_poly4d *out) {
   if (!t->from_memory) {
     *out = t->planned;
@@ -73,8 +67,8 @@ void crtp_piece(const crtp_piecewise *t, int i, crtp_poly4d *out) {
   const uint8_t *b = t->memory + (size_t)i * CRTP_POLY4D_BYTES;
   for (int d = 0; d < 4; d++)
     for (int k = 0; k < CRTP_PP_SIZE; k++)
-      out->p[d][k] = get_f32(b + 4 * (d * CRTP_PP_SIZE + k));
-  out->duration_s = get_f32(b + 4 * 4 * CRTP_PP_SIZE);
+      out->p[d][k] = crtp_get_f32(b + 4 * (d * CRTP_PP_SIZE + k));
+  out->duration_s = crtp_get_f32(b + 4 * 4 * CRTP_PP_SIZE);
 }
 
 static float norm3(const float v[3]) {

@@ -81,7 +81,7 @@ def fly(fakecf, mode):
         if mode == 'legacy':
             sock.send(crtp(3, 0, struct.pack('<fffH', 0, 0, 0, 0)))  # unlock
         t0 = time.monotonic()
-        step_wall = t0 + 0.5
+        step_wall = t0 + 0.5  # (the host's; the response is timed on the device's clock)
         next_send = t0
         arrivals = []
         while time.monotonic() < t0 + 1.5:
@@ -97,9 +97,9 @@ def fly(fakecf, mode):
                 ts = (b[2] | (b[3] << 8) | (b[4] << 16)) / 1000.0
                 arrivals.append((time.monotonic(), ts, struct.unpack_from('<f', b, 5)[0]))
         sock.send(crtp(7, 0, bytes([0])))
-        # the device's clock against ours: the earliest arrival is the least delayed sample
-        offset = min(wall - ts for wall, ts, _ in arrivals)
-        samples = [(ts + offset - step_wall, r) for _, ts, r in arrivals if ts + offset >= step_wall]
+        # on the device's clock: before the step the roll is ~0, so the 10 % and 90 % crossings
+        # are the step's whatever the link's delay
+        samples = [(ts, r) for _, ts, r in arrivals]
     finally:
         sock.close()
         if proc.poll() is None:
