@@ -15,11 +15,16 @@ if [ -z "${CFSIM_TEST_ISOLATED:-}" ]; then
   export CFSIM_TEST_ISOLATED=0
 fi
 
-# Debian's interpreter, which has the python3-* packages ./cfsim installs (a python3 earlier on
-# PATH, such as a pyenv shim, may not)
-if [ -x /usr/bin/python3 ]; then python3() { /usr/bin/python3 "$@"; }; fi
-
 WORK="$(mktemp -d /tmp/cfsim-test.XXXXXX)"
+
+# Debian's interpreter, which has the python3-* packages ./cfsim installs (a python3 earlier on
+# PATH, such as a pyenv shim, may not). A link on PATH, not a shell function: a function started
+# in the background would be a subshell whose PID is not the interpreter's.
+if [ -x /usr/bin/python3 ]; then
+  mkdir -p "$WORK/.python"
+  ln -s /usr/bin/python3 "$WORK/.python/python3"
+  export PATH="$WORK/.python:$PATH"
+fi
 PIDS=()
 PID_FILES=() # "name pid" files (a launcher's DIR/pids) whose processes are ours too
 BIN_REAL="$(cd "$BIN" && pwd -P)"
