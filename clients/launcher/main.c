@@ -700,11 +700,12 @@ static void usage(void) {
 int main(int argc, char **argv) {
   const char *out_dir = NULL;
   char *sets[80];
+  const char *set_where[80]; /* "--set", or the option that stands for the parameter */
   int n_sets = 0, isolate = 0, fused = 0, print_only = 0, secure = 0;
   const char *hosts_file = NULL;
   const char *external[8];
   int n_external = 0, open_run = 0;
-  char window_set[64], realtime_set[64];
+  char window_set[CFS_SCN_VALLEN + 16], realtime_set[CFS_SCN_VALLEN + 16];
   static const struct option opts[] = {{"out", required_argument, 0, 'o'},
                                        {"set", required_argument, 0, 's'},
                                        {"window", required_argument, 0, 'w'},
@@ -729,14 +730,17 @@ int main(int argc, char **argv) {
       out_dir = optarg;
       break;
     case 's':
+      set_where[n_sets] = "--set";
       sets[n_sets++] = optarg;
       break;
     case 'w':
       snprintf(window_set, sizeof window_set, "run.window=%s", optarg);
+      set_where[n_sets] = "--window";
       sets[n_sets++] = window_set;
       break;
     case 'r':
       snprintf(realtime_set, sizeof realtime_set, "run.realtime=%s", optarg);
+      set_where[n_sets] = "--realtime";
       sets[n_sets++] = realtime_set;
       break;
     case 'i':
@@ -807,13 +811,21 @@ int main(int argc, char **argv) {
   }
   if (cfs_scenario_load(&sc, scenario, err, sizeof err) != 0) goto bad_nofree;
   for (int i = 0; i < n_sets; i++)
-    if (cfs_scenario_set(&sc, sets[i], err, sizeof err) != 0) goto bad;
+    if (cfs_scenario_set_at(&sc, sets[i], set_where[i], err, sizeof err) != 0) goto bad;
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0 ||
       mark_external(&lineup, external, n_external, err, sizeof err) != 0 ||
       (!hosts_file && check_programs(&lineup, bindir, err, sizeof err) != 0))
     goto bad;
+  /* every DDS writer's history must fit the templates' ceiling (Cyclone refuses it otherwise) */
+  char whc[32];
+  int n_types = 0;
+  size_t largest = 0;
+  const cfs_type_info *types = cfs_types_all(&n_types);
+  for (int i = 0; i < n_types; i++)
+    if (types[i].size > largest) largest = types[i].size;
+  if (!fused && cfs_run_check_whc(&run, largest, open_run, err, sizeof err) != 0) goto bad;
 
   char dir[512], path[700] = "", cfg[700], scn[700], summary[700], logp[700], dir_abs[512] = "";
   char uri[1400]; /* --secure: one process's CYCLONEDDS_URI */
@@ -865,12 +877,6 @@ int main(int argc, char **argv) {
    * tag or none, and other vendors (Fast DDS 2.9) send none: a run with an external
    * participant is untagged, and only runs in the same network and domain see each other */
   if (open_run) tag[0] = '\0';
-  char whc[32];
-  int n_types = 0;
-  size_t largest = 0;
-  const cfs_type_info *types = cfs_types_all(&n_types);
-  for (int i = 0; i < n_types; i++)
-    if (types[i].size > largest) largest = types[i].size;
   snprintf(whc, sizeof whc, "%ld B", cfs_run_whc_high_init(&run, largest, open_run));
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);

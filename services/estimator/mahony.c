@@ -7,11 +7,12 @@
 /* M_PI is not part of strict C11 */
 
 static const cfs_param_def estimator_defs[] = {
-    CFS_PARAM_D(estimator_params, two_kp, "estimator.two_kp", 0.8,
+    CFS_PARAM_D(estimator_params, two_kp, "estimator.two_kp", 0.8, (0, 100),
                 "Mahony 2*kp (paper Table II kp 0.4), 1/s"),
-    CFS_PARAM_D(estimator_params, two_ki, "estimator.two_ki", 0.001,
+    CFS_PARAM_D(estimator_params, two_ki, "estimator.two_ki", 0.001, (0, 100),
                 "Mahony 2*ki (paper Table II ki 0.0005; the repo's HEAD uses 0.00096), 1/s^2"),
-    CFS_PARAM_D(estimator_params, rate_hz, "estimator.rate_hz", 240.0, "estimator rate, Hz"),
+    CFS_PARAM_D(estimator_params, rate_hz, "estimator.rate_hz", 240.0, (1, 10000),
+                "estimator rate, Hz"),
 };
 
 const cfs_param_table estimator_param_table = {"estimator", estimator_defs,

@@ -45,11 +45,96 @@ static void list_choices(const cfs_param_def *d, char *out, size_t outlen) {
     used += (size_t)snprintf(out + used, outlen - used, "%s%s", c == d->choices ? "" : ", ", *c);
 }
 
+int cfs_params_check_range(const cfs_param_def *d, double v, const char *text, char *err,
+                           size_t errlen) {
+  if (d->type != CFS_PARAM_DOUBLE && d->type != CFS_PARAM_INT) return 0;
+  const cfs_param_range *r = &d->range;
+  const char *need = NULL;
+  double bound = 0;
+  if (!isfinite(v)) {
+    snprintf(err, errlen, "%s = %s: must be a finite number (%s)", d->key, text, d->help);
+    return -1;
+  }
+  if ((r->open & CFS_PARAM_MIN_OPEN) ? !(v > r->min) : !(v >= r->min)) {
+    need = (r->open & CFS_PARAM_MIN_OPEN) ? ">" : ">=";
+    bound = r->min;
+  } else if ((r->open & CFS_PARAM_MAX_OPEN) ? !(v < r->max) : !(v <= r->max)) {
+    need = (r->open & CFS_PARAM_MAX_OPEN) ? "<" : "<=";
+    bound = r->max;
+  }
+  if (!need) return 0;
+  snprintf(err, errlen, "%s = %s: must be %s %.10g (%s)", d->key, text, need, bound, d->help);
+  return -1;
+}
+
+void cfs_params_format_range(const cfs_param_def *d, char *out, size_t outlen) {
+  const cfs_param_range *r = &d->range;
+  switch (d->type) {
+  case CFS_PARAM_DOUBLE:
+  case CFS_PARAM_INT:
+    snprintf(out, outlen, "%c%.10g, %.10g%c", (r->open & CFS_PARAM_MIN_OPEN) ? '(' : '[', r->min,
+             r->max, (r->open & CFS_PARAM_MAX_OPEN) ? ')' : ']');
+    break;
+  case CFS_PARAM_ENUM:
+    list_choices(d, out, outlen);
+    break;
+  case CFS_PARAM_STRING:
+    snprintf(out, outlen, "text, at most %d characters", CFS_PARAM_STRLEN - 1);
+    break;
+  }
+}
+
+/* Levenshtein distance, one row at a time; keys are short (CFS_SCN_KEYLEN). */
+static size_t edit_distance(const char *a, const char *b) {
+  size_t la = strlen(a), lb = strlen(b);
+  if (la > 127 || lb > 127) return (size_t)-1;
+  size_t row[128];
+  for (size_t j = 0; j <= lb; j++)
+    row[j] = j;
+  for (size_t i = 1; i <= la; i++) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= lb; j++) {
+      size_t up = row[j];
+      size_t best = diag + (a[i - 1] != b[j - 1]);
+      if (up + 1 < best) best = up + 1;
+      if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+      row[j] = best;
+      diag = up;
+    }
+  }
+  return row[lb];
+}
+
+const char *cfs_params_nearest(const cfs_param_table *const *tables, size_t n, const char *key) {
+  size_t limit = strlen(key) / 4, best_d = (size_t)-1;
+  if (limit < 2) limit = 2;
+  const char *best = NULL;
+  for (size_t t = 0; t < n; t++)
+    for (size_t i = 0; i < tables[t]->n_defs; i++) {
+      size_t d = edit_distance(key, tables[t]->defs[i].key);
+      if (d < best_d) {
+        best_d = d;
+        best = tables[t]->defs[i].key;
+      }
+    }
+  return best_d <= limit ? best : NULL;
+}
+
+void cfs_params_unknown(const cfs_param_table *const *tables, size_t n, const char *key, char *err,
+                        size_t errlen) {
+  const char *near = cfs_params_nearest(tables, n, key);
+  if (near)
+    snprintf(err, errlen, "unknown parameter '%s' (did you mean '%s'?)", key, near);
+  else
+    snprintf(err, errlen, "unknown parameter '%s'", key);
+}
+
 int cfs_params_set(const cfs_param_table *t, void *params, const char *key, const char *value,
                    char *err, size_t errlen) {
   const cfs_param_def *d = cfs_params_find(t, key);
   if (!d) {
-    snprintf(err, errlen, "unknown parameter '%s'", key);
+    cfs_params_unknown(&t, 1, key, err, errlen);
     return -1;
   }
   void *f = field_ptr(params, d);
@@ -62,6 +147,7 @@ int cfs_params_set(const cfs_param_table *t, void *params, const char *key, cons
       snprintf(err, errlen, "parameter '%s': '%s' is not a finite number", key, value);
       return -1;
     }
+    if (cfs_params_check_range(d, v, value, err, errlen) != 0) return -1;
     *(double *)f = v;
     return 0;
   }
@@ -71,6 +157,7 @@ int cfs_params_set(const cfs_param_table *t, void *params, const char *key, cons
       snprintf(err, errlen, "parameter '%s': '%s' is not an integer", key, value);
       return -1;
     }
+    if (cfs_params_check_range(d, (double)v, value, err, errlen) != 0) return -1;
     *(long *)f = v;
     return 0;
   }

@@ -19,32 +19,37 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_E(cfs_run_params, profile, "profile", CFS_PROFILE_PAPER2022, profile_choices,
                 "models of the white-box services and the trajectory client: paper2022 (the "
                 "paper's) or cf2firmware (the Crazyflie firmware's, 1 kHz, services/firmware)"),
-    CFS_PARAM_I(cfs_run_params, seed, "run.seed", 1, "random seed"),
-    CFS_PARAM_I(cfs_run_params, rows, "run.rows", 240,
+    CFS_PARAM_I(cfs_run_params, seed, "run.seed", 1, (0, 9223372036854775807.0), "random seed"),
+    CFS_PARAM_I(cfs_run_params, rows, "run.rows", 240, (1, 10000000),
                 "run length in rows of run.row_rate_hz (trajectory.rows overrides)"),
-    CFS_PARAM_I(cfs_run_params, row_rate_hz, "run.row_rate_hz", 240, "rate of exported rows, Hz"),
-    CFS_PARAM_I(cfs_run_params, vehicles, "run.vehicles", 1, "number of vehicles"),
-    CFS_PARAM_I(cfs_run_params, record, "run.record", 1,
+    CFS_PARAM_I(cfs_run_params, row_rate_hz, "run.row_rate_hz", 240, (1, 10000),
+                "rate of exported rows, Hz"),
+    CFS_PARAM_I(cfs_run_params, vehicles, "run.vehicles", 1, (1, 256), "number of vehicles"),
+    CFS_PARAM_I(cfs_run_params, record, "run.record", 1, (0, 1),
                 "1: the recorder takes part and writes run.cbor; 0: no log"),
     /* 32: measured fastest on 2 cores (./cfsim bench); results never depend on it */
-    CFS_PARAM_I(cfs_run_params, window, "run.window", 32,
+    CFS_PARAM_I(cfs_run_params, window, "run.window", 32, (1, 4096),
                 "lockstep window, in periods of the fastest participant (1 = strict)"),
-    CFS_PARAM_D(cfs_run_params, realtime, "run.realtime", 0,
+    CFS_PARAM_D(cfs_run_params, realtime, "run.realtime", 0, (0, 1000),
                 "0: as fast as possible; F > 0: paced to wall-clock time x F"),
     /* listener: less CPU per step than the waitset loop in ./cfsim bench */
     CFS_PARAM_E(cfs_run_params, exec, "run.exec", CFS_EXEC_LISTENER, exec_choices,
                 "how participants wait for inputs: listener (woken by DDS callbacks) or waitset"),
     CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT, bad_input_choices,
                 "an invalid sample from a topic's writer: abort the run, or drop it"),
-    CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20,
+    CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20, (0.5, 3600),
                 "wall-clock deadline for every participant to register and match, s"),
-    CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5,
+    CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5, (0.5, 3600),
                 "a participant without progress for this long aborts the run, s"),
-    CFS_PARAM_D(cfs_run_params, lease_s, "run.lease_s", 0.25, "writer liveliness lease, s"),
-    CFS_PARAM_D(cfs_run_params, start_x, "run.start_x", 0, "initial x of the vehicle, m"),
-    CFS_PARAM_D(cfs_run_params, start_y, "run.start_y", 0, "initial y of the vehicle, m"),
-    CFS_PARAM_D(cfs_run_params, start_z, "run.start_z", 2, "initial z of the vehicle, m"),
-    CFS_PARAM_D(cfs_run_params, spacing_m, "run.spacing_m", 1.0,
+    CFS_PARAM_D(cfs_run_params, lease_s, "run.lease_s", 0.25, (0.05, 60),
+                "writer liveliness lease, s"),
+    CFS_PARAM_D(cfs_run_params, start_x, "run.start_x", 0, (-10000, 10000),
+                "initial x of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, start_y, "run.start_y", 0, (-10000, 10000),
+                "initial y of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, start_z, "run.start_z", 2, (0, 10000),
+                "initial z of the vehicle, m"),
+    CFS_PARAM_D(cfs_run_params, spacing_m, "run.spacing_m", 1.0, (-1000, 1000),
                 "vehicle v starts and flies offset by v * spacing_m in y, m"),
     CFS_PARAM_S(cfs_run_params, gateway_for, "run.gateway_for", "",
                 "role whose participant cfsim-gateway replaces, forwarding its steps to "
@@ -226,20 +231,9 @@ int cfs_run_params_load(const cfs_scenario *sc, cfs_run_params *run, char *err, 
       return -1;
     }
   }
-  if (run->vehicles < 1 || run->vehicles > 256) {
-    snprintf(err, errlen, "run.vehicles = %ld: must be 1..256", run->vehicles);
-    return -1;
-  }
-  if (run->rows < 1 || run->window < 1 || run->row_rate_hz < 1) {
-    snprintf(err, errlen, "run.rows, run.window and run.row_rate_hz must be >= 1");
-    return -1;
-  }
-  /* each is multiplied by a tick ratio below 2^32 (cfs_run_end_tick, the time-master's window):
-   * at most 2^31 - 1 keeps the product inside int64 */
-  if (run->rows > INT32_MAX || run->window > INT32_MAX || run->row_rate_hz > INT32_MAX) {
-    snprintf(err, errlen, "run.rows, run.window and run.row_rate_hz must be at most %d", INT32_MAX);
-    return -1;
-  }
+  /* the table's ranges bound run.rows, run.window and run.row_rate_hz far below 2^31: each is
+   * multiplied by a tick ratio below 2^32 (cfs_run_end_tick, the time-master's window), and
+   * the product stays inside int64 */
   return 0;
 }
 
@@ -265,6 +259,20 @@ long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample, int
   long bytes = 4 * (periods + 2) * vehicles * sample;
   long floor = open_run ? 4L * 1024 * 1024 : 32L * 1024;
   return bytes < floor ? floor : bytes;
+}
+
+int cfs_run_check_whc(const cfs_run_params *run, size_t largest_sample, int open_run, char *err,
+                      size_t errlen) {
+  if (cfs_run_whc_high_init(run, largest_sample, open_run) <= CFS_RUN_WHC_HIGH_BYTES) return 0;
+  long vehicles = run->vehicles > 0 ? run->vehicles : 1;
+  long per_period = 4 * vehicles * ((long)largest_sample + 8);
+  long max_window = CFS_RUN_WHC_HIGH_BYTES / per_period - 2;
+  snprintf(err, errlen,
+           "run.window = %ld with run.vehicles = %ld: a window of samples would need %ld B of "
+           "writer history, above the %ld B limit; at most run.window = %ld for %ld vehicle(s)",
+           run->window, vehicles, cfs_run_whc_high_init(run, largest_sample, open_run),
+           CFS_RUN_WHC_HIGH_BYTES, max_window, vehicles);
+  return -1;
 }
 
 int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz) {

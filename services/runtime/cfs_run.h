@@ -97,6 +97,15 @@ int64_t cfs_run_end_tick(const cfs_run_params *run, uint32_t base_rate_hz);
  * (Fast DDS waits 5 ms before it acknowledges), and a loaded machine stretches that. */
 long cfs_run_whc_high_init(const cfs_run_params *run, size_t largest_sample, int open_run);
 
+/* The writer-history ceiling of the qos templates (<WhcHigh>); Cyclone refuses an initial mark
+ * above it ("Invalid watermark settings"). */
+#define CFS_RUN_WHC_HIGH_BYTES (32L * 1024 * 1024)
+
+/* 0 if cfs_run_whc_high_init fits under CFS_RUN_WHC_HIGH_BYTES; else -1 with err naming
+ * run.window and run.vehicles and the largest window that fits. */
+int cfs_run_check_whc(const cfs_run_params *run, size_t largest_sample, int open_run, char *err,
+                      size_t errlen);
+
 /* summary.json of a run directory. */
 typedef struct {
   const char *scenario, *run_id, *mode; /* mode: "distributed" or "fused" */

@@ -63,11 +63,19 @@ void cfs_scenario_free(cfs_scenario *sc) {
   memset(sc, 0, sizeof *sc);
 }
 
+/* A key already seen in this file, as its dotted path, and the line it was on. */
+typedef struct {
+  char path[CFS_SCN_KEYLEN];
+  unsigned long line;
+} seen_key;
+
 typedef struct {
   char key[MAX_DEPTH + 1][CFS_SCN_KEYLEN]; /* key[d]: current key of the mapping at depth d */
   int depth;                               /* number of open mappings */
   int expect_key[MAX_DEPTH + 1];
   int in_clients; /* inside the clients sequence */
+  seen_key *seen; /* every key of the file so far: YAML forbids duplicates, libyaml allows them */
+  size_t n_seen, cap_seen;
 } parse_ctx;
 
 static void join_key(const parse_ctx *p, const char *leaf, char *out, size_t outlen) {
@@ -76,6 +84,31 @@ static void join_key(const parse_ctx *p, const char *leaf, char *out, size_t out
   for (int i = 1; i < p->depth; i++)
     used += (size_t)snprintf(out + used, outlen - used, "%s.", p->key[i]);
   snprintf(out + used, outlen - used, "%s", leaf);
+}
+
+/* Remembers the key at path (line is 1-based); a key seen before is refused naming both lines,
+ * as "last one wins" would silently drop a value the user wrote. */
+static int note_key(parse_ctx *p, const char *path, unsigned long line, const char *origin,
+                    char *err, size_t errlen) {
+  for (size_t i = 0; i < p->n_seen; i++)
+    if (strcmp(p->seen[i].path, path) == 0) {
+      snprintf(err, errlen, "%s:%lu: duplicate key '%s' (first at %s:%lu)", origin, line, path,
+               origin, p->seen[i].line);
+      return -1;
+    }
+  if (p->n_seen == p->cap_seen) {
+    size_t cap = p->cap_seen ? 2 * p->cap_seen : 64;
+    seen_key *k = realloc(p->seen, cap * sizeof *k);
+    if (!k) {
+      snprintf(err, errlen, "out of memory");
+      return -1;
+    }
+    p->seen = k;
+    p->cap_seen = cap;
+  }
+  snprintf(p->seen[p->n_seen].path, CFS_SCN_KEYLEN, "%s", path);
+  p->seen[p->n_seen++].line = line;
+  return 0;
 }
 
 int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const char *origin,
@@ -158,19 +191,32 @@ int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const cha
         snprintf(err, errlen, "%s: a scenario must be a mapping of keys to values", where);
         rc = -1;
       } else if (p.expect_key[p.depth]) {
+        char full[CFS_SCN_KEYLEN * 2];
+        join_key(&p, val, full, sizeof full);
         if (strlen(val) >= CFS_SCN_KEYLEN || !valid_key(val)) {
-          snprintf(err, errlen, "%s: '%s' is not a valid key (letters, digits, '_', '.')", where,
-                   val);
+          snprintf(err, errlen, "%s: '%.*s' is not a valid key (letters, digits, '_', '.')", where,
+                   CFS_SCN_KEYLEN, val);
           rc = -1;
-        } else {
+        } else if (strlen(full) >= CFS_SCN_KEYLEN) {
+          snprintf(err, errlen, "%s: key '%s' too long", where, full);
+          rc = -1;
+        } else if (note_key(&p, full, (unsigned long)ev.start_mark.line + 1, origin, err, errlen) ==
+                   0) {
           snprintf(p.key[p.depth], CFS_SCN_KEYLEN, "%s", val);
           p.expect_key[p.depth] = 0;
+        } else {
+          rc = -1;
         }
       } else {
         char full[CFS_SCN_KEYLEN * 2];
         join_key(&p, p.key[p.depth], full, sizeof full);
         p.expect_key[p.depth] = 1;
         if (p.depth == 1 && strcmp(full, "name") == 0) {
+          if (strlen(val) >= sizeof sc->name) {
+            snprintf(err, errlen, "%s: name is %zu characters long; at most %zu", where,
+                     strlen(val), sizeof sc->name - 1);
+            rc = -1;
+          }
           snprintf(sc->name, sizeof sc->name, "%s", val);
         } else if (p.depth == 1 && strcmp(full, "description") == 0) {
           /* free text, not a parameter */
@@ -199,6 +245,7 @@ int cfs_scenario_parse(cfs_scenario *sc, const char *text, size_t len, const cha
     yaml_event_delete(&ev);
   }
   yaml_parser_delete(&parser);
+  free(p.seen);
   if (rc != 0) cfs_scenario_free(sc); /* a failed parse leaves nothing to free */
   return rc;
 }
@@ -271,6 +318,13 @@ void cfs_scenario_list_builtin(char *out, size_t outlen) {
 int cfs_scenario_load(cfs_scenario *sc, const char *name_or_path, char *err, size_t errlen) {
   memset(sc, 0, sizeof *sc);
   char path[512];
+  /* a name or path that does not fit is refused, never cut to a different one */
+  if (strlen(name_or_path) + sizeof "/.yaml" + strlen(cfs_scenario_dir()) > sizeof path) {
+    snprintf(err, errlen, "scenario '%.40s...': name or path is %zu characters long; at most %zu",
+             name_or_path, strlen(name_or_path),
+             sizeof path - sizeof "/.yaml" - strlen(cfs_scenario_dir()));
+    return -1;
+  }
   if (is_file(name_or_path)) {
     snprintf(path, sizeof path, "%s", name_or_path);
   } else {
@@ -296,24 +350,29 @@ int cfs_scenario_load(cfs_scenario *sc, const char *name_or_path, char *err, siz
 }
 
 int cfs_scenario_set(cfs_scenario *sc, const char *assignment, char *err, size_t errlen) {
+  return cfs_scenario_set_at(sc, assignment, "--set", err, errlen);
+}
+
+int cfs_scenario_set_at(cfs_scenario *sc, const char *assignment, const char *where, char *err,
+                        size_t errlen) {
   const char *eq = strchr(assignment, '=');
   if (!eq || eq == assignment || !eq[1]) {
-    snprintf(err, errlen, "--set '%s': expected key=value", assignment);
+    snprintf(err, errlen, "%s '%s': expected key=value", where, assignment);
     return -1;
   }
   char key[CFS_SCN_KEYLEN];
   size_t kl = (size_t)(eq - assignment);
   if (kl >= sizeof key) {
-    snprintf(err, errlen, "--set '%s': key too long", assignment);
+    snprintf(err, errlen, "%s '%s': key too long", where, assignment);
     return -1;
   }
   memcpy(key, assignment, kl);
   key[kl] = '\0';
   if (!valid_key(key)) {
-    snprintf(err, errlen, "--set '%s': '%s' is not a valid key", assignment, key);
+    snprintf(err, errlen, "%s '%s': '%s' is not a valid key", where, assignment, key);
     return -1;
   }
-  return put_entry(sc, key, eq + 1, "--set", err, errlen);
+  return put_entry(sc, key, eq + 1, where, err, errlen);
 }
 
 const char *cfs_scenario_get(const cfs_scenario *sc, const char *key) {
@@ -351,7 +410,9 @@ int cfs_scenario_check(const cfs_scenario *sc, const cfs_param_table *const *tab
     for (j = 0; j < n; j++)
       if (cfs_params_find(tables[j], e->key)) break;
     if (j == n) {
-      snprintf(err, errlen, "%s: unknown parameter '%s'", e->where, e->key);
+      char msg[400];
+      cfs_params_unknown(tables, n, e->key, msg, sizeof msg);
+      snprintf(err, errlen, "%s: %s", e->where, msg);
       return -1;
     }
   }

@@ -41,6 +41,10 @@ void cfs_scenario_free(cfs_scenario *sc);
 
 /* Apply "key=value" (from --set). The key must look like a parameter key. */
 int cfs_scenario_set(cfs_scenario *sc, const char *assignment, char *err, size_t errlen);
+/* The same, with where naming the source in later errors ("--window" for a program's own option
+ * that stands for a parameter) instead of "--set". */
+int cfs_scenario_set_at(cfs_scenario *sc, const char *assignment, const char *where, char *err,
+                        size_t errlen);
 const char *cfs_scenario_get(const cfs_scenario *sc, const char *key);
 
 /* Defaults of t, then every entry of t's section. An entry of the section that t does not

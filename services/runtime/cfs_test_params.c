@@ -3,9 +3,11 @@
 #include "cfs_test_params.h"
 
 static const cfs_param_def test_defs[] = {
-    CFS_PARAM_D(cfs_test_params, gain, "test.gain", 0.5, "feedback gain of the test chain"),
-    CFS_PARAM_D(cfs_test_params, bias, "test.bias", 1.0, "offset added by the test chain"),
-    CFS_PARAM_I(cfs_test_params, hang_at_tick, "test.hang_at_tick", -1,
+    CFS_PARAM_D(cfs_test_params, gain, "test.gain", 0.5, (-1000, 1000),
+                "feedback gain of the test chain"),
+    CFS_PARAM_D(cfs_test_params, bias, "test.bias", 1.0, (-1e6, 1e6),
+                "offset added by the test chain"),
+    CFS_PARAM_I(cfs_test_params, hang_at_tick, "test.hang_at_tick", -1, (-1, 9223372036854775807.0),
                 "the participant named test.hang_name stops progressing at this tick (-1: never)"),
     CFS_PARAM_S(cfs_test_params, hang_name, "test.hang_name", "", "participant that hangs"),
 };

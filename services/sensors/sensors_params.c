@@ -3,9 +3,9 @@
 #include <string.h>
 
 static const cfs_param_def sensors_defs[] = {
-    CFS_PARAM_D(sensors_params, gravity, "sensors.gravity", 9.81,
+    CFS_PARAM_D(sensors_params, gravity, "sensors.gravity", 9.81, (0, 100),
                 "gravity the accelerometer adds in the body frame, m/s^2"),
-    CFS_PARAM_D(sensors_params, rate_hz, "sensors.rate_hz", 240.0,
+    CFS_PARAM_D(sensors_params, rate_hz, "sensors.rate_hz", 240.0, (1, 10000),
                 "IMU rate; velocity is differentiated over 1/rate_hz, Hz"),
 };
 

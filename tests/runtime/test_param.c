@@ -2,6 +2,7 @@
  * run table (cfs_run): defaults, which keys affect results, loading and its checks. */
 #include "runtime_test.h"
 
+#include <float.h>
 #include <limits.h>
 
 #include "cfs_param.h"
@@ -13,17 +14,23 @@ typedef struct {
   long rate_hz;
   int mode;
   char label[CFS_PARAM_STRLEN];
+  double gain;
+  long taps;
 } demo_params;
 
 static const char *const mode_choices[] = {"off", "rate", "attitude", NULL};
 
 static const cfs_param_def demo_defs[] = {
-    CFS_PARAM_D(demo_params, mass_kg, "demo.mass", 0.027, "mass, kg"),
-    CFS_PARAM_I(demo_params, rate_hz, "demo.rate_hz", 100, "loop rate, Hz"),
+    /* the widest ranges: every finite double, every long */
+    CFS_PARAM_D(demo_params, mass_kg, "demo.mass", 0.027, (-DBL_MAX, DBL_MAX), "mass, kg"),
+    CFS_PARAM_I(demo_params, rate_hz, "demo.rate_hz", 100, (LONG_MIN, LONG_MAX), "loop rate, Hz"),
     CFS_PARAM_E(demo_params, mode, "demo.mode", 2, mode_choices, "control mode"),
     CFS_PARAM_S(demo_params, label, "demo.label", "cf2", "vehicle label"),
+    /* ranges with an open bound */
+    CFS_PARAM_D(demo_params, gain, "demo.gain", 1, (0, 10, CFS_PARAM_MIN_OPEN), "loop gain, 1"),
+    CFS_PARAM_I(demo_params, taps, "demo.taps", 4, (1, 16, CFS_PARAM_MAX_OPEN), "filter taps"),
 };
-static const cfs_param_table demo_table = {"demo", demo_defs, 4, sizeof(demo_params)};
+static const cfs_param_table demo_table = {"demo", demo_defs, 6, sizeof(demo_params)};
 
 static demo_params defaults(void) {
   demo_params p;
@@ -165,7 +172,52 @@ static void test_unknown_key(void **state) {
   demo_params p = defaults();
   char err[256] = "";
   assert_int_equal(cfs_params_set(&demo_table, &p, "demo.nope", "1", err, sizeof err), -1);
-  assert_string_equal(err, "unknown parameter 'demo.nope'");
+  assert_string_equal(err, "unknown parameter 'demo.nope' (did you mean 'demo.mode'?)");
+  assert_int_equal(cfs_params_set(&demo_table, &p, "demo.rat_hz", "1", err, sizeof err), -1);
+  assert_string_equal(err, "unknown parameter 'demo.rat_hz' (did you mean 'demo.rate_hz'?)");
+  /* nothing near: no guess */
+  assert_int_equal(cfs_params_set(&demo_table, &p, "demo.xyzzy", "1", err, sizeof err), -1);
+  assert_string_equal(err, "unknown parameter 'demo.xyzzy'");
+}
+
+/* A value outside its range is refused naming key, value, the bound and the help text, and
+ * leaves the field alone; the bounds themselves are accepted unless open. */
+static void test_range(void **state) {
+  (void)state;
+  static const struct {
+    const char *key, *value, *err; /* err NULL: accepted */
+  } cases[] = {
+      {"demo.gain", "0", "demo.gain = 0: must be > 0 (loop gain, 1)"},
+      {"demo.gain", "-1e-300", "demo.gain = -1e-300: must be > 0 (loop gain, 1)"},
+      {"demo.gain", "1e-300", NULL},
+      {"demo.gain", "10", NULL},
+      {"demo.gain", "10.000001", "demo.gain = 10.000001: must be <= 10 (loop gain, 1)"},
+      {"demo.taps", "1", NULL},
+      {"demo.taps", "0", "demo.taps = 0: must be >= 1 (filter taps)"},
+      {"demo.taps", "15", NULL},
+      {"demo.taps", "16", "demo.taps = 16: must be < 16 (filter taps)"},
+      {"demo.rate_hz", "-9223372036854775808", NULL},
+      {"demo.mass", "-1.7976931348623157e308", NULL},
+  };
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+    demo_params p = defaults(), before = p;
+    char err[256] = "";
+    int rc = cfs_params_set(&demo_table, &p, cases[k].key, cases[k].value, err, sizeof err);
+    if (!cases[k].err) {
+      assert_int_equal(rc, 0);
+      continue;
+    }
+    assert_int_equal(rc, -1);
+    assert_string_equal(err, cases[k].err);
+    assert_memory_equal(&p, &before, sizeof p);
+  }
+  char text[64];
+  cfs_params_format_range(cfs_params_find(&demo_table, "demo.gain"), text, sizeof text);
+  assert_string_equal(text, "(0, 10]");
+  cfs_params_format_range(cfs_params_find(&demo_table, "demo.taps"), text, sizeof text);
+  assert_string_equal(text, "[1, 16)");
+  cfs_params_format_range(cfs_params_find(&demo_table, "demo.mode"), text, sizeof text);
+  assert_string_equal(text, "off, rate, attitude");
 }
 
 /* The run table's documented defaults. */
@@ -234,35 +286,46 @@ static void test_run_load_errors(void **state) {
   cfs_run_params r;
   char err[512] = "";
   assert_int_equal(load_run("run:\n  rows: 48\n  windw: 2\n", &r, err, sizeof err), -1);
-  assert_string_equal(err, "run.yaml:3: unknown parameter 'run.windw'");
+  assert_string_equal(err,
+                      "run.yaml:3: unknown parameter 'run.windw' (did you mean 'run.window'?)");
   assert_int_equal(load_run("run: {vehicles: 0}\n", &r, err, sizeof err), -1);
-  assert_string_equal(err, "run.vehicles = 0: must be 1..256");
+  assert_string_equal(err, "run.yaml:1: run.vehicles = 0: must be >= 1 (number of vehicles)");
   assert_int_equal(load_run("run: {vehicles: 257}\n", &r, err, sizeof err), -1);
-  assert_string_equal(err, "run.vehicles = 257: must be 1..256");
+  assert_string_equal(err, "run.yaml:1: run.vehicles = 257: must be <= 256 (number of vehicles)");
   assert_int_equal(load_run("run: {window: 0}\n", &r, err, sizeof err), -1);
-  assert_string_equal(err, "run.rows, run.window and run.row_rate_hz must be >= 1");
+  assert_contains(err, "run.yaml:1: run.window = 0: must be >= 1 (lockstep window");
   /* bounded so the run length in ticks fits int64 (found by fuzz_scenario) */
-  assert_int_equal(load_run("run: {rows: 2147483647}\n", &r, err, sizeof err), 0);
-  assert_int_equal(cfs_run_end_tick(&r, UINT32_MAX), 2147483647LL * (UINT32_MAX / 240));
-  const char *too_large[] = {"run: {rows: 2147483648}\n",
-                             "trajectory: {rows: 4210592024325259264}\n",
-                             "run: {window: 2147483648}\n", "run: {row_rate_hz: 4294967296}\n"};
+  /* bounded so the run length in ticks fits int64 (found by fuzz_scenario), and far below: a
+   * run of 2^31 - 1 rows would log about a terabyte */
+  assert_int_equal(load_run("run: {rows: 10000000}\n", &r, err, sizeof err), 0);
+  assert_int_equal(cfs_run_end_tick(&r, UINT32_MAX), 10000000LL * (UINT32_MAX / 240));
+  const char *too_large[] = {"run: {rows: 2147483647}\n", "run: {window: 2147483648}\n",
+                             "run: {row_rate_hz: 4294967296}\n"};
   for (size_t i = 0; i < sizeof too_large / sizeof too_large[0]; i++) {
     assert_int_equal(load_run(too_large[i], &r, err, sizeof err), -1);
-    assert_string_equal(err, "run.rows, run.window and run.row_rate_hz must be at most 2147483647");
+    assert_contains(err, ": must be <= ");
   }
+  assert_int_equal(load_run("trajectory: {rows: 4210592024325259264}\n", &r, err, sizeof err), -1);
+  assert_contains(err, "trajectory.rows: run.rows = 4210592024325259264: must be <= 10000000");
   assert_int_equal(load_run("trajectory: {rows: x}\n", &r, err, sizeof err), -1);
   assert_string_equal(err, "trajectory.rows: parameter 'run.rows': 'x' is not an integer");
 }
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_defaults),          cmocka_unit_test(test_find),
-      cmocka_unit_test(test_double_round_trip), cmocka_unit_test(test_double_errors),
-      cmocka_unit_test(test_int_round_trip),    cmocka_unit_test(test_enum_round_trip),
-      cmocka_unit_test(test_string_round_trip), cmocka_unit_test(test_unknown_key),
-      cmocka_unit_test(test_run_defaults),      cmocka_unit_test(test_run_affects_results),
-      cmocka_unit_test(test_run_load),          cmocka_unit_test(test_run_load_errors),
+      cmocka_unit_test(test_defaults),
+      cmocka_unit_test(test_find),
+      cmocka_unit_test(test_double_round_trip),
+      cmocka_unit_test(test_double_errors),
+      cmocka_unit_test(test_int_round_trip),
+      cmocka_unit_test(test_enum_round_trip),
+      cmocka_unit_test(test_string_round_trip),
+      cmocka_unit_test(test_unknown_key),
+      cmocka_unit_test(test_range),
+      cmocka_unit_test(test_run_defaults),
+      cmocka_unit_test(test_run_affects_results),
+      cmocka_unit_test(test_run_load),
+      cmocka_unit_test(test_run_load_errors),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -81,7 +81,131 @@ static void test_unknown_key(void **state) {
   expect_at(err, path, 4, "unknown parameter 'run.bogus'");
   assert_int_equal(
       check_text("name: t\nphysiks:\n  mass: 0.03\n", path, sizeof path, err, sizeof err), -1);
-  expect_at(err, path, 3, "unknown parameter 'physiks.mass'");
+  expect_at(err, path, 3, "unknown parameter 'physiks.mass' (did you mean 'physics.mass'?)");
+  assert_int_equal(
+      check_text("name: t\ncontroller:\n  rate_rol_kp: 2\n", path, sizeof path, err, sizeof err),
+      -1);
+  expect_at(err, path, 3,
+            "unknown parameter 'controller.rate_rol_kp' (did you mean 'controller.rate_roll_kp'?)");
+}
+
+/* A key written twice is refused naming both lines, at any depth and in flow style: YAML forbids
+ * it and libyaml would let the last one win silently. */
+static void test_duplicate_key(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "", want[256];
+  assert_int_equal(load_text("name: t\nphysics:\n  mass: 0.03\n  gravity: 9.8\n  mass: 0.05\n", &sc,
+                             path, sizeof path, err, sizeof err),
+                   -1);
+  snprintf(want, sizeof want, "duplicate key 'physics.mass' (first at %s:3)", path);
+  expect_at(err, path, 5, want);
+  assert_int_equal(load_text("name: t\nrun: {rows: 10}\nobject: ode\nrun:\n  window: 2\n", &sc,
+                             path, sizeof path, err, sizeof err),
+                   -1);
+  snprintf(want, sizeof want, "duplicate key 'run' (first at %s:2)", path);
+  expect_at(err, path, 4, want);
+  assert_int_equal(load_text("name: a\nname: b\n", &sc, path, sizeof path, err, sizeof err), -1);
+  snprintf(want, sizeof want, "duplicate key 'name' (first at %s:1)", path);
+  expect_at(err, path, 2, want);
+  assert_int_equal(load_text("run: {rows: 1, rows: 2}\n", &sc, path, sizeof path, err, sizeof err),
+                   -1);
+  snprintf(want, sizeof want, "duplicate key 'run.rows' (first at %s:1)", path);
+  expect_at(err, path, 1, want);
+  /* the same leaf under different sections is no duplicate */
+  assert_int_equal(load_text("physics: {gravity: 9.8}\nsensors: {gravity: 9.8}\n", &sc, path,
+                             sizeof path, err, sizeof err),
+                   0);
+  cfs_scenario_free(&sc);
+}
+
+/* A name that does not fit is refused, never cut short. */
+static void test_long_name(void **state) {
+  (void)state;
+  cfs_scenario sc;
+  char path[64], err[1024] = "";
+  static char yaml[70000], name[65536];
+  memset(name, 'n', sizeof name - 1);
+  name[sizeof name - 1] = '\0';
+  snprintf(yaml, sizeof yaml, "name: %s\n", name);
+  assert_int_equal(load_text(yaml, &sc, path, sizeof path, err, sizeof err), -1);
+  expect_at(err, path, 1, "name is 65535 characters long; at most 63");
+  name[63] = '\0';
+  snprintf(yaml, sizeof yaml, "name: %s\n", name);
+  assert_int_equal(load_text(yaml, &sc, path, sizeof path, err, sizeof err), 0);
+  assert_string_equal(sc.name, name);
+  cfs_scenario_free(&sc);
+  /* the scenario argument itself */
+  name[63] = 'n';
+  assert_int_equal(cfs_scenario_load(&sc, name, err, sizeof err), -1);
+  assert_contains(err, "name or path is 65535 characters long; at most ");
+}
+
+/* Every numeric parameter of every table has a range holding its default; every built-in
+ * scenario passes the whole-scenario check with those ranges. */
+static void test_ranges_and_builtins(void **state) {
+  (void)state;
+  size_t n;
+  const cfs_param_table *const *t = cfs_registry_tables(&n);
+  size_t numeric = 0;
+  for (size_t i = 0; i < n; i++)
+    for (size_t k = 0; k < t[i]->n_defs; k++) {
+      const cfs_param_def *d = &t[i]->defs[k];
+      assert_true(d->help && d->help[0]);
+      if (d->type != CFS_PARAM_DOUBLE && d->type != CFS_PARAM_INT) continue;
+      numeric++;
+      char err[512] = "", text[64];
+      snprintf(text, sizeof text, "%.17g", d->def);
+      if (d->range.min >= d->range.max || cfs_params_check_range(d, d->def, text, err, sizeof err))
+        fail_msg("%s: default %s outside its range: %s", d->key, text, err);
+    }
+  assert_true(numeric > 200);
+  char names[4096], err[1024] = "";
+  cfs_scenario_list_builtin(names, sizeof names);
+  size_t checked = 0;
+  for (char *save = NULL, *name = strtok_r(names, ", ", &save); name;
+       name = strtok_r(NULL, ", ", &save)) {
+    cfs_scenario sc;
+    assert_int_equal(cfs_scenario_load(&sc, name, err, sizeof err), 0);
+    if (cfs_registry_check(&sc, err, sizeof err) != 0) fail_msg("%s: %s", name, err);
+    cfs_scenario_free(&sc);
+    checked++;
+  }
+  assert_true(checked >= 10);
+}
+
+/* Values found hostile by trials (issues 12, 16, 17): each refused, naming the key and the bound.
+ */
+static void test_hostile_values(void **state) {
+  (void)state;
+  static const struct {
+    const char *set, *want;
+  } cases[] = {
+      {"physics.mass=0", "--set: physics.mass = 0: must be >= 0.001 (vehicle mass, kg)"},
+      {"physics.mass=-0.03", "--set: physics.mass = -0.03: must be >= 0.001 (vehicle mass, kg)"},
+      {"physics.mass=1e-300", "--set: physics.mass = 1e-300: must be >= 0.001"},
+      {"physics.mass=1e308", "--set: physics.mass = 1e308: must be <= 10"},
+      {"fw_motor.cf21_mass=-0.033", "--set: fw_motor.cf21_mass = -0.033: must be >= 0.001"},
+      {"physics.pwm_factor=0", "--set: physics.pwm_factor = 0: must be >= 0.1"},
+      {"run.start_z=-1", "--set: run.start_z = -1: must be >= 0"},
+      {"run.realtime=-1", "--set: run.realtime = -1: must be >= 0"},
+      {"run.window=0", "--set: run.window = 0: must be >= 1"},
+      {"run.window=1000000000", "--set: run.window = 1000000000: must be <= 4096"},
+      {"trajectory.rows=2147483647", "--set: trajectory.rows = 2147483647: must be <= 10000000"},
+      {"run.lease_s=0", "--set: run.lease_s = 0: must be >= 0.05"},
+      {"run.lease_s=-1", "--set: run.lease_s = -1: must be >= 0.05"},
+      {"run.stall_timeout_s=0", "--set: run.stall_timeout_s = 0: must be >= 0.5"},
+      {"physics.gravity=nan", "--set: parameter 'physics.gravity': 'nan' is not a finite number"},
+  };
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+    cfs_scenario sc;
+    char err[1024] = "";
+    assert_int_equal(cfs_scenario_load(&sc, "paper/line", err, sizeof err), 0);
+    assert_int_equal(cfs_scenario_set(&sc, cases[k].set, err, sizeof err), 0);
+    assert_int_equal(cfs_registry_check(&sc, err, sizeof err), -1);
+    assert_contains(err, cases[k].want);
+    cfs_scenario_free(&sc);
+  }
 }
 
 static void test_wrong_type_and_enum(void **state) {
@@ -95,7 +219,8 @@ static void test_wrong_type_and_enum(void **state) {
   expect_at(err, path, 2, "parameter 'run.rows': 'many' is not an integer");
   assert_int_equal(check_text("name: t\nobject: blackbox\n", path, sizeof path, err, sizeof err),
                    -1);
-  expect_at(err, path, 2, "parameter 'object': 'blackbox' is not one of: whitebox, ode, none, crazyflie");
+  expect_at(err, path, 2,
+            "parameter 'object': 'blackbox' is not one of: whitebox, ode, none, crazyflie");
 }
 
 static void test_set_errors(void **state) {
@@ -320,7 +445,9 @@ static void test_digest(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_yaml_syntax_errors), cmocka_unit_test(test_wrong_shapes),
-      cmocka_unit_test(test_unknown_key),        cmocka_unit_test(test_wrong_type_and_enum),
+      cmocka_unit_test(test_unknown_key),        cmocka_unit_test(test_duplicate_key),
+      cmocka_unit_test(test_long_name),          cmocka_unit_test(test_ranges_and_builtins),
+      cmocka_unit_test(test_hostile_values),     cmocka_unit_test(test_wrong_type_and_enum),
       cmocka_unit_test(test_set_errors),         cmocka_unit_test(test_set_overrides),
       cmocka_unit_test(test_unknown_builtin),    cmocka_unit_test(test_builtin_dir_override),
       cmocka_unit_test(test_builtin_chain),      cmocka_unit_test(test_nested_keys_and_clients),
