@@ -13,4 +13,4 @@ target_link_options(cfsim-client PRIVATE -Wl,--exclude-libs,ALL)
 
 # A C example and test driver: flies a scripted action sequence and prints the observations.
 add_executable(cfsim-client-replay examples/replay.c)
-target_link_libraries(cfsim-client-replay PRIVATE cfsim-client m)
+target_link_libraries(cfsim-client-replay PRIVATE cfsim-client cfsim_core m)

@@ -31,9 +31,9 @@ add_library(cfsim_fastdds_role STATIC fdds_role.c)
 target_link_libraries(cfsim_fastdds_role PRIVATE cfsim_trajectory_service)
 
 add_executable(cfsim-fastdds-observe observe.cpp)
-target_link_libraries(cfsim-fastdds-observe PRIVATE cfsim_fastdds_types)
+target_link_libraries(cfsim-fastdds-observe PRIVATE cfsim_fastdds_types cfsim_core)
 
 add_executable(cfsim-fastdds-trajectory trajectory.cpp)
-target_link_libraries(cfsim-fastdds-trajectory PRIVATE cfsim_fastdds_types cfsim_fastdds_role)
+target_link_libraries(cfsim-fastdds-trajectory PRIVATE cfsim_fastdds_types cfsim_fastdds_role cfsim_core)
 # only Fast DDS on the wire: Cyclone's library is not needed by what the role library uses
 target_link_options(cfsim-fastdds-trajectory PRIVATE -Wl,--as-needed)

@@ -16,6 +16,7 @@
 
 #include "cfsimPubSubTypes.h"
 #include "fdds_dds.hpp"
+#include "cfs_version.h"
 
 namespace fd = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
@@ -24,8 +25,8 @@ namespace {
 
 const char *kMe = "cfsim-fastdds-observe";
 
-void usage() {
-  std::fprintf(stderr,
+void usage(FILE *out) {
+  std::fprintf(out,
                "usage: cfsim-fastdds-observe [--domain N] [--timeout S] [--every K]\n"
                "  Prints the registrations, Start, grant, state poses and Stop/Abort of the cfsim\n"
                "  run on DDS domain N (default 0), over UDP on 127.0.0.1. Exits 0 at the run's\n"
@@ -124,6 +125,9 @@ int take_end(fd::DataReader *stop, fd::DataReader *abort) {
 } // namespace
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-fastdds-observe", usage);
+  if (standard >= 0) return standard;
   int domain = 0;
   double timeout_s = 120.0;
   long every = 1;
@@ -158,15 +162,15 @@ int main(int argc, char **argv) {
       }
       break;
     case 'h':
-      usage();
+      usage(stdout);
       return 0;
     default:
-      usage();
+      usage(stderr);
       return 2;
     }
   }
   if (optind != argc) {
-    usage();
+    usage(stderr);
     return 2;
   }
   std::setvbuf(stdout, nullptr, _IOLBF, 0); // line by line, for whoever tails it

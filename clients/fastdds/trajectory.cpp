@@ -30,6 +30,7 @@
 #include "cfsimPubSubTypes.h"
 #include "fdds_dds.hpp"
 #include "fdds_role.h"
+#include "cfs_version.h"
 
 namespace fd = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
@@ -430,19 +431,21 @@ int Client::run(int domain) {
   return aborted_ ? kExitAborted : kExitError;
 }
 
-void usage() {
-  std::fprintf(stderr,
-               "usage: cfsim-fastdds-trajectory --scenario NAME|FILE [--set key=value]... "
-               "[--name NAME] [--domain N]\n"
-               "  Takes the trajectory client's role in a cfsim run over Fast DDS (UDP on "
-               "127.0.0.1, DDS domain N, default 0).\n"
-               "  Start the run with cfsim-launch SCENARIO --external trajectory, then this "
-               "with --scenario RUNDIR/scenario.yaml.\n");
+void usage(FILE *out) {
+  std::fprintf(out, "usage: cfsim-fastdds-trajectory --scenario NAME|FILE [--set key=value]... "
+                    "[--name NAME] [--domain N]\n"
+                    "  Takes the trajectory client's role in a cfsim run over Fast DDS (UDP on "
+                    "127.0.0.1, DDS domain N, default 0).\n"
+                    "  Start the run with cfsim-launch SCENARIO --external trajectory, then this "
+                    "with --scenario RUNDIR/scenario.yaml.\n");
 }
 
 } // namespace
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-fastdds-trajectory", usage);
+  if (standard >= 0) return standard;
   const char *scenario = nullptr, *name = nullptr;
   std::vector<const char *> sets;
   int domain = 0;
@@ -476,15 +479,15 @@ int main(int argc, char **argv) {
       }
       break;
     case 'h':
-      usage();
+      usage(stdout);
       return kExitOk;
     default:
-      usage();
+      usage(stderr);
       return kExitUsage;
     }
   }
   if (!scenario || optind != argc) {
-    usage();
+    usage(stderr);
     return kExitUsage;
   }
   char err[1024];

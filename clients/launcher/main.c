@@ -28,6 +28,7 @@
 #include "cfs_scenario.h"
 #include "cfs_time.h"
 #include "cfs_types.h"
+#include "cfs_version.h"
 
 #define ME "cfsim run"
 
@@ -672,9 +673,9 @@ static int secure_uri(char *out, size_t outlen, const char *run_uri, const char 
   return n > 0 && (size_t)n < outlen ? 0 : -1;
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: ./cfsim run NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
+static void usage(FILE *out) {
+  fprintf(out,
+          "usage: %s NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
           "                   [--realtime F] [--isolate] [--fused] [--hosts FILE [--print]]\n"
           "                   [--secure] [--open] [--external P]\n"
           "  NAME is a built-in scenario (e.g. paper/line), FILE a scenario YAML file.\n"
@@ -694,10 +695,14 @@ static void usage(void) {
           "                 (e.g. another DDS vendor's client) takes its place; implies --open\n"
           "  --secure       DDS Security: every process authenticates with its role's\n"
           "                 certificate, all topics encrypted and access-controlled\n"
-          "                 (material in DIR/secure, made once by qos/secure/cfsim-secure.sh)\n");
+          "                 (material in DIR/secure, made once by qos/secure/cfsim-secure.sh)\n",
+          cfs_version_command("cfsim-launch"));
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-launch", usage);
+  if (standard >= 0) return standard;
   const char *out_dir = NULL;
   char *sets[80];
   const char *set_where[80]; /* "--set", or the option that stands for the parameter */
@@ -770,15 +775,15 @@ int main(int argc, char **argv) {
       secure = 1;
       break;
     case 'h':
-      usage();
+      usage(stdout);
       return 0;
     default:
-      usage();
+      usage(stderr);
       return CFS_EXIT_USAGE;
     }
   }
   if (optind != argc - 1) {
-    usage();
+    usage(stderr);
     return CFS_EXIT_USAGE;
   }
   if ((print_only && !hosts_file) || (hosts_file && (isolate || fused))) {

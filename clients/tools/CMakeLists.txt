@@ -7,7 +7,7 @@ target_link_libraries(cfsim_tools PUBLIC PkgConfig::CAIRO PkgConfig::FONTCONFIG 
 
 # cfsim-plotref: developer tool, renders the plots of a reference CSV.
 add_executable(cfsim-plotref cfsim_plotref.c)
-target_link_libraries(cfsim-plotref PRIVATE cfsim_tools)
+target_link_libraries(cfsim-plotref PRIVATE cfsim_tools cfsim_core)
 target_compile_definitions(cfsim-plotref PRIVATE
   CFSIM_PLOTREF_DEFAULT_CSV="${CFSIM_REFERENCE_DIR}/reference-line-paper2022.csv")
 

@@ -26,6 +26,7 @@
 
 #include "cfs_log.h"
 #include "cfs_registry.h"
+#include "cfs_version.h"
 
 #define ME "cfsim-check"
 
@@ -306,15 +307,16 @@ static int same_identity(const cfs_log_sample *a, const cfs_log_sample *b) {
          strcmp(a->writer, b->writer) == 0;
 }
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: " ME " RUN --against GOLDEN [--tolerance KEY=ABS]... [--ignore-param KEY]...\n"
+static void usage(FILE *out) {
+  fprintf(out,
+          "usage: %s RUN --against GOLDEN [--tolerance KEY=ABS]... [--ignore-param KEY]...\n"
           "  RUN, GOLDEN   run directories (their run.cbor) or .cbor log files\n"
           "  --tolerance   accept |run - golden| <= ABS for the values of KEY, where KEY is\n"
           "                topic.field (state.pos_m) or field (rpy_deg, in every topic);\n"
           "                topic.field wins over field; everything else must be identical\n"
           "  --ignore-param KEY  a difference in parameter KEY is noted, not a mismatch\n"
-          "  exit status: 0 match, 1 the logs differ, 2 usage error or unreadable log\n");
+          "  exit status: 0 match, 1 the logs differ, 2 usage error or unreadable log\n",
+          cfs_version_command(ME));
 }
 
 typedef struct {
@@ -332,6 +334,9 @@ static int next_sample(log_in *in, cfs_log_sample *s) {
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-check", usage);
+  if (standard >= 0) return standard;
   const char *run_arg = NULL, *gold_arg = NULL;
   static tolerance_set ts;
   static ignored_params ig;
@@ -351,17 +356,17 @@ int main(int argc, char **argv) {
       }
       ig.key[ig.n++] = argv[++i];
     } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-      usage();
+      usage(stdout);
       return CHECK_MATCH;
     } else if (argv[i][0] != '-' && !run_arg) {
       run_arg = argv[i];
     } else {
-      usage();
+      usage(stderr);
       return CHECK_BAD_INPUT;
     }
   }
   if (!run_arg || !gold_arg) {
-    usage();
+    usage(stderr);
     return CHECK_BAD_INPUT;
   }
   log_in run = {0}, gold = {0};

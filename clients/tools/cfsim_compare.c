@@ -8,13 +8,15 @@
 #include <string.h>
 
 #include "run_compare.h"
+#include "cfs_version.h"
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: ./cfsim compare RUN_A RUN_B [--csv]\n"
+static void usage(FILE *out) {
+  fprintf(out,
+          "usage: %s RUN_A RUN_B [--csv]\n"
           "  RUN is a run directory or its run.cbor; statistics are of A - B.\n"
           "  --csv  print quantity,max_signed,mean_abs,std_abs lines instead of the table\n"
-          "       ./cfsim compare --profiles [--out DIR]  (cfsim-compare-profiles --help)\n");
+          "  the profiles comparison: cfsim-compare-profiles --help\n",
+          cfs_version_command("cfsim-compare"));
 }
 
 static void print_table(const char *name_a, const char *name_b, const run_compare_result *r,
@@ -35,23 +37,26 @@ static void print_table(const char *name_a, const char *name_b, const run_compar
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-compare", usage);
+  if (standard >= 0) return standard;
   const char *runs[2] = {NULL, NULL};
   int n_runs = 0, csv = 0;
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "--csv") == 0) {
       csv = 1;
     } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-      usage();
+      usage(stdout);
       return 0;
     } else if (argv[i][0] == '-' || n_runs == 2) {
-      usage();
+      usage(stderr);
       return 2;
     } else {
       runs[n_runs++] = argv[i];
     }
   }
   if (n_runs != 2) {
-    usage();
+    usage(stderr);
     return 2;
   }
 

@@ -32,6 +32,7 @@
 #include "paper_stats.h"
 #include "run_compare.h"
 #include "validate_runner.h"
+#include "cfs_version.h"
 
 #define ME "cfsim compare --profiles"
 
@@ -66,9 +67,9 @@ typedef struct {
   char rows_set[48];
 } profiles_run;
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: ./cfsim compare --profiles [--out DIR] [--jobs N] [--only TRAJ] [--rows N]\n"
+static void usage(FILE *out) {
+  fprintf(out,
+          "usage: %s [--out DIR] [--jobs N] [--only TRAJ] [--rows N]\n"
           "                                  [--set K=V]...\n"
           "  Flies the paper trajectories with the paper-2022 and the cf2-firmware profile\n"
           "  (the paper's trajectory client in both) and prints their errors.\n"
@@ -77,7 +78,7 @@ static void usage(void) {
           "  --only TRAJ  lemniscate, line, triangle or rectangle only\n"
           "  --rows N     run length in 240 Hz rows instead of the scenario's\n"
           "  --set K=V    extra setting of the cf2firmware runs (up to %d)\n",
-          MAX_EXTRA_SETS);
+          cfs_version_command("cfsim-compare-profiles"), MAX_EXTRA_SETS);
 }
 
 static int parse_options(int argc, char **argv, profiles_options *opt) {
@@ -128,16 +129,16 @@ static int parse_options(int argc, char **argv, profiles_options *opt) {
       opt->extra_sets[opt->n_extra_sets++] = optarg;
       break;
     case 'h':
-      usage();
+      usage(stdout);
       return 1;
     default:
-      usage();
+      usage(stderr);
       return 2;
     }
   }
   if (optind != argc) {
     fprintf(stderr, ME ": unexpected argument '%s'\n", argv[optind]);
-    usage();
+    usage(stderr);
     return 2;
   }
   return 0;
@@ -465,6 +466,9 @@ static void csv_line(FILE *f, const char *traj, const profiles_line *l) {
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-compare-profiles", usage);
+  if (standard >= 0) return standard;
   profiles_options opt;
   int prc = parse_options(argc, argv, &opt);
   if (prc != 0) return prc == 1 ? 0 : prc;

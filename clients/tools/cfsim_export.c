@@ -18,15 +18,22 @@
 #include "cfs_log.h"
 #include "cfs_mcap_export.h"
 #include "cfs_topic_export.h"
+#include "cfs_version.h"
+
+static void print_usage(FILE *out) {
+  fprintf(out,
+          "usage: %s RUN --csv FILE          (paper layout: 240 Hz rows, vehicle 0)\n"
+          "       %s RUN --topic T [--vehicle N | --all-vehicles] (--csv FILE | --json "
+          "FILE)\n"
+          "       %s RUN --mcap FILE         (every topic and vehicle, for Foxglove)\n"
+          "RUN: a run directory or its run.cbor\n",
+          cfs_version_command("cfsim-export"), cfs_version_command("cfsim-export"),
+          cfs_version_command("cfsim-export"));
+}
 
 static int usage(const char *why) {
   if (why != NULL) fprintf(stderr, "cfsim export: %s\n", why);
-  fprintf(stderr,
-          "usage: ./cfsim export RUN --csv FILE          (paper layout: 240 Hz rows, vehicle 0)\n"
-          "       ./cfsim export RUN --topic T [--vehicle N | --all-vehicles] (--csv FILE | --json "
-          "FILE)\n"
-          "       ./cfsim export RUN --mcap FILE         (every topic and vehicle, for Foxglove)\n"
-          "RUN: a run directory or its run.cbor\n");
+  print_usage(stderr);
   return 2;
 }
 
@@ -56,6 +63,9 @@ static int finish(int rc, const char *err) {
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-export", print_usage);
+  if (standard >= 0) return standard;
   const char *run = NULL, *csv = NULL, *json = NULL, *mcap = NULL, *topic = NULL, *vehicle = NULL;
   int all_vehicles = 0;
   for (int i = 1; i < argc; i++) {

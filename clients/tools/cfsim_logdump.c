@@ -5,10 +5,18 @@
 #include <stdio.h>
 
 #include "cfs_log.h"
+#include "cfs_version.h"
+
+static void usage(FILE *out) {
+  fprintf(out, "usage: cfsim-logdump RUN.cbor\n"
+               "  Prints a run log as text, one sample per line (values in %%.17g).\n");
+}
 
 int main(int argc, char **argv) {
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-logdump", usage);
+  if (standard >= 0) return standard;
   if (argc != 2) {
-    fprintf(stderr, "usage: cfsim-logdump RUN.cbor\n");
+    usage(stderr);
     return 2;
   }
   char err[512];

@@ -12,6 +12,7 @@
 
 #include "paper_plot.h"
 #include "paper_stats.h"
+#include "cfs_version.h"
 
 #ifndef CFSIM_PLOTREF_DEFAULT_CSV
 #define CFSIM_PLOTREF_DEFAULT_CSV "reference-line-paper2022.csv"
@@ -24,9 +25,16 @@ static void line_setpoint(long tick, double *x_m, double *z_m) {
   *z_m = 1.0;
 }
 
+static void usage(FILE *out) {
+  fprintf(out, "usage: cfsim-plotref OUT_DIR [RUN_CSV]\n"
+               "  Plots the line trajectory's reference run (RUN_CSV) into OUT_DIR.\n");
+}
+
 int main(int argc, char **argv) {
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-plotref", usage);
+  if (standard >= 0) return standard;
   if (argc < 2 || argc > 3) {
-    fprintf(stderr, "usage: %s OUT_DIR [RUN_CSV]\n", argv[0]);
+    usage(stderr);
     return 2;
   }
   const char *out_dir = argv[1];

@@ -24,6 +24,7 @@
 #include "paper_stats.h"
 #include "run_compare.h"
 #include "validate_runner.h"
+#include "cfs_version.h"
 
 #define ME "cfsim validate"
 
@@ -99,15 +100,15 @@ typedef struct {
   int check;
 } validate_options;
 
-static void usage(void) {
-  fprintf(stderr,
-          "usage: ./cfsim validate [--out DIR] [--jobs N] [--check] [--paper-tables FILE]\n"
+static void usage(FILE *out) {
+  fprintf(out,
+          "usage: %s [--out DIR] [--jobs N] [--check] [--paper-tables FILE]\n"
           "  Runs the paper trajectories with both objects and prints Tables III-VII.\n"
           "  --out DIR            output directory (default out/validate)\n"
           "  --jobs N             runs at a time (default 2)\n"
           "  --check              exit 1 if any figure differs from the paper at its digits\n"
           "  --paper-tables FILE  the paper's figures (default %s)\n",
-          CFSIM_PAPER_TABLES_CSV);
+          cfs_version_command("cfsim-validate"), CFSIM_PAPER_TABLES_CSV);
 }
 
 /* ---- running ------------------------------------------------------------------------------ */
@@ -390,21 +391,24 @@ static int parse_options(int argc, char **argv, validate_options *opt) {
       break;
     }
     case 'h':
-      usage();
+      usage(stdout);
       exit(0);
     default:
-      usage();
+      usage(stderr);
       return -1;
     }
   }
   if (optind != argc) {
-    usage();
+    usage(stderr);
     return -1;
   }
   return 0;
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-validate", usage);
+  if (standard >= 0) return standard;
   validate_options opt;
   if (parse_options(argc, argv, &opt) != 0) return 2;
 

@@ -5,7 +5,7 @@
 add_library(cfsim_param STATIC cfs_param.c)
 target_include_directories(cfsim_param PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(CORE_SOURCES cfs_scenario.c cfs_sched.c cfs_run.c cfs_episode.c cfs_cli.c)
+set(CORE_SOURCES cfs_scenario.c cfs_sched.c cfs_run.c cfs_episode.c cfs_cli.c cfs_version.c)
 foreach(src cfs_log.c cfs_export.c cfs_topic_export.c)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT CFSIM_SKIP_${src})
     list(APPEND CORE_SOURCES ${src})
@@ -14,6 +14,12 @@ endforeach()
 add_library(cfsim_core STATIC ${CORE_SOURCES})
 target_include_directories(cfsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cfsim_core PUBLIC cfsim_param PkgConfig::CBOR PkgConfig::YAML m)
+# The git revision --version prints, refreshed on every build (rewritten only when it changes).
+add_custom_target(cfsim_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/cfs_revision.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cfs_revision.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/cfs_revision.h)
+add_dependencies(cfsim_core cfsim_revision)
 
 add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c cfs_runlog.c cfs_fused.c
   ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)

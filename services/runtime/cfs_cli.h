@@ -1,7 +1,8 @@
 /* cfs_cli: the command line every cfsim participant program shares.
  *
  * --scenario NAME|FILE, --set key=value (repeatable, applied in order after the scenario
- * loads), --help, and the program's own options from a table. Arguments that are not options
+ * loads), -h/--help (usage on stdout), --version (cfs_version.h), and the program's own options
+ * from a table. Arguments that are not options
  * are refused. */
 #ifndef CFS_CLI_H
 #define CFS_CLI_H
@@ -23,7 +24,7 @@ typedef struct {
 } cfs_cli;
 
 /* Parses argv and loads the scenario with every --set into *sc. Returns -1 when the program
- * goes on (it frees *sc), else the exit code: CFS_EXIT_OK after --help (usage printed),
+ * goes on (it frees *sc), else the exit code: CFS_EXIT_OK after --help or --version,
  * CFS_EXIT_USAGE after a usage, scenario or --set error (message printed). *scenario_given, if
  * not NULL, tells whether --scenario was given. */
 int cfs_cli_parse(const cfs_cli *cli, int argc, char **argv, cfs_scenario *sc, int *scenario_given);

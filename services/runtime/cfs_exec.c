@@ -547,7 +547,11 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
   /* --type-hash exists to test the time-master's refusal of a participant built from another IDL */
   const cfs_cli_option own[] = {{"name", 1, &name}, {"type-hash", 1, &type_hash_hex}};
   char program[64], usage[256];
-  snprintf(program, sizeof program, "cfsim-%s", svc->role ? svc->role : "participant");
+  const char *base = strrchr(argv[0], '/');
+  if (svc->role)
+    snprintf(program, sizeof program, "cfsim-%s", svc->role);
+  else /* a test or SDK participant: its own executable's name */
+    snprintf(program, sizeof program, "%s", base ? base + 1 : argv[0]);
   snprintf(usage, sizeof usage,
            "--scenario NAME|FILE [--set key=value]... %s\n"
            "  Runs the %s participant of a cfsim run; DDS settings come from CYCLONEDDS_URI.\n",

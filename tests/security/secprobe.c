@@ -21,6 +21,7 @@
 #include "cfs_qos.h"
 #include "cfs_time.h"
 #include "cfs_types.h"
+#include "cfs_version.h"
 
 #define ME "secprobe"
 #define MAX_ENDPOINTS 16
@@ -79,14 +80,17 @@ static long take_all(dds_entity_t reader) {
   }
 }
 
-static void usage(void) {
-  fprintf(stderr, "usage: cfsim-secprobe --label LABEL [--read TOPIC]... [--write TOPIC]...\n"
-                  "                      [--seconds S]\n"
-                  "  TOPIC without the cfsim_ prefix: state, setpoint, ..., chain_a, grant, ...\n"
-                  "  (writes: data topics only)\n");
+static void usage(FILE *out) {
+  fprintf(out, "usage: cfsim-secprobe --label LABEL [--read TOPIC]... [--write TOPIC]...\n"
+               "                      [--seconds S]\n"
+               "  TOPIC without the cfsim_ prefix: state, setpoint, ..., chain_a, grant, ...\n"
+               "  (writes: data topics only)\n");
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-secprobe", usage);
+  if (standard >= 0) return standard;
   const char *label = NULL;
   double seconds = 2.0;
   probe_endpoint ep[MAX_ENDPOINTS];
@@ -113,12 +117,12 @@ int main(int argc, char **argv) {
       snprintf(e->topic, sizeof e->topic, "%s", optarg);
       e->writer = c == 'w';
     } else {
-      usage();
+      usage(stderr);
       return 2;
     }
   }
   if (!label || optind != argc) {
-    usage();
+    usage(stderr);
     return 2;
   }
   for (int i = 0; i < n_ep; i++) {

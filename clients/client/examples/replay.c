@@ -19,6 +19,7 @@
 
 #include "cfsim_client.h"
 #include "cfsim_vec.h"
+#include "cfs_version.h"
 
 static void print_obs(unsigned episode, int step, double t, const cfsim_observation *o) {
   printf("%u %d %.17g", episode, step, t);
@@ -61,7 +62,14 @@ static int close_backend(backend *b, char *err, size_t errlen) {
   return 0;
 }
 
+static void usage(FILE *out) {
+  fprintf(out, "usage: cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D]"
+               " [--rate HZ] [--vec] < script\n");
+}
+
 int main(int argc, char **argv) {
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-client-replay", usage);
+  if (standard >= 0) return standard;
   cfsim_client_config cfg = {0};
   int vec = 0;
   const char *sets[64];
@@ -77,8 +85,7 @@ int main(int argc, char **argv) {
     } else if (strcmp(argv[i], "--vec") == 0) {
       vec = 1;
     } else {
-      fprintf(stderr, "usage: cfsim-client-replay [--scenario S] [--set k=v]... [--run-dir D]"
-                      " [--rate HZ] [--vec] < script\n");
+      usage(stderr);
       return 2;
     }
   }
