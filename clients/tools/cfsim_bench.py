@@ -6,10 +6,12 @@
 Measures the real-time factor (simulated seconds per wall second, stepping only) of
 paper/lemniscate distributed with window 1 and with the default window, fused in one process,
 the DDS floor (ddsperf ping-pong on the same loopback configuration) and how many one-way
-latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, and per
-service the peak RSS and the CPU time per simulated second, and the vector environment's
-environment steps per second (cfsim.make_vec at 1, 64 and 1024 environments, both profiles;
---vec-only measures only that). Writes JSON (default
+latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, swarm/16
+fused with and without the log, what recording costs (wall time with the log over the time
+without it) and the log's bytes per simulated second, per service the peak RSS and the CPU time
+per simulated second, and the vector environment's environment steps per second
+(cfsim.make_vec at 1, 64 and 1024 environments, both profiles; --vec-only measures only that).
+Writes JSON (default
 out/bench.json) and prints a table with the machine it ran on. Ratios between figures of one
 run are what to compare; absolute times drift on shared machines."""
 import argparse
@@ -188,14 +190,18 @@ def main():
         runs = []
         for k in range(a.repeat):
             out = os.path.join(work, label.replace("/", "-").replace(" ", "_") + f".{k}")
-            runs.append(run(a.bin, out, scenario, *args))
+            summary, procs = run(a.bin, out, scenario, *args)
+            log = os.path.join(out, "run.cbor")
+            runs.append((summary, procs, os.path.getsize(log) if os.path.exists(log) else None))
         runs.sort(key=lambda r: r[0]["real_time_factor"])
-        summary, procs = runs[len(runs) // 2]
+        summary, procs, log_bytes = runs[len(runs) // 2]
         result["runs"][label] = {
             "scenario": scenario, "args": list(args), "mode": summary["mode"], "repeats": a.repeat,
             "rtf_all": [r[0]["real_time_factor"] for r in runs],
             "window_ticks": summary["window_ticks"], "sim_time_s": summary["sim_time_s"],
             "wall_time_s": summary["wall_time_s"], "real_time_factor": summary["real_time_factor"],
+            "log_bytes": log_bytes,
+            "log_bytes_per_sim_s": log_bytes / summary["sim_time_s"] if log_bytes else None,
             "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
                                       "cpu_s_per_sim_s": (p["user_s"] + p["sys_s"]) /
                                       summary["sim_time_s"]} for p in procs},
@@ -209,6 +215,21 @@ def main():
     record("lemniscate distributed no log", "paper/lemniscate", "--set", "run.record=0")
     for n in (4, 16) + (() if a.quick else (64,)):
         record(f"swarm/{n} distributed", f"swarm/{n}")
+    record("swarm/16 fused", "swarm/16", "--fused")
+    record("swarm/16 fused no log", "swarm/16", "--fused", "--set", "run.record=0")
+    # what recording costs: the stepping wall time with the log over the time without it
+    result["recording_cost"] = {}
+    for base in ("lemniscate fused", "swarm/16 fused", "lemniscate distributed"):
+        with_log = result["runs"].get(base if base != "lemniscate distributed"
+                                      else "lemniscate distributed default window")
+        without = result["runs"].get(base + " no log")
+        if with_log and without:
+            result["recording_cost"][base] = {
+                "rtf_with_log": with_log["real_time_factor"],
+                "rtf_without_log": without["real_time_factor"],
+                "extra_wall_time_pct": 100.0 * (without["real_time_factor"] /
+                                                with_log["real_time_factor"] - 1.0),
+                "log_bytes_per_sim_s": with_log["log_bytes_per_sim_s"]}
 
     rtt_us = ddsperf_floor(src, work)
     steps = dflt["ticks"] / (dflt["base_rate_hz"] / 240)
@@ -230,9 +251,14 @@ def main():
     m = result["machine"]
     print(f"machine: {m['cores']} cores, {m['cpu']}, Linux {m['kernel']}, load average "
           f"{os.getloadavg()[0]:.1f} at the end")
-    print(f"{'run':42s} {'RTF':>9s} {'wall s':>8s}")
+    print(f"{'run':42s} {'RTF':>9s} {'wall s':>8s} {'log kB/sim s':>13s}")
     for label, r in result["runs"].items():
-        print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f}")
+        per_s = f"{r['log_bytes_per_sim_s'] / 1e3:13.1f}" if r["log_bytes_per_sim_s"] else ""
+        print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f} {per_s}")
+    for base, c in result["recording_cost"].items():
+        print(f"recording, {base}: RTF {c['rtf_with_log']:.1f} with the log, "
+              f"{c['rtf_without_log']:.1f} without: +{c['extra_wall_time_pct']:.0f} % wall time, "
+              f"{c['log_bytes_per_sim_s'] / 1e6:.2f} MB per simulated second")
     fl = result["dds_floor"]
     if rtt_us:
         print(f"DDS floor: ping-pong round trip {rtt_us:.1f} us (median); one physics step costs "

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #define LOG_INITIAL_BUFFER 4096
+#define LOG_IO_BUFFER (1u << 20)
 #define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
 #define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
 #define LOG_MSG_LEN 512
@@ -216,6 +217,7 @@ static void encode_trailer(cfs_cbor_enc *e, const void *item) {
 
 struct cfs_log_writer {
   FILE *file;
+  char *iobuf; /* stdio's buffer, freed after fclose */
   char *path;
   cfs_cbor_enc enc;
   uint64_t bytes;
@@ -341,12 +343,17 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     free(w);
     return NULL;
   }
+  /* one write(2) per megabyte instead of per 4 kB: on a VM a system call costs as much as
+   * encoding dozens of samples (fused swarm/16 recorded at about twice the speed) */
+  w->iobuf = malloc(LOG_IO_BUFFER);
+  if (w->iobuf != NULL) setvbuf(w->file, w->iobuf, _IOFBF, LOG_IO_BUFFER);
   /* header topics come first in the trailer counts, zero counts included */
   for (size_t i = 0; i < h->n_topics; i++)
     if (count_index(w, h->topics[i].topic) < 0) break;
   if (writer_emit(w, encode_header, h) != 0) {
     copy_message(err, errlen, w->err);
     fclose(w->file);
+    free(w->iobuf);
     free(w->enc.buf);
     free(w->path);
     free(w);
@@ -424,6 +431,7 @@ int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err,
     rc = writer_fail(w, "fsync failed: %s", strerror(errno));
   if (fclose(w->file) != 0 && rc == 0) rc = writer_fail(w, "close failed: %s", strerror(errno));
   if (rc != 0) copy_message(err, errlen, w->err);
+  free(w->iobuf);
   free(w->enc.buf);
   free(w->path);
   free(w);
