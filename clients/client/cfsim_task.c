@@ -1,13 +1,16 @@
 /* Helpers of the environments' tasks (cfsim_vec.h): reference paths from the models' own shape
- * functions, and a picture of a flight drawn with cairo. */
+ * functions, a picture of a flight drawn with cairo, and the position action level (the
+ * firmware's position controller, as the cf2firmware profile's client flies it). */
 #include <cairo.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cfs_units.h"
 #include "cfsim_vec.h"
 #include "fw_params.h"
+#include "fw_position.h"
 #include "fw_trajectory.h"
 #include "trajectory.h"
 
@@ -118,5 +121,75 @@ int cfsim_render(const double *path_xyz, int n, const double *ref_xyz, int n_ref
       o[0] = (unsigned char)(px >> 16), o[1] = (unsigned char)(px >> 8), o[2] = (unsigned char)px;
     }
   cairo_surface_destroy(s);
+  return 0;
+}
+
+/* ---- the position action level: the firmware's position and velocity PIDs ------------------ */
+
+struct cfsim_position {
+  int n;
+  fw_position_params params;
+  fw_position_state *state; /* per environment */
+};
+
+cfsim_position *cfsim_position_open(int n, double rate_hz, char *err, size_t errlen) {
+  if (n < 1 || !(rate_hz >= 1 && rate_hz <= 10000)) {
+    snprintf(err, errlen, "position controller: n = %d, rate %g Hz (1..10000)", n, rate_hz);
+    return NULL;
+  }
+  cfsim_position *c = calloc(1, sizeof *c);
+  if (c) c->state = calloc((size_t)n, sizeof *c->state);
+  if (!c || !c->state) {
+    free(c);
+    snprintf(err, errlen, "out of memory");
+    return NULL;
+  }
+  c->n = n;
+  fw_position_params_default(&c->params);
+  c->params.rate_hz = rate_hz; /* the PIDs' dt is the control period */
+  for (int i = 0; i < n; i++)
+    fw_position_init(&c->params, &c->state[i]);
+  return c;
+}
+
+void cfsim_position_close(cfsim_position *c) {
+  if (!c) return;
+  free(c->state);
+  free(c);
+}
+
+int cfsim_position_reset(cfsim_position *c, int i, const cfsim_observation *obs) {
+  if (!c || !obs || i < 0 || i >= c->n) return CFSIM_CLIENT_EINVAL;
+  fw_position_reset(&c->params, &c->state[i], obs->pos_m);
+  return 0;
+}
+
+int cfsim_position_act(cfsim_position *c, const double *setpoints, const cfsim_observation *obs,
+                       const unsigned char *skip, cfsim_action *out) {
+  if (!c || !setpoints || !obs || !out) return CFSIM_CLIENT_EINVAL;
+  for (int i = 0; i < c->n; i++) {
+    if (skip && skip[i]) continue;
+    const double *sp4 = &setpoints[4 * i];
+    fw_setpoint target;
+    memset(&target, 0, sizeof target);
+    memcpy(target.position_m, sp4, 3 * sizeof(double));
+    target.attitude_deg[2] = sp4[3];
+    target.mode = (fw_setpoint_modes){.x = FW_MODE_ABS,
+                                      .y = FW_MODE_ABS,
+                                      .z = FW_MODE_ABS,
+                                      .roll = FW_MODE_DISABLE,
+                                      .pitch = FW_MODE_DISABLE,
+                                      .yaw = FW_MODE_ABS,
+                                      .quat = FW_MODE_DISABLE};
+    fw_state estimate; /* the truth the observation carries (State: legacy pitch, nose up +) */
+    memcpy(estimate.attitude_deg, obs[i].rpy_deg, sizeof estimate.attitude_deg);
+    memcpy(estimate.quat_xyzw, obs[i].quat_xyzw, sizeof estimate.quat_xyzw);
+    memcpy(estimate.position_m, obs[i].pos_m, sizeof estimate.position_m);
+    memcpy(estimate.velocity_ms, obs[i].vel_ms, sizeof estimate.velocity_ms);
+    fw_position_output command;
+    fw_position_update(&c->params, &c->state[i], &target, &estimate, &command);
+    out[i] = (cfsim_action){
+        {command.roll_deg, command.pitch_deg, sp4[3]}, command.thrust, {sp4[0], sp4[1], sp4[2]}};
+  }
   return 0;
 }

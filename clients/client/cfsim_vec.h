@@ -79,6 +79,21 @@ CFSIM_CLIENT_API int cfsim_render(const double *path_xyz, int n, const double *r
                                   int height, unsigned char *rgb);
 CFSIM_CLIENT_API void cfsim_vec_close(cfsim_vec *v);
 
+/* The position action level: n environments' position set points [x, y, z (m), yaw (deg)]
+ * turned into attitude actions by the firmware's position and velocity PIDs (fw_position, the
+ * cf2firmware profile's client, default gains) at rate_hz, on the observed state. The same
+ * code for the distributed client and the vector environment, so both fly the same. Reset an
+ * environment's PIDs at the start of each of its episodes. */
+typedef struct cfsim_position cfsim_position;
+CFSIM_CLIENT_API cfsim_position *cfsim_position_open(int n, double rate_hz, char *err,
+                                                     size_t errlen);
+CFSIM_CLIENT_API int cfsim_position_reset(cfsim_position *c, int env, const cfsim_observation *obs);
+/* setpoints: 4 per environment; environments with skip[i] != 0 are left out (skip may be NULL) */
+CFSIM_CLIENT_API int cfsim_position_act(cfsim_position *c, const double *setpoints,
+                                        const cfsim_observation *obs, const unsigned char *skip,
+                                        cfsim_action *out);
+CFSIM_CLIENT_API void cfsim_position_close(cfsim_position *c);
+
 #ifdef __cplusplus
 }
 #endif

@@ -98,6 +98,42 @@ check(blue.sum() > 20 and red.sum() > 5 and dark.sum() > 20,
       "render() shows no path (blue), target (red) or vehicle (black)")
 print("render(): %dx%d RGB, path and target drawn" % (img.shape[1], img.shape[0]))
 
+# the position action level: the firmware's position PIDs hold a set point, the same in lockstep
+pos = cfsim.make_vec("hover", num_envs=2, action_level="position", start_noise_m=0.0)
+check(pos.single_action_space.shape == (4,), "position action space")
+obs, _ = pos.reset(seed=SEED)
+command = np.tile([0.0, 0.0, 1.0, 0.0], (2, 1))
+vrows = [obs[0].copy()]
+for k in range(300):
+    obs, rew, term, trunc, _ = pos.step(command)
+    check(not term.any(), "position level: terminated at step %d" % k)
+    vrows.append(obs[0].copy())
+pos.close()
+final = float(np.linalg.norm(vrows[-1][0:3]))
+check(final < 0.1, "position level: %.3f m from the set point after 3 s" % final)
+env = cfsim.make("hover", backend="lockstep", action_level="position", start_noise_m=0.0)
+obs, _ = env.reset(seed=SEED)
+lrows = [obs]
+for k in range(40):
+    obs, *_ = env.step(command[0])
+    lrows.append(obs)
+env.close()
+check(np.array_equal(np.array(lrows), np.array(vrows[:41])),
+      "position level: the lockstep run differs from the vector environment")
+print("position level: %.3f m from the set point after 3 s; lockstep == vector" % final)
+
+# the tracking task starts on its path; the reference moves
+trk = cfsim.make_vec("track", num_envs=1, shape="helix")
+obs, _ = trk.reset(seed=2)
+check(np.allclose(obs[0, 0:3], 0.0), "track: does not start on the path's first point")
+ref0 = trk.task.reference(0)
+for k in range(50):
+    obs, rew, term, trunc, _ = trk.step(np.array([[0, 0, 0, 40000.0]]))
+check(not np.allclose(trk.task.reference(50), ref0), "track: the helix reference does not move")
+check(rew.shape == (1,) and np.isfinite(rew).all(), "track: reward")
+trk.close()
+print("track (helix): starts on the path, reference moves, rewards finite")
+
 # errors, named
 env = cfsim.make_vec("hover", num_envs=2)
 try:

@@ -160,6 +160,13 @@ def _load():
     lib.cfsim_render.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_int,
                                  ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_int,
                                  ctypes.c_void_p]
+    lib.cfsim_position_open.restype = ctypes.c_void_p
+    lib.cfsim_position_open.argtypes = [ctypes.c_int, ctypes.c_double, ctypes.c_char_p,
+                                        ctypes.c_size_t]
+    lib.cfsim_position_reset.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p]
+    lib.cfsim_position_act.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
+                                       ctypes.c_void_p, ctypes.c_void_p]
+    lib.cfsim_position_close.argtypes = [ctypes.c_void_p]
     _use_installed_scenarios()
     _lib = lib
     return lib

@@ -65,7 +65,7 @@ class CfsimEnv(_EnvBase):
         """Ends the run and stops its processes; nothing of the run stays on disk."""
         if not self._closed:
             self._closed = True
-            self._b.core.close()
+            self._b.close()
 
     def __enter__(self):
         return self

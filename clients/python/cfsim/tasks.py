@@ -20,6 +20,10 @@ track(shape="lemniscate", ...)
 Action levels (action_level=...):
     "attitude": [roll, pitch, yaw (deg), thrust (PWM counts)], within
                 [-30, -30, -180, 0] .. [30, 30, 180, 65535] (clipped to it): the object input.
+    "position": [x, y, z (m), yaw (deg)] set point, within [-20, -20, 0, -180] ..
+                [20, 20, 20, 180], turned into the attitude input by the firmware's position
+                and velocity PIDs (the cf2firmware profile's client, default gains) at the
+                control rate on the observed state (cfsim_position_* in libcfsim-client).
 """
 import ctypes
 
@@ -28,14 +32,17 @@ import numpy as np
 from . import spaces
 
 OBS_SIZE = 16
-ACTION_LEVELS = ("attitude",)
-_UNAVAILABLE_LEVELS = ("rates", "motors", "position")
+ACTION_LEVELS = ("attitude", "position")
+_UNAVAILABLE_LEVELS = ("rates", "motors")
 
 
 def action_space(level):
     if level == "attitude":
         return spaces.Box(np.array([-30.0, -30.0, -180.0, 0.0]),
                           np.array([30.0, 30.0, 180.0, 65535.0]), dtype=np.float64)
+    if level == "position":
+        return spaces.Box(np.array([-20.0, -20.0, 0.0, -180.0]),
+                          np.array([20.0, 20.0, 20.0, 180.0]), dtype=np.float64)
     if level in _UNAVAILABLE_LEVELS:
         raise ValueError("action_level '%s' is not available yet; available: %s"
                          % (level, ", ".join(ACTION_LEVELS)))

@@ -112,6 +112,34 @@ def _seeds(seed, n):
     return [None if s is None else int(s) for s in seed]
 
 
+class _PositionLevel:
+    """The position action level (cfsim_position_* in libcfsim-client): set points to attitude
+    actions with the firmware's position PIDs, one state per environment."""
+
+    def __init__(self, n, rate_hz):
+        self._lib = _client.load()
+        err = ctypes.create_string_buffer(512)
+        self._h = self._lib.cfsim_position_open(n, float(rate_hz), err, len(err))
+        if not self._h:
+            raise _client.CfsimError(err.value.decode(errors="replace"))
+        self._setpoints = np.zeros((n, 4))
+        self._out = np.zeros((n, 7))
+
+    def reset(self, i, raw):
+        self._lib.cfsim_position_reset(self._h, i, _ptr(raw[i:i + 1]))
+
+    def act(self, setpoints, raw, skip):
+        self._setpoints[:] = setpoints
+        self._lib.cfsim_position_act(self._h, _ptr(self._setpoints), _ptr(raw),
+                                     None if skip is None else _ptr(skip), _ptr(self._out))
+        return self._out[:, 0:4].copy()
+
+    def close(self):
+        if self._h:
+            self._lib.cfsim_position_close(self._h)
+            self._h = None
+
+
 class _Batch:
     """Task logic over a core: seeds, episodes, rewards, terminations, autoreset."""
 
@@ -126,6 +154,8 @@ class _Batch:
         self.rngs = [np.random.default_rng() for _ in range(self.n)]
         self.prepared = False
         self.paths = [[] for _ in range(self.n)]  # positions flown this episode (render)
+        self.position = _PositionLevel(self.n, 1.0 / core.dt) if action_level == "position" \
+            else None
 
     def _prepare(self):
         if self.prepared:
@@ -138,6 +168,8 @@ class _Batch:
         rng = self.rngs[i]
         seed = int(rng.integers(1, _SEED_LIMIT))
         self.core.reset(i, seed, self.task.start_settings(rng))
+        if self.position is not None:
+            self.position.reset(i, self.core.raw)
         self.steps[i] = 0
         self.paths[i] = [self.core.raw[i, 0:3].copy()]
         return seed
@@ -160,6 +192,8 @@ class _Batch:
             bad = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
             raise ValueError("action for environment %d is not finite: %s" % (bad, a[bad]))
         a = np.clip(a, self.single_action_space.low, self.single_action_space.high)
+        if self.position is not None:
+            a = self.position.act(a, self.core.raw, skip)
         done = self.core.step(a, skip)
         stepped = np.ones(self.n, dtype=bool) if skip is None else skip == 0
         self.steps[stepped] += 1
@@ -170,6 +204,11 @@ class _Batch:
         for i in np.flatnonzero(stepped):
             self.paths[i].append(self.core.raw[i, 0:3].copy())
         return self.task.observe(self.core.raw, self.steps), reward, terminated, truncated
+
+    def close(self):
+        if self.position is not None:
+            self.position.close()
+        self.core.close()
 
     def render(self, i, width, height):
         path = np.ascontiguousarray(np.array(self.paths[i]), dtype=np.float64)
@@ -244,8 +283,8 @@ class CfsimVecEnv(_VectorBase):
 
     def close(self, **kwargs):
         if not self.closed:
-            self._b.core.close()
             self.closed = True
+            self._b.close()
 
     def __del__(self):
         try:
