@@ -151,6 +151,7 @@ int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows
     if (t->last_complete_tick < limit) limit = t->last_complete_tick;
   }
   cfs_log_status status = cfs_log_reader_status(r);
+  out->cut_short = rc != 0 && status == CFS_LOG_CUT_SHORT;
   cfs_log_reader_close(r);
   if (rc == -2) {
     snprintf(err, errlen, "%s", reader_msg);
@@ -231,11 +232,12 @@ int cfs_export_paper_csv(const char *log_path, const char *csv_path, char *err, 
     failed = 1;
     write_errno = errno;
   }
+  int cut_short = rows.cut_short;
   cfs_export_rows_free(&rows);
   if (failed) {
     snprintf(err, errlen, "%s: write failed: %s", csv_path, strerror(write_errno));
     remove(csv_path);
     return -1;
   }
-  return rc;
+  return rc == 1 && !cut_short ? 2 : rc;
 }

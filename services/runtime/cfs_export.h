@@ -26,6 +26,7 @@ typedef struct {
   uint32_t base_rate_hz;
   int64_t ticks_per_row; /* base_rate_hz / 240 */
   int complete;          /* 1 if the log ended with its trailer */
+  int cut_short;         /* no trailer because the file just ends (a crash cut it), not damage */
   uint64_t samples_read; /* samples in the valid prefix */
   size_t valid_bytes;    /* length of the valid prefix */
   double *storage;       /* one block behind every array above; freed by cfs_export_rows_free */
@@ -40,8 +41,9 @@ int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows
 void cfs_export_rows_free(cfs_export_rows *rows);
 
 /* Writes vehicle 0 as CSV: header "time_s,x,y,z,roll_deg,pitch_deg,yaw_deg", values "%.17g"
- * (round-trips every double). Same return codes as cfs_export_load_rows; on -1 no file is left
- * behind. */
+ * (round-trips every double). Same return codes as cfs_export_load_rows, except that a log
+ * without trailer gives 1 only when it is cut short (a crash: the rows up to its last complete
+ * tick are all there is) and 2 when it is damaged; on -1 no file is left behind. */
 int cfs_export_paper_csv(const char *log_path, const char *csv_path, char *err, size_t errlen);
 
 #endif
