@@ -27,6 +27,35 @@ void cfs_participant_destroy(cfs_participant *p) {
   p->self = NULL;
 }
 
+int cfs_task_check_outputs(const cfs_participant *p, const cfs_task *t, void *const *out,
+                           int n_vehicles, int64_t tick, char *err, size_t errlen) {
+  int bad = 0;
+  char first[256] = "";
+  const char *topic = NULL;
+  int vehicle = 0;
+  for (int o = 0; o < t->n_out; o++) {
+    const cfs_type_info *ti = cfs_type_find(t->out[o].type);
+    if (!out[o] || !ti) continue;
+    for (int v = 0; v < n_vehicles; v++) {
+      char why[200];
+      int n = cfs_sample_count_invalid(ti, (const char *)out[o] + (size_t)v * ti->size, why,
+                                       sizeof why);
+      if (n && !topic) {
+        topic = t->out[o].topic;
+        vehicle = v;
+        snprintf(first, sizeof first, "%s", why);
+      }
+      bad += n;
+    }
+  }
+  if (!bad) return 0;
+  snprintf(err, errlen,
+           "participant '%s' (task %s) produced %d invalid value%s at tick %lld: topic '%s' "
+           "vehicle %d: %s",
+           p->name, t->name, bad, bad > 1 ? "s" : "", (long long)tick, topic, vehicle, first);
+  return -1;
+}
+
 static int find_reader(cfs_node *node, const char **topics, int *n_topics, int *indices,
                        const cfs_port *port, char *err, size_t errlen) {
   for (int i = 0; i < *n_topics; i++)
@@ -62,7 +91,9 @@ static int start_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_v
     for (int o = 0; o < t->n_out; o++)
       if (t->out[o].offset_periods > 0) outs[o] = rt->out_buf[o];
     cfs_step_ctx ctx = {0, 0, 1.0 / t->rate_hz, n_vehicles};
-    if (t->initial(p->self, &ctx, NULL, outs, err, errlen) != 0) return -1;
+    if (t->initial(p->self, &ctx, NULL, outs, err, errlen) != 0 ||
+        cfs_task_check_outputs(p, t, outs, n_vehicles, 0, err, errlen) != 0)
+      return -1;
     for (int o = 0; o < t->n_out; o++)
       if (outs[o] && publish(node, rt, t, o, n_vehicles, 0, err, errlen) != 0) return -1;
   }
@@ -168,7 +199,8 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
         }
       }
       cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles};
-      if (t->step(p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, err, errlen) != 0)
+      if (t->step(p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, err, errlen) != 0 ||
+          cfs_task_check_outputs(p, t, rt->out_buf, n_vehicles, tick, err, errlen) != 0)
         return -1;
       for (int o = 0; o < t->n_out; o++)
         if (publish(node, rt, t, o, n_vehicles, tick + t->out[o].offset_periods * rt->period, err,
@@ -208,7 +240,7 @@ typedef struct {
   atomic_int pending;
   atomic_int state; /* 0 stepping, 1 all ticks done, 2 reset due (main thread), -1 failed */
   atomic_llong steps;
-  publish_cursor cursor; /* a step's outputs left to publish (under mu) */
+  publish_cursor cursor;   /* a step's outputs left to publish (under mu) */
   pthread_mutex_t wake_mu; /* the stepping thread's sleep; never held across a DDS call */
   pthread_cond_t wake_cv;
   int woken;
@@ -324,7 +356,9 @@ static void advance(event_exec *x, int may_block) {
       }
       cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, x->n_vehicles};
       if (t->step(x->p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, x->err,
-                  sizeof x->err) != 0) {
+                  sizeof x->err) != 0 ||
+          cfs_task_check_outputs(x->p, t, rt->out_buf, x->n_vehicles, tick, x->err,
+                                 sizeof x->err) != 0) {
         atomic_store(&x->state, -1);
         return;
       }

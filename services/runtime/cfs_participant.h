@@ -70,6 +70,13 @@ typedef struct {
 
 void cfs_participant_destroy(cfs_participant *p);
 
+/* Every value a step (or initial) wrote to its outputs (out[o] NULL: not written) is finite
+ * and in its field's range: a model that produced a NaN or an Inf is named where it happened,
+ * with the field and the tick and how many values are bad, before anything is sent (its
+ * consumers would otherwise be the ones to abort). 0, or -1 with err. */
+int cfs_task_check_outputs(const cfs_participant *p, const cfs_task *t, void *const *out,
+                           int n_vehicles, int64_t tick, char *err, size_t errlen);
+
 /* How a participant is built again for a new episode: the service and the scenario it was
  * first built from (the episode's settings are applied to a copy). */
 typedef struct {

@@ -47,20 +47,24 @@ const cfs_type_info *cfs_types_all(int *n) {
   return types;
 }
 
-int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size_t whylen) {
+int cfs_sample_count_invalid(const cfs_type_info *t, const void *sample, char *why, size_t whylen) {
+  int bad = 0;
   for (int f = 0; f < t->n_fields; f++) {
     const cfs_field_desc *d = &t->fields[f];
     const double *v = (const double *)((const char *)sample + d->offset);
     for (int k = 0; k < d->count; k++) {
-      if (!isfinite(v[k])) {
+      int finite = isfinite(v[k]);
+      if (finite && v[k] >= d->min && v[k] <= d->max) continue;
+      if (bad++ > 0) continue; /* the first is described, all are counted */
+      if (!finite)
         snprintf(why, whylen, "%s[%d] = %g is not a finite number", d->name, k, v[k]);
-        return -1;
-      }
-      if (v[k] < d->min || v[k] > d->max) {
+      else
         snprintf(why, whylen, "%s[%d] = %g outside [%g, %g]", d->name, k, v[k], d->min, d->max);
-        return -1;
-      }
     }
   }
-  return 0;
+  return bad;
+}
+
+int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size_t whylen) {
+  return cfs_sample_count_invalid(t, sample, why, whylen) ? -1 : 0;
 }

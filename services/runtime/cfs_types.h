@@ -45,5 +45,7 @@ static inline void cfs_sample_stamp(const cfs_type_info *t, void *s, uint32_t ve
 /* 0 if every value is finite and within its field's range; else -1 with why naming the field,
  * the index and the value. */
 int cfs_sample_check(const cfs_type_info *t, const void *sample, char *why, size_t whylen);
+/* How many values are NaN, infinite or out of their field's range; why describes the first. */
+int cfs_sample_count_invalid(const cfs_type_info *t, const void *sample, char *why, size_t whylen);
 
 #endif
