@@ -29,19 +29,14 @@
 #include "cfs_time.h"
 #include "cfs_types.h"
 #include "cfs_version.h"
+#include "supervise.h"
 
 #define ME "cfsim run"
 
-typedef struct {
-  pid_t pid;
-  char name[64];
-  int status; /* valid once exited */
-  int exited;
-  struct rusage usage; /* peak RSS and CPU time, once exited */
-} child;
+#define child sup_child
+#define children sup_children
+#define n_children sup_n_children
 
-static child children[CFS_MAX_LINEUP + 1];
-static int n_children;
 static volatile sig_atomic_t got_signal;
 
 static void on_signal(int sig) {
@@ -136,78 +131,6 @@ static void isolate_network(void) {
       (ifr.ifr_flags |= IFF_UP, ioctl(fd, SIOCSIFFLAGS, &ifr)) != 0)
     fprintf(stderr, ME ": note: cannot bring up lo in the private namespace\n");
   if (fd >= 0) close(fd);
-}
-
-/* dds_uri: the child's CYCLONEDDS_URI (--secure: each process its own identity); NULL keeps
- * the launcher's. */
-static pid_t spawn(const char *name, char *const argv[], const char *dds_uri) {
-  pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
-    if (dds_uri && setenv("CYCLONEDDS_URI", dds_uri, 1) != 0) _exit(127);
-    execvp(argv[0], argv); /* a path, or ssh found on PATH */
-    fprintf(stderr, ME ": cannot start %s (%s): %s\n", name, argv[0], strerror(errno));
-    _exit(127);
-  }
-  child *c = &children[n_children++];
-  c->pid = pid;
-  snprintf(c->name, sizeof c->name, "%s", name);
-  c->exited = 0;
-  return pid;
-}
-
-static int reap(void) {
-  int any = 0, status;
-  pid_t pid;
-  struct rusage ru;
-  while ((pid = wait4(-1, &status, WNOHANG, &ru)) > 0) {
-    for (int i = 0; i < n_children; i++) {
-      if (children[i].pid == pid) {
-        children[i].exited = 1;
-        children[i].status = status;
-        children[i].usage = ru;
-        any = 1;
-      }
-    }
-  }
-  return any;
-}
-
-static int running(void) {
-  int n = 0;
-  for (int i = 0; i < n_children; i++)
-    n += !children[i].exited;
-  return n;
-}
-
-static void signal_all(int sig) {
-  for (int i = 0; i < n_children; i++)
-    if (!children[i].exited) kill(children[i].pid, sig);
-}
-
-/* Wait up to timeout_s for every child to exit; then terminate, then kill, the rest. */
-static void wait_all(double timeout_s) {
-  double deadline = cfs_now_s() + timeout_s;
-  while (running() && cfs_now_s() < deadline) {
-    reap();
-    if (running()) usleep(10000);
-  }
-  if (!running()) return;
-  signal_all(SIGTERM);
-  deadline = cfs_now_s() + 1.0;
-  while (running() && cfs_now_s() < deadline) {
-    reap();
-    if (running()) usleep(10000);
-  }
-  if (running()) {
-    signal_all(SIGKILL);
-    while (running()) {
-      reap();
-      usleep(5000);
-    }
-  }
 }
 
 static int exit_code(const child *c) {
@@ -316,6 +239,26 @@ out:
   for (int i = 0; i < n; i++)
     cfs_participant_destroy(&parts[i]);
   return rc;
+}
+
+/* The "reason" of a summary.json the time-master wrote (JSON string, unescaped). 0 if found. */
+static int summary_reason(const char *path, char *out, size_t outlen) {
+  FILE *f = fopen(path, "r");
+  if (!f) return -1;
+  char text[4096];
+  size_t n = fread(text, 1, sizeof text - 1, f);
+  fclose(f);
+  text[n] = '\0';
+  const char *p = strstr(text, "\"reason\": \"");
+  if (!p || outlen == 0) return -1;
+  p += strlen("\"reason\": \"");
+  size_t k = 0;
+  for (; *p && *p != '"' && k + 1 < outlen; p++) {
+    if (*p == '\\' && p[1]) p++;
+    out[k++] = *p;
+  }
+  out[k] = '\0';
+  return 0;
 }
 
 /* processes.json: what each process cost (for ./cfsim bench and the curious). */
@@ -547,9 +490,11 @@ typedef struct {
   char cmd[CFS_MAX_LINEUP + 1][2048];
 } process_start;
 
+/* keep_fd: stays open in a local child (the time-master's report pipe). */
 static pid_t start_process(process_start *ps, int host, const char *name, char *const argv[],
-                           const char *dds_uri) {
-  if (!ps->hp) return spawn(name, argv, dds_uri);
+                           const char *dds_uri, int keep_fd) {
+  /* a local participant's stderr comes through the launcher: its last line names a failure */
+  if (!ps->hp) return sup_spawn(name, argv, dds_uri, keep_fd < 0, keep_fd);
   char cmd[sizeof ps->cmd[0]];
   if (host_command(cmd, sizeof cmd, ps->dir, &ps->hp->h[host], argv) != 0) {
     errno = ENAMETOOLONG;
@@ -566,7 +511,7 @@ static pid_t start_process(process_start *ps, int host, const char *name, char *
    * when this ssh goes away (Ctrl-C or a kill here stops the remote side too) */
   char *ssh[] = {"ssh", "-n", "-tt", "-o", "BatchMode=yes", (char *)ps->hp->h[host].address,
                  cmd,   NULL};
-  return spawn(name, ssh, NULL);
+  return sup_spawn(name, ssh, NULL, 0, -1);
 }
 
 /* --print: per host, the commands that start its processes by hand. */
@@ -933,21 +878,46 @@ int main(int argc, char **argv) {
   sigaction(SIGTERM, &sa, NULL);
   sigaction(SIGHUP, &sa, NULL);
 
+  /* local processes are supervised: the launcher reports their exits and freezes to the
+   * time-master through a pipe (supervise.h) */
+  int report[2] = {-1, -1};
+  char report_fd[16] = "", supervised[CFS_MAX_LINEUP * 65] = "";
+  if (!hosts_file) {
+    if (sup_init() != 0 || pipe2(report, O_CLOEXEC) != 0) {
+      snprintf(err, sizeof err, "cannot set up supervision: %s", strerror(errno));
+      goto bad;
+    }
+    snprintf(report_fd, sizeof report_fd, "%d", report[0]);
+    size_t used = 0;
+    for (int i = 0; i < lineup.n && used < sizeof supervised; i++)
+      if (!cfs_lineup_external(&lineup.e[i]))
+        used += (size_t)snprintf(supervised + used, sizeof supervised - used, "%s%s",
+                                 used ? "," : "", lineup.e[i].name);
+  }
   char master_bin[600];
   snprintf(master_bin, sizeof master_bin, "%s/cfsim-timemaster", bindir);
-  char *margv[] = {
-      master_bin, "--scenario", scn,     "--run-id",
-      run_id,     "--summary",  summary, isatty(2) && !print_only ? "--progress" : NULL,
-      NULL};
+  char *margv[16] = {master_bin, "--scenario", scn, "--run-id", run_id, "--summary", summary};
+  int mk = 7;
+  if (isatty(2) && !print_only) margv[mk++] = "--progress";
+  if (report_fd[0]) {
+    margv[mk++] = "--supervisor-fd";
+    margv[mk++] = report_fd;
+    if (supervised[0]) {
+      margv[mk++] = "--supervised";
+      margv[mk++] = supervised;
+    }
+  }
+  margv[mk] = NULL;
   if (secure && secure_uri(uri, sizeof uri, path, dir_abs, "timemaster") != 0) {
     snprintf(err, sizeof err, "run directory %s: path too long for --secure", dir);
     goto bad;
   }
-  if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv, secure ? uri : NULL) <
-      0) {
+  if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv, secure ? uri : NULL,
+                    report[0]) < 0) {
     snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
     goto bad;
   }
+  if (report[0] >= 0) close(report[0]); /* the time-master's end */
   for (int i = 0; i < lineup.n; i++) {
     const cfs_lineup_entry *e = &lineup.e[i];
     if (cfs_lineup_external(e)) { /* joins by itself: libcfsim-client, another vendor's client */
@@ -983,14 +953,15 @@ int main(int argc, char **argv) {
     pargv[k] = NULL;
     if (secure && secure_uri(uri, sizeof uri, path, dir_abs, e->role) != 0) {
       snprintf(err, sizeof err, "run directory %s: path too long for --secure", dir);
-      signal_all(SIGKILL);
-      wait_all(1.0);
+      sup_signal_all(SIGKILL);
+      sup_wait_all(1.0);
       goto bad;
     }
-    if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv, secure ? uri : NULL) < 0) {
+    if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv, secure ? uri : NULL, -1) <
+        0) {
       snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
-      signal_all(SIGKILL);
-      wait_all(1.0);
+      sup_signal_all(SIGKILL);
+      sup_wait_all(1.0);
       goto bad;
     }
   }
@@ -1011,33 +982,36 @@ int main(int argc, char **argv) {
     fclose(pf);
   }
 
-  /* supervise: the master decides the outcome; the others follow its Stop or Abort */
+  /* supervise: the master decides the outcome; the others follow its Stop or Abort. The
+   * launcher reports a participant that exits or freezes (SIGCHLD, waitpid) to the master at
+   * once, and ends what is left after the master (supervise.h). */
   const child *master = &children[0];
-  double master_gone = 0;
-  double grace = run.stall_timeout_s + 5.0;
-  while (running()) {
-    if (got_signal) {
-      fprintf(stderr, "\n" ME ": interrupted, stopping %d processes\n", running());
-      /* the time-master aborts the run (everyone exits, the recorder closes its log with the
-       * reason); whoever is still there after a second is terminated, then killed */
-      if (!children[0].exited) kill(children[0].pid, SIGTERM);
-      wait_all(1.0);
-      cfs_scenario_free(&sc);
-      return 128 + got_signal;
-    }
-    reap();
-    if (master->exited && master_gone == 0) master_gone = cfs_now_s();
-    if (master_gone > 0 && cfs_now_s() - master_gone > grace) {
-      fprintf(stderr, ME ": participants still running %.0f s after the time-master; killing\n",
-              grace);
-      wait_all(0);
-    }
-    usleep(20000);
+  sup_plan plan = {report[1], run.stall_timeout_s + 5.0, &got_signal};
+  sup_outcome outcome;
+  sup_supervise(&plan, &outcome);
+  if (got_signal) {
+    fprintf(stderr, "\n" ME ": interrupted, stopping %d processes\n", sup_running());
+    /* the time-master aborts the run (everyone exits, the recorder closes its log with the
+     * reason); whoever is still there after a second is terminated, then killed */
+    if (!children[0].exited) kill(children[0].pid, SIGTERM);
+    sup_wait_all(1.0);
+    if (report[1] >= 0) close(report[1]);
+    cfs_scenario_free(&sc);
+    return 128 + got_signal;
   }
+  if (report[1] >= 0) close(report[1]);
   char procs_path[700];
   snprintf(procs_path, sizeof procs_path, "%s/processes.json", dir);
   write_processes(procs_path);
   int rc = exit_code(master);
+  if (outcome.master[0]) {
+    /* the time-master died: the run is aborted all the same, and said so where it would */
+    rc = CFS_EXIT_ABORTED;
+    cfs_summary ds = {sc.name,  run_id, "distributed", run.seed,       0, 0, 0, 0,
+                      lineup.n, 0,      "aborted",     outcome.master, 1};
+    if (!hosts_file && cfs_summary_write(summary, &ds) != 0)
+      fprintf(stderr, ME ": cannot write %s\n", summary);
+  }
   const char *failed = NULL;
   int failed_rc = 0;
   for (int i = 1; i < n_children; i++)
@@ -1050,7 +1024,19 @@ int main(int argc, char **argv) {
             failed_rc);
     rc = CFS_EXIT_ERROR;
   } else if (rc != 0) {
-    fprintf(stderr, ME ": '%s' failed (time-master exit %d); run directory %s\n", sc.name, rc, dir);
+    char why[800] = "";
+    if (outcome.master[0])
+      snprintf(why, sizeof why, ": %s", outcome.master);
+    else if (summary_reason(summary, why + 2, sizeof why - 2) == 0)
+      memcpy(why, ": ", 2);
+    if (outcome.master[0])
+      fprintf(stderr, ME ": '%s' aborted%s", sc.name, why);
+    else
+      fprintf(stderr, ME ": '%s' failed (time-master exit %d)%s", sc.name, exit_code(master), why);
+    if (outcome.killed[0])
+      fprintf(stderr, "; killed (frozen, or still running %.1f s after the time-master): %s",
+              SUP_ABORT_GRACE_S, outcome.killed);
+    fprintf(stderr, "; run directory %s\n", dir);
   }
   if (hosts_file) {
     int rec = -1;

@@ -79,7 +79,7 @@ struct cfs_node {
   dds_entity_t w_reg, w_prog;
   dds_entity_t r_start, r_grant, r_stop, r_abort, r_reset;
   dds_entity_t c_grant, c_stop, c_abort, c_reset, c_grant_status;
-  dds_entity_t w_request;   /* episode requests: created by the first cfs_node_request_episode */
+  dds_entity_t w_request; /* episode requests: created by the first cfs_node_request_episode */
   /* arrivals -> a signal to the event-driven loop's stepping thread (never a step) */
   dds_listener_t *listener, *grant_listener;
   void (*on_data)(void *arg);
@@ -95,10 +95,12 @@ struct cfs_node {
   int read_all;
   cfs_start_info start;
   int started;
-  int64_t horizon;      /* granted: steps at tick <= horizon may run */
-  int64_t reported;     /* last progress published */
-  int64_t report_every; /* publish progress at least this often (ticks) */
-  int master_alive;     /* grant writer seen alive */
+  int64_t horizon;          /* granted: steps at tick <= horizon may run */
+  int64_t reported;         /* last progress published */
+  double reported_wall;     /* when (a waiting participant repeats it, see CFS_WAITING_REPORT_S) */
+  int64_t report_every;     /* publish progress at least this often (ticks) */
+  int master_alive;         /* grant writer seen alive */
+  double master_lost_since; /* its liveliness lapsed at (0: alive) */
   int stopped, aborted;
   char reason[512];
   double wait_timeout_s;
@@ -445,13 +447,21 @@ void cfs_node_drain_control(cfs_node *n) {
     dds_return_loan(n->r_reset, s, 1);
     s[0] = NULL;
   }
+  /* the master is lost once its lease stayed lapsed for the confirmation time (cfs_run.h) */
   dds_liveliness_changed_status_t lc;
   if (dds_get_liveliness_changed_status(n->r_grant, &lc) == 0) {
-    if (lc.alive_count > 0)
+    double confirm_s = n->cfg.run->lease_s > CFS_LIVELINESS_CONFIRM_S ? n->cfg.run->lease_s
+                                                                      : CFS_LIVELINESS_CONFIRM_S;
+    if (lc.alive_count > 0) {
       n->master_alive = 1;
-    else if (n->master_alive && !n->stopped && !n->aborted) {
-      n->aborted = 1;
-      snprintf(n->reason, sizeof n->reason, "lost the time-master (liveliness)");
+      n->master_lost_since = 0;
+    } else if (n->master_alive && !n->stopped && !n->aborted) {
+      double now = cfs_now_s();
+      if (n->master_lost_since == 0) n->master_lost_since = now;
+      if (now - n->master_lost_since >= confirm_s) {
+        n->aborted = 1;
+        snprintf(n->reason, sizeof n->reason, "lost the time-master (liveliness)");
+      }
     }
   }
 }
@@ -927,6 +937,7 @@ static int publish_progress(cfs_node *n, int64_t tick, char *err, size_t errlen)
   dds_return_t rc = cfs_write_now(n->w_prog, &p);
   if (rc < 0) return dds_fail(err, errlen, "publish progress", rc);
   n->reported = tick;
+  n->reported_wall = cfs_now_s();
   return 0;
 }
 
@@ -1005,11 +1016,11 @@ static int read_sample(cfs_node *n, int reader, uint32_t vehicle, int64_t stamp,
     }
     if (deadline == 0) {
       deadline = cfs_now_s() + n->wait_timeout_s;
-    } else if (cfs_now_s() > deadline - n->wait_timeout_s + CFS_BLOCKED_REPORT_S &&
-               n->reported < n->stepping - 1) {
-      /* waiting long for an input: say exactly how far we are, so the time-master blames the
-       * participant that is really stuck and not the ones waiting for it */
-      if (publish_progress(n, n->stepping - 1, err, errlen) != 0) return -1;
+    } else if (cfs_now_s() > deadline - n->wait_timeout_s + CFS_BLOCKED_REPORT_S) {
+      /* waiting long for an input: say exactly how far we are, and again now and then, so
+       * the time-master blames the participant that is really stuck (the one that does not
+       * report) and not the ones waiting for it */
+      if (cfs_node_report_blocked(n, n->stepping - 1, err, errlen) != 0) return -1;
     }
     if (cfs_now_s() > deadline) {
       snprintf(err, errlen,
@@ -1154,8 +1165,8 @@ void cfs_node_stepping(cfs_node *n, int64_t tick) {
 }
 
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen) {
-  if (n->reported >= done_tick) return 0;
-  return publish_progress(n, done_tick, err, errlen);
+  if (n->reported >= done_tick && cfs_now_s() - n->reported_wall < CFS_WAITING_REPORT_S) return 0;
+  return publish_progress(n, done_tick > n->reported ? done_tick : n->reported, err, errlen);
 }
 
 void cfs_node_detach_listener(cfs_node *n) {

@@ -140,7 +140,11 @@ int cfs_node_stopped(const cfs_node *n);
 #define CFS_BLOCKED_REPORT_S 0.3
 /* The tick whose inputs are being read (for that report). */
 void cfs_node_stepping(cfs_node *n, int64_t tick);
-/* Publish progress now unless already reported (the event-driven loop's "I must wait"). */
+/* A waiting participant repeats its progress this often (s): the time-master's watchdog then
+ * tells it, alive and waiting, from the participant that is stuck and reports nothing. */
+#define CFS_WAITING_REPORT_S 1.0
+/* Publish progress now unless already reported within CFS_WAITING_REPORT_S (the event-driven
+ * loop's "I must wait"). */
 int cfs_node_report_blocked(cfs_node *n, int64_t done_tick, char *err, size_t errlen);
 
 /* ---- episodes (see Reset and EpisodeRequest in cfsim.idl) ----

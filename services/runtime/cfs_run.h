@@ -36,6 +36,12 @@ typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 
 #define CFS_RUN_N_REPLACEABLE 6
 
+/* A lapsed liveliness lease (run.lease_s) is a participant (or the time-master) gone only once
+ * it stayed lapsed this long, or one more lease if longer: a live process starved by heavy
+ * contention misses a lease now and then and comes back (measured: four busy loops on two
+ * cores). Processes the launcher started are watched by the launcher instead (at once). */
+#define CFS_LIVELINESS_CONFIRM_S 1.0
+
 typedef struct {
   int object;                         /* cfs_object: which engine-specific participants run */
   int profile;                        /* cfs_profile: which models those participants run */

@@ -6,6 +6,8 @@
  * slowest participant's progress plus the window. A participant that dies (liveliness) or
  * stops progressing (wall-clock deadline) aborts the run, named. */
 #include <pthread.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
 #include <math.h>
 #include <signal.h>
@@ -32,8 +34,13 @@ typedef struct {
   int registered, ready;
   int lost; /* its registration writer's liveliness lapsed (set by the listener) */
   double lost_since;
+  /* started by the launcher, which watches the process itself (SIGCHLD): its liveliness is
+   * not judged, the launcher's report is the verdict */
+  int supervised;
+  char fault[600]; /* the launcher's report: it exited, or stopped responding (live_lock) */
   int64_t progress;
   double progress_wall; /* wall time progress last advanced */
+  double report_wall;   /* wall time of its last progress report (a waiter repeats it) */
   int reset_phase;      /* reset steps done for the next episode (Progress.phase) */
   dds_instance_handle_t reg_handle, prog_handle;
   int32_t pid;
@@ -66,8 +73,12 @@ typedef struct {
   double t_start;   /* the run's first grant (summary wall time) */
   double t_episode; /* the current episode's first grant (real-time pacing) */
   cfs_start_info start;
-  pthread_mutex_t live_lock; /* member lost flags and handles, shared with the listener */
-  dds_entity_t r_other;      /* Start reader: sees another time-master's Start writer */
+  pthread_mutex_t live_lock; /* member lost flags, faults and handles, shared with the listener
+                                and the supervisor thread */
+  int supervisor_fd;         /* the launcher's reports, one line each: NAME TAB REASON (-1: none) */
+  char supervisor_lost[128]; /* the launcher is gone (EOF on supervisor_fd) */
+  dds_entity_t supervisor_wake; /* guard condition on ws: a report arrived */
+  dds_entity_t r_other;         /* Start reader: sees another time-master's Start writer */
 } master;
 
 static volatile sig_atomic_t interrupted;
@@ -101,6 +112,24 @@ static void write_summary(const master *M, const char *outcome, const char *reas
     fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
 }
 
+/* After an Abort: the Abort must reach every live participant before our writers go, but a
+ * dead one never acknowledges (its reader stays matched until its DDS lease ends), so
+ * instead of waiting for acknowledgements, wait until every participant not known dead has
+ * left (each exits on the Abort, which unmatches its reader), at most ABORT_DEPART_S. */
+#define ABORT_DEPART_S 0.3
+static void await_departures(master *M) {
+  int dead = 0;
+  pthread_mutex_lock(&M->live_lock);
+  for (int i = 0; i < M->lineup.n; i++)
+    dead += M->m[i].fault[0] != '\0' || M->m[i].lost;
+  pthread_mutex_unlock(&M->live_lock);
+  double deadline = cfs_now_s() + ABORT_DEPART_S;
+  dds_publication_matched_status_t st;
+  while (cfs_now_s() < deadline && dds_get_publication_matched_status(M->w_abort, &st) == 0 &&
+         st.current_count > (uint32_t)dead)
+    dds_sleepfor(DDS_MSECS(5));
+}
+
 static int fail(master *M, const char *participant, int64_t tick, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static int fail(master *M, const char *participant, int64_t tick, const char *fmt, ...) {
@@ -116,9 +145,7 @@ static int fail(master *M, const char *participant, int64_t tick, const char *fm
   else
     fprintf(stderr, ME ": run aborted: %s\n", reason);
   write_summary(M, "aborted", reason, M->horizon);
-  /* the Abort must reach everyone before our writers disappear (bounded: a dead reader never
-   * acknowledges) */
-  if (M->w_abort > 0) dds_wait_for_acks(M->w_abort, DDS_MSECS(500));
+  if (M->w_abort > 0) await_departures(M);
   return CFS_EXIT_ABORTED;
 }
 
@@ -220,6 +247,7 @@ static int drain_progress(master *M) {
         member *m = &M->m[i];
         m->prog_handle = info.publication_handle;
         if (p->tick == -1) m->ready = 1;
+        m->report_wall = now;
         if (p->tick > m->progress) {
           m->progress = p->tick;
           m->progress_wall = now;
@@ -242,7 +270,7 @@ static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_stat
   pthread_mutex_lock(&M->live_lock);
   for (int i = 0; i < M->lineup.n; i++) {
     member *m = &M->m[i];
-    if (!m->registered || st.last_publication_handle != m->reg_handle) continue;
+    if (!m->registered || m->supervised || st.last_publication_handle != m->reg_handle) continue;
     if (st.not_alive_count_change > 0 && !m->lost) {
       m->lost = 1;
       m->lost_since = cfs_now_s();
@@ -253,17 +281,43 @@ static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_stat
   pthread_mutex_unlock(&M->live_lock);
 }
 
-/* A participant whose registration writer stays not alive for one more lease is gone (a killed
- * process never comes back; under heavy load a live one can miss a lease and return). Every
- * participant gone at that moment is named: cutting a host loses all of its processes. */
+/* How long a lapsed lease must stay lapsed before its participant is declared gone: one more
+ * lease, and at least CFS_LIVELINESS_CONFIRM_S, so a live process starved by heavy contention
+ * (busy loops on every core) is not declared gone (cfs_run.h). */
+static double liveliness_confirm_s(const master *M) {
+  return M->run.lease_s > CFS_LIVELINESS_CONFIRM_S ? M->run.lease_s : CFS_LIVELINESS_CONFIRM_S;
+}
+
+/* The launcher reported a participant's exit or freeze: that is the verdict, at once. */
+static int check_supervisor(master *M, int64_t tick) {
+  char reason[700] = "";
+  int who = -1;
+  pthread_mutex_lock(&M->live_lock);
+  for (int i = 0; i < M->lineup.n && who < 0; i++)
+    if (M->m[i].fault[0]) {
+      who = i;
+      snprintf(reason, sizeof reason, "%s", M->m[i].fault);
+    }
+  if (who < 0 && M->supervisor_lost[0]) snprintf(reason, sizeof reason, "%s", M->supervisor_lost);
+  pthread_mutex_unlock(&M->live_lock);
+  if (!reason[0]) return 0;
+  return fail(M, who >= 0 ? M->lineup.e[who].name : "", tick, "%s", reason);
+}
+
+/* A participant whose registration writer stays not alive for liveliness_confirm_s is gone (a
+ * killed process never comes back; under heavy load a live one can miss a lease and return).
+ * Every participant gone at that moment is named: cutting a host loses all of its processes.
+ * Participants the launcher started are judged by the launcher (check_supervisor). */
 static int check_liveliness(master *M, int64_t tick) {
-  double now = cfs_now_s();
+  int rc = check_supervisor(M, tick);
+  if (rc) return rc;
+  double now = cfs_now_s(), confirm_s = liveliness_confirm_s(M);
   char names[600] = "";
   size_t used = 0;
   int gone = 0, first = -1, confirmed = 0;
   pthread_mutex_lock(&M->live_lock);
   for (int i = 0; i < M->lineup.n; i++)
-    confirmed |= M->m[i].lost && now - M->m[i].lost_since >= M->run.lease_s;
+    confirmed |= M->m[i].lost && now - M->m[i].lost_since >= confirm_s;
   /* everyone lost by then is named: the confirmation lease also lets the others lost with it
    * (a cut host loses all its processes, their leases expire a little apart) be seen */
   for (int i = 0; confirmed && i < M->lineup.n; i++) {
@@ -282,7 +336,67 @@ static int check_liveliness(master *M, int64_t tick) {
 
 static int wait_any(master *M, double timeout_s) {
   dds_attach_t trig[4];
-  return dds_waitset_wait(M->ws, trig, 4, (dds_duration_t)(timeout_s * 1e9));
+  dds_return_t rc = dds_waitset_wait(M->ws, trig, 4, (dds_duration_t)(timeout_s * 1e9));
+  bool woken;
+  if (M->supervisor_wake > 0) dds_take_guardcondition(M->supervisor_wake, &woken);
+  return rc;
+}
+
+/* The launcher's reports (--supervisor-fd): "NAME<TAB>REASON" lines; EOF means the launcher
+ * is gone. Read on a thread of its own, so a report wakes the main loop at once. */
+static void *read_supervisor(void *arg) {
+  master *M = arg;
+  char buf[2048];
+  size_t used = 0;
+  for (;;) {
+    ssize_t got = read(M->supervisor_fd, buf + used, sizeof buf - 1 - used);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      pthread_mutex_lock(&M->live_lock);
+      snprintf(M->supervisor_lost, sizeof M->supervisor_lost, "the launcher (supervisor) is gone");
+      pthread_mutex_unlock(&M->live_lock);
+      dds_set_guardcondition(M->supervisor_wake, true);
+      return NULL;
+    }
+    used += (size_t)got;
+    buf[used] = '\0';
+    char *line = buf, *nl;
+    while ((nl = strchr(line, '\n')) != NULL) {
+      *nl = '\0';
+      char *tab = strchr(line, '\t');
+      if (tab) {
+        *tab = '\0';
+        pthread_mutex_lock(&M->live_lock);
+        int i = find_member(M, line);
+        if (i >= 0 && !M->m[i].fault[0])
+          snprintf(M->m[i].fault, sizeof M->m[i].fault, "%s", tab + 1);
+        pthread_mutex_unlock(&M->live_lock);
+        dds_set_guardcondition(M->supervisor_wake, true);
+      }
+      line = nl + 1;
+    }
+    used = strlen(line);
+    memmove(buf, line, used);
+    if (used == sizeof buf - 1) used = 0; /* an over-long line: dropped */
+  }
+}
+
+/* --supervised NAME,NAME...: the participants the launcher started and watches. */
+static int mark_supervised(master *M, const char *list, char *err, size_t errlen) {
+  const char *p = list;
+  while (*p) {
+    size_t len = strcspn(p, ",");
+    char name[64];
+    snprintf(name, sizeof name, "%.*s", (int)len, p);
+    int i = find_member(M, name);
+    if (i < 0) {
+      snprintf(err, errlen, "--supervised: '%s' is not a participant of the scenario", name);
+      return -1;
+    }
+    M->m[i].supervised = 1;
+    p += len + (p[len] == ',');
+  }
+  return 0;
 }
 
 /* Who has not yet: registered (MISSING_REGISTERED), reported ready (MISSING_READY), or done
@@ -365,6 +479,7 @@ static int phase_register(master *M) {
       return fail(M, "", -1, "participant(s) never registered within %.1f s: %s",
                   M->run.start_timeout_s, list);
     }
+    if ((rc = check_supervisor(M, -1))) return rc;
     /* no verdict on others' liveliness while another master's Start may be arriving */
     if (!other_start_writer(M) && (rc = check_liveliness(M, -1))) return rc;
     wait_any(M, 0.05);
@@ -722,14 +837,22 @@ static int phase_run(master *M) {
     if (want > M->horizon && (rc = publish_grant(M, want))) return rc;
     if (interrupted) return fail(M, "", M->horizon, "interrupted");
     if ((rc = check_liveliness(M, M->horizon))) return rc;
-    /* blame the participant behind the horizon whose progress is oldest: the ones waiting for
-     * it report where they are, so their progress is more recent */
-    int stalest = -1;
-    for (int i = 0; i < M->lineup.n; i++)
-      if (M->m[i].progress < M->horizon &&
-          (stalest < 0 || M->m[i].progress_wall < M->m[stalest].progress_wall))
-        stalest = i;
-    if (stalest >= 0 && now - M->m[stalest].progress_wall > M->run.stall_timeout_s) {
+    /* stalled: someone behind the horizon made no progress for the stall timeout. Blame the
+     * one behind the horizon that reported least recently: the ones waiting for it repeat
+     * their (unchanged) progress every CFS_WAITING_REPORT_S, the stuck one reports nothing */
+    int stalled = 0, stalest = -1;
+    for (int i = 0; i < M->lineup.n; i++) {
+      const member *m = &M->m[i];
+      if (m->progress >= M->horizon) continue;
+      stalled |= now - m->progress_wall > M->run.stall_timeout_s;
+      double last = m->report_wall > m->progress_wall ? m->report_wall : m->progress_wall;
+      double best = stalest < 0 ? 0
+                    : M->m[stalest].report_wall > M->m[stalest].progress_wall
+                        ? M->m[stalest].report_wall
+                        : M->m[stalest].progress_wall;
+      if (stalest < 0 || last < best) stalest = i;
+    }
+    if (stalled && stalest >= 0) {
       const member *m = &M->m[stalest];
       /* name every participant still behind, with where it is: the stalled one and those
        * waiting for it */
@@ -755,13 +878,20 @@ static int phase_run(master *M) {
 
 int main(int argc, char **argv) {
   static master M;
-  const char *run_id = NULL, *progress = NULL;
-  const cfs_cli_option own[] = {
-      {"run-id", 1, &run_id}, {"summary", 1, &M.summary_path}, {"progress", 0, &progress}};
+  const char *run_id = NULL, *progress = NULL, *supervisor_fd = NULL, *supervised = NULL;
+  const cfs_cli_option own[] = {{"run-id", 1, &run_id},
+                                {"summary", 1, &M.summary_path},
+                                {"progress", 0, &progress},
+                                {"supervisor-fd", 1, &supervisor_fd},
+                                {"supervised", 1, &supervised}};
   const cfs_cli cli = {ME,
                        "--scenario NAME|FILE [--set key=value]... [--run-id ID]\n"
-                       "       [--summary FILE] [--progress]\n",
-                       own, 3, 0};
+                       "       [--summary FILE] [--progress] [--supervisor-fd FD "
+                       "--supervised NAME,...]\n"
+                       "  --supervisor-fd: the launcher's reports of participants that exited or\n"
+                       "  froze (it started those --supervised lists; their liveliness is not\n"
+                       "  judged)\n",
+                       own, 5, 0};
   cfs_scenario sc;
   int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
   if (parsed >= 0) return parsed;
@@ -774,8 +904,19 @@ int main(int argc, char **argv) {
   int rc = CFS_EXIT_USAGE;
   if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
       cfs_run_params_load(&sc, &M.run, err, sizeof err) != 0 ||
-      cfs_lineup_build(&sc, &M.run, &M.lineup, err, sizeof err) != 0)
+      cfs_lineup_build(&sc, &M.run, &M.lineup, err, sizeof err) != 0 ||
+      (supervised && mark_supervised(&M, supervised, err, sizeof err) != 0))
     goto bad;
+  M.supervisor_fd = -1;
+  if (supervisor_fd) {
+    char *end = NULL;
+    long fd = strtol(supervisor_fd, &end, 10);
+    if (!end || *end || fd < 3 || fcntl((int)fd, F_GETFD) < 0) {
+      snprintf(err, sizeof err, "--supervisor-fd %s: not an open file descriptor", supervisor_fd);
+      goto bad;
+    }
+    M.supervisor_fd = (int)fd;
+  }
   M.digest = cfs_scenario_digest(&sc);
   snprintf(M.scenario_name, sizeof M.scenario_name, "%s", sc.name);
   M.sc = sc; /* kept: episodes derive from it */
@@ -811,6 +952,18 @@ int main(int argc, char **argv) {
   dds_waitset_attach(M.ws, dds_create_readcondition(M.r_request, DDS_ANY_STATE), 2);
   /* liveliness is watched on the registration writers (one per participant) */
   pthread_mutex_init(&M.live_lock, NULL);
+  pthread_t supervisor;
+  int supervisor_started = 0;
+  if (M.supervisor_fd >= 0) {
+    M.supervisor_wake = dds_create_guardcondition(M.dp);
+    if (M.supervisor_wake < 0 || dds_waitset_attach(M.ws, M.supervisor_wake, 3) < 0 ||
+        pthread_create(&supervisor, NULL, read_supervisor, &M) != 0) {
+      fprintf(stderr, ME ": cannot watch the launcher's reports\n");
+      dds_delete(M.dp);
+      return CFS_EXIT_ERROR;
+    }
+    supervisor_started = 1;
+  }
   dds_listener_t *live = dds_create_listener(&M);
   dds_lset_liveliness_changed(live, on_liveliness);
   if (dds_set_listener(M.r_reg, live) < 0) {
@@ -828,9 +981,11 @@ int main(int argc, char **argv) {
   if (!rc) rc = phase_run(&M);
   /* every reader holds the final Stop before the writers go away: one that saw the master's
    * liveliness end first would report the master lost (an Abort waited for its own acks) */
-  if (M.w_stop > 0) dds_wait_for_acks(M.w_stop, DDS_SECS(2));
+  if (rc == CFS_EXIT_OK && M.w_stop > 0) dds_wait_for_acks(M.w_stop, DDS_SECS(2));
   dds_delete(M.dp); /* no listener call after this returns */
   dds_delete_listener(live);
+  /* the reader thread ends at the launcher's EOF; it only touches M under live_lock */
+  if (supervisor_started) pthread_detach(supervisor);
   pthread_mutex_destroy(&M.live_lock);
   cfs_scenario_free(&M.sc);
   return rc;

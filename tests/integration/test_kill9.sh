@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # A participant killed with SIGKILL in the middle of a run (README "Architecture", failure: "Stop and
-# abort"): the time-master notices through liveliness and aborts within 1 s, naming it; every
-# other process exits with that message; the launcher exits 3 within a few seconds and leaves no
-# process behind; the recorder closes a valid log whose trailer names the abort, and the samples
-# in it are exactly the single-process reference up to the last complete tick.
+# abort"): the launcher, its parent, sees the death (SIGCHLD) and tells the time-master, which
+# aborts within 1 s naming it and the signal; every other process exits with that message; the
+# launcher exits 3 within 2 s and leaves no process behind; the recorder closes a valid log
+# whose trailer names the abort, and the samples in it are exactly the single-process
+# reference up to the last complete tick.
 . "$(dirname "$0")/lib.sh"
 
 RUN="$WORK/run"
 track_pid_file "$RUN/pids"
 # 2,000,000 rows of 240 Hz: hours of simulated time, so the run is surely still going at the
-# kill. The default lease (0.25 s) and the time-master's confirmation of a loss (one more
-# lease, so a starved but live process is not declared gone) must catch it within 1 s.
+# kill.
 start launcher "$BIN/cfsim-launch" test/chain --isolate --out "$RUN" --set run.rows=2000000
 # timemaster, chain_a..chain_d, recorder
 wait_lines "$RUN/pids" 6 10000 || fail_show "no complete $RUN/pids within 10 s"
@@ -34,10 +34,11 @@ launcher_ms=$(($(now_ms) - t0))
 rc=$(exit_of "$PID_launcher")
 echo "launcher exited $rc, ${launcher_ms} ms after the kill"
 [ "$rc" -eq 3 ] || fail_show "launcher exit $rc, expected 3 (run aborted)"
+[ "$launcher_ms" -le 2000 ] || fail_show "the launcher exited ${launcher_ms} ms after the kill (limit 2000 ms)"
 none_alive "$RUN/pids"
 
 # the abort names chain_b and its pid, in the summary and in every survivor's message
-reason="participant 'chain_b' (pid $victim) is gone (liveliness lost)"
+reason="participant 'chain_b' (pid $victim) was killed by signal 9 (SIGKILL)"
 expect_in "$RUN/summary.json" "\"reason\": \"$reason\""
 log="$WORK/launcher.log"
 expect_in "$log" "cfsim-timemaster: run aborted at tick"
@@ -47,7 +48,7 @@ for who in "cfsim-chain_a (chain_a)" "cfsim-chain_c (chain_c)" "cfsim-chain_d (c
   grep -F "$who: run aborted at tick" "$log" | grep -qF ": chain_b: $reason" ||
     fail_show "$who did not report the abort naming chain_b: $(cat "$log")"
 done
-expect_in "$log" "cfsim run: 'test/chain' failed (time-master exit 3)"
+expect_in "$log" "cfsim run: 'test/chain' failed (time-master exit 3): $reason"
 ticks=$(python3 -c "import json; print(json.load(open('$RUN/summary.json'))['ticks'])")
 [ "$ticks" -gt 0 ] || fail_show "summary says no tick was run"
 
