@@ -241,13 +241,24 @@ void sup_supervise(const sup_plan *plan, sup_outcome *out) {
     if (plan->interrupted && *plan->interrupted) return;
     sup_poll(0.02);
     double now = cfs_now_s();
+    if (!master->exited && !master->killed && master->stopped_since > 0 &&
+        now - master->stopped_since >= SUP_STOPPED_S) {
+      /* a frozen time-master aborts nothing: it is killed, and handled as dead below */
+      char how[200];
+      sup_describe(master, how, sizeof how);
+      snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s; killed",
+               (int)master->pid, how);
+      kill(master->pid, SIGKILL);
+      master->killed = 1;
+    }
     if (master->exited && master_gone == 0) {
       master_gone = now;
       if (master_died(master)) {
         char how[200];
         sup_describe(master, how, sizeof how);
-        snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s", (int)master->pid,
-                 how);
+        if (!out->master[0]) /* not frozen first */
+          snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s",
+                   (int)master->pid, how);
         /* nobody aborts the run now: stop the participants (they cannot go on without it) */
         for (int i = 1; i < sup_n_children; i++)
           if (!sup_children[i].exited) kill(sup_children[i].pid, SIGTERM);
