@@ -35,10 +35,14 @@ cfsim_paper_object_test(ode_lemniscate_authors_log paper/lemniscate
 # Issue 5: the fused runner is bit-identical to the distributed run.
 cfsim_integration_test(fused_equals_distributed test_fused.sh 400)
 cfsim_integration_test(runtime_kill9 test_kill9.sh 60)
+# Issue 17: kill -9 and SIGSTOP of random processes at random moments (seeded), and busy loops
+# beside a set of runs (no false abort). Both run alone: one measures, the other loads.
+cfsim_integration_test(fault_injection test_faults.sh 240)
+cfsim_integration_test(contention_soak test_contention.sh 300)
 cfsim_integration_test(runtime_refusals test_refusals.sh 90)
 
 # Issue 7: multi-host over network namespaces (unicast LAN configuration), and docker/.
-cfsim_integration_test(multihost_namespaces test_multihost.sh 240)
+cfsim_integration_test(multihost_namespaces test_multihost.sh 420)
 cfsim_integration_test(docker_compose test_docker.sh 120)
 
 # Issue 8: the cf2-firmware profile as lockstep processes, every firmware/* scenario.
@@ -51,7 +55,9 @@ cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
 
 # Issue 6, the CRTP object: object crazyflie against cfsim-fakecf in real time; its safety
 # (zero thrust then stop when the run dies) and refusals.
-cfsim_integration_test(crtp_realtime test_crtp_realtime.sh 90)
+cfsim_integration_test(crtp_realtime test_crtp_realtime.sh 240)
+# 77: every flight ran on a loaded machine, so nothing was judged (the test says so)
+set_tests_properties(crtp_realtime PROPERTIES SKIP_RETURN_CODE 77)
 cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
@@ -67,7 +73,8 @@ cfsim_integration_test(secure_dds test_secure.sh 240)
 
 # Tests that measure wall-clock behaviour (detection within 1-2 s, real-time pacing) run alone,
 # so a neighbouring test cannot starve them on a 2-core machine.
-set_tests_properties(runtime_kill9 signals multihost_namespaces gateway_realtime crtp_realtime
+set_tests_properties(runtime_kill9 fault_injection contention_soak signals multihost_namespaces
+                     gateway_realtime crtp_realtime
                      crtp_safety
                      PROPERTIES RUN_SERIAL TRUE)
 

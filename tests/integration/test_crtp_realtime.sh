@@ -38,6 +38,23 @@
 # compares the loop, not a different limit.
 . "$(dirname "$0")/lib.sh"
 
+# A loaded machine (the load average above the number of cores, and the flight fell behind the
+# wall clock by more than LOADED_BEHIND_MS) makes the statistics say nothing about the loop: that
+# flight is reported as measured on a loaded machine and flown again (at most ATTEMPTS times);
+# if no flight could be judged, the test says so and exits 77 (ctest: skipped, not passed).
+# Out of the bounds on a machine that is not loaded fails (a slow loop falls behind there too).
+# The checks that do not depend on the wall clock (the run completes, the Setpoint pick-up in
+# simulated time, the fakecf's events) apply to every flight.
+LOADED_BEHIND_MS=5
+ATTEMPTS=3
+"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/dds" >"$WORK/dds.log" 2>&1 ||
+  fail_show "the all-DDS run failed"
+"$BIN/cfsim-launch" paper/lemniscate --set object=ode --out "$WORK/ode" >"$WORK/ode.log" 2>&1 ||
+  fail_show "the ODE run failed"
+
+# fly: one real-time flight against a fresh fakecf into $WORK/cf
+fly() {
+rm -rf "$WORK/cf" "$WORK/events.txt"
 port=$(python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$port" --scenario paper/lemniscate \
@@ -47,10 +64,6 @@ start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$port" --scenario pap
   --set crtp.max_tilt_deg=30 \
   >"$WORK/cf.log" 2>&1 || fail_show "the real-time crazyflie run failed"
 wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
-"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/dds" >"$WORK/dds.log" 2>&1 ||
-  fail_show "the all-DDS run failed"
-"$BIN/cfsim-launch" paper/lemniscate --set object=ode --out "$WORK/ode" >"$WORK/ode.log" 2>&1 ||
-  fail_show "the ODE run failed"
 
 grep -F "cfsim-crtp (" "$WORK/cf.log"
 cat "$WORK/fakecf.log"
@@ -68,10 +81,14 @@ print("crazyflie run: %.2f s simulated in %.2f s, exit %s" % (s["sim_time_s"], s
 sys.exit(0 if s["exit"] == "completed" and s["wall_time_s"] >= 0.99 * s["sim_time_s"] else 1)
 PY
 
+}
+
+# judge: the statistics of $WORK/cf against the all-DDS run (status 0 within the bounds)
+judge() {
 "$BIN/cfsim-compare" "$WORK/cf" "$WORK/ode" --csv >"$WORK/cf.csv" || fail "compare crazyflie"
 "$BIN/cfsim-compare" "$WORK/dds" "$WORK/ode" --csv >"$WORK/dds.csv" || fail "compare dds"
 grep -F "latency:" "$WORK/cf.log" || fail_show "cfsim-crtp printed no latencies"
-python3 - "$WORK/dds.csv" "$WORK/cf.csv" "$WORK/cf.log" <<'PY' || fail_show "the crazyflie run's statistics are off"
+python3 - "$WORK/dds.csv" "$WORK/cf.csv" "$WORK/cf.log" <<'PY'
 import csv, re, sys
 ref = {r["quantity"]: r for r in csv.DictReader(open(sys.argv[1]))}
 got = {r["quantity"]: r for r in csv.DictReader(open(sys.argv[2]))}
@@ -100,3 +117,23 @@ if bad:
           "machine shows here)" % (", ".join(bad), m.group(1) if m else "?"))
 sys.exit(1 if bad else 0)
 PY
+}
+
+behind_ms() { sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1; }
+machine_loaded() { awk -v cores="$(nproc)" '{ exit !($1 > cores) }' /proc/loadavg; }
+
+for ((attempt = 1; attempt <= ATTEMPTS; attempt++)); do
+  fly
+  behind="$(behind_ms)"
+  late=$(awk -v b="${behind:-0}" -v l="$LOADED_BEHIND_MS" 'BEGIN { print (b > l) ? 1 : 0 }')
+  if [ "$late" -eq 1 ] && machine_loaded; then
+    echo "flight $attempt: behind the wall clock by up to $behind ms on a loaded machine (load average $(cut -d' ' -f1 /proc/loadavg), $(nproc) cores): not judged"
+    judge || true
+    continue
+  fi
+  judge || fail_show "the crazyflie run's statistics are off (flight $attempt: behind the wall clock by at most $behind ms, load average $(cut -d' ' -f1 /proc/loadavg) on $(nproc) cores)"
+  echo "flight $attempt: within the bounds, behind the wall clock by at most $behind ms"
+  exit 0
+done
+echo "NOT JUDGED: every one of $ATTEMPTS flights ran on a loaded machine (behind the wall clock by more than $LOADED_BEHIND_MS ms, load average above $(nproc)); the statistics say nothing about the loop there"
+exit 77

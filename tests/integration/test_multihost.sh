@@ -5,7 +5,8 @@
 #   a: timemaster, trajectory   b: physics   c: controller, sensors, estimator   d: recorder
 # 1. the multi-host log is byte-identical to a loopback run of the same resolved scenario;
 # 2. with nftables dropping 10% of the packets every host sends on its link: still identical;
-#    prints the packets dropped (nft counters) and the retransmits (Cyclone's trace);
+#    prints the packets dropped (nft counters) and the retransmits (Cyclone's trace); and with
+#    30% dropped: still identical;
 # 3. host c's link cut mid-run: the time-master aborts within 2 s naming a participant of c,
 #    and every process exits (by PID), none hangs;
 # 4. the launcher's ssh path, with a stand-in for ssh: the same log.
@@ -129,6 +130,21 @@ rexmit=$(cat "$WORK"/trace/*.log | grep -o ' rexmit#[0-9]*' | awk -F'#' '{ n += 
 echo "10% loss: byte-identical to loopback; nftables dropped $dropped of $sent packets" \
   "($sent_lossless without loss); Cyclone resent $rexmit messages in answer to NACKs" \
   "(sum of rexmit#N in its trace); run ${loss_ms} ms, traced"
+
+# --- 2b. 30% loss on every link: retransmitting writers fill their histories, and writes wait
+# for acknowledgements; Cyclone's receive thread, which processes those, never waits
+# (cfs_exec.c), so the run completes with the same log (it once stalled: 3 runs of 3)
+nft_links 'numgen random mod 10 < 3 counter name "dropped" drop'
+t0=$(now_ms)
+run_hosts "$WORK/loss30" "${SLOW_LEASE[@]}"
+wait_run 240000
+exits="$(run_exits)"
+[ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
+  fail_show "multi-host run with 30% loss failed: $exits"
+loss30_ms=$(($(now_ms) - t0))
+cmp "$WORK/loss30/run.cbor" "$WORK/loop/run.cbor" || fail "with 30% loss the log differs from the loopback log"
+echo "30% loss: byte-identical to loopback; nftables dropped $(nft_total dropped) of" \
+  "$(nft_total sent) packets; run ${loss30_ms} ms"
 nft_links accept
 
 # --- 3. cut host c's link mid-run (paced to wall clock, so the run is surely still going)

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Fault injection (README "Reliability"): kill -9 or SIGSTOP of a random process of a running
+# paper scenario (the time-master and the recorder included) at a random moment, start-up
+# included. Seeded: the seed is printed, CFSIM_FAULT_SEED=N repeats a set of trials
+# (CFSIM_FAULT_TRIALS=N changes how many). Every trial asserts:
+#  - the launcher exits 3 (aborted), within 2 s of the signal (a generous bound: measured
+#    0.04-0.9 s; the reason is the launcher's SIGCHLD/waitpid, not a lease);
+#  - its one-line reason names the victim and its PID, with the signal, or "unresponsive
+#    (frozen, not gone)" for SIGSTOP;
+#  - no process of the run is left (by PID);
+#  - the log exports (./cfsim export, exit 0; a log cut by the crash with a warning), unless
+#    the fault came before the run had one 240 Hz row (export then says so, named).
+# Prints per trial the time from the signal to the abort in summary.json (detection) and to
+# the launcher's exit, and their median and maximum.
+. "$(dirname "$0")/lib.sh"
+
+SEED="${CFSIM_FAULT_SEED:-$(($(date +%s) % 100000))}"
+TRIALS="${CFSIM_FAULT_TRIALS:-12}"
+echo "fault injection: seed $SEED, $TRIALS trials (CFSIM_FAULT_SEED=$SEED repeats them)"
+RANDOM=$SEED
+SCENARIOS=(paper/lemniscate paper/line paper/triangle paper/rectangle)
+PROCS=(timemaster trajectory physics controller sensors estimator recorder)
+EXIT_LIMIT_MS=2000
+detect_all=() exit_all=()
+
+# median_max VALUES...: "median M ms, max X ms"
+median_max() {
+  printf '%s\n' "$@" | sort -n | awk '{ v[NR] = $1 } END {
+    m = (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2
+    printf "median %d ms, max %d ms", m, v[NR] }'
+}
+
+trial() {
+  local k="$1" scn="$2" victim="$3" sig="$4" delay_ms="$5" run="$WORK/t$1" pid t0 rc
+  track_pid_file "$run/pids"
+  start "launcher_$k" "$BIN/cfsim-launch" "$scn" --out "$run" --set trajectory.rows=2000000
+  local launcher_pid
+  eval "launcher_pid=\$PID_launcher_$k"
+  wait_lines "$run/pids" 7 10000 || fail_show "trial $k: no complete $run/pids within 10 s"
+  sleep "$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))"
+  pid="$(pid_of "$run/pids" "$victim")"
+  [ -n "$pid" ] || fail_show "trial $k: $victim is not in $run/pids"
+  t0=$(now_ms)
+  kill -"$sig" "$pid" 2>/dev/null || fail_show "trial $k: $victim (pid $pid) was gone before SIG$sig"
+  local detect=""
+  while kill -0 "$launcher_pid" 2>/dev/null; do
+    if [ -z "$detect" ] && grep -qF '"exit": "aborted"' "$run/summary.json" 2>/dev/null; then
+      detect=$(($(now_ms) - t0))
+    fi
+    [ $(($(now_ms) - t0)) -lt 10000 ] || fail_show "trial $k: launcher still running 10 s after SIG$sig to $victim"
+    sleep 0.01
+  done
+  local took=$(($(now_ms) - t0))
+  [ -n "$detect" ] || detect=$took
+  rc=$(exit_of "$launcher_pid")
+  local log="$WORK/launcher_$k.log" reason
+  reason="$(tail -n 1 "$log")"
+  echo "trial $k: $scn, SIG$sig to $victim (pid $pid) ${delay_ms} ms into the run: abort after ${detect} ms, launcher exit $rc after ${took} ms"
+  echo "  $reason"
+  [ "$rc" -eq 3 ] || fail_show "trial $k: launcher exit $rc, expected 3"
+  [ "$took" -le "$EXIT_LIMIT_MS" ] || fail_show "trial $k: launcher exited ${took} ms after the signal (limit $EXIT_LIMIT_MS ms)"
+  local named="participant '$victim' (pid $pid)"
+  [ "$victim" = timemaster ] && named="the time-master (pid $pid)"
+  grep -qF "$named" <<<"$reason" || fail_show "trial $k: the reason does not name $named: $reason"
+  if [ "$sig" = STOP ]; then
+    grep -qF "is unresponsive: stopped by signal 19 (SIGSTOP)" <<<"$reason" &&
+      grep -qF "(frozen, not gone)" <<<"$reason" ||
+      fail_show "trial $k: a frozen $victim is not reported as unresponsive: $reason"
+  else
+    grep -qF "killed by signal 9 (SIGKILL)" <<<"$reason" ||
+      fail_show "trial $k: the reason does not say SIGKILL: $reason"
+  fi
+  none_alive "$run/pids"
+  local erc=0
+  "$BIN/cfsim-export" "$run" --csv "$run/run.csv" 2>"$run/export.err" || erc=$?
+  if [ "$erc" -ne 0 ]; then
+    grep -qE "no 240 Hz rows to export|cannot open|no such file" "$run/export.err" ||
+      fail_show "trial $k: the log does not export (exit $erc): $(cat "$run/export.err")"
+    echo "  log: no 240 Hz row yet (the fault came at start-up): $(head -c 200 "$run/export.err")"
+  else
+    echo "  log: exported $(($(wc -l <"$run/run.csv") - 1)) rows$(grep -q warning "$run/export.err" && echo ", cut by the crash (warning)")"
+  fi
+  detect_all+=("$detect")
+  exit_all+=("$took")
+}
+
+for ((k = 1; k <= TRIALS; k++)); do
+  scn=${SCENARIOS[RANDOM % ${#SCENARIOS[@]}]}
+  victim=${PROCS[RANDOM % ${#PROCS[@]}]}
+  sig=KILL
+  [ $((RANDOM % 3)) -eq 0 ] && sig=STOP
+  # a quarter at start-up (registration, Start, matching), the rest mid-run
+  if [ $((RANDOM % 4)) -eq 0 ]; then delay_ms=$((RANDOM % 150)); else delay_ms=$((500 + RANDOM % 2000)); fi
+  trial "$k" "$scn" "$victim" "$sig" "$delay_ms"
+done
+echo "fault injection: $TRIALS trials (seed $SEED) passed; abort $(median_max "${detect_all[@]}");" \
+  "launcher exit $(median_max "${exit_all[@]}") after the signal"
