@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 
 #include "cfs_log.h"
+#include "cfs_version.h"
 #include "paper_plot.h"
 #include "plot_canvas.h"
 
@@ -252,14 +253,22 @@ static int field_values(const cfs_log_sample *s, const char *name, int count, do
   return 0;
 }
 
+static void print_usage(FILE *out) {
+  fprintf(out,
+          "usage: %s RUN [--out DIR] [--vehicles N]   (RUN: a run directory or its run.cbor)\n",
+          cfs_version_command("cfsim-plot"));
+}
+
 static int usage(const char *why) {
   if (why != NULL) fprintf(stderr, "cfsim plot: %s\n", why);
-  fprintf(stderr, "usage: ./cfsim plot RUN [--out DIR] [--vehicles N]   (RUN: a run directory or "
-                  "its run.cbor)\n");
+  print_usage(stderr);
   return 2;
 }
 
 int main(int argc, char **argv) {
+  /* -h, --help and --version, the same in every cfsim program */
+  int standard = cfs_version_standard_options(argc, argv, "cfsim-plot", print_usage);
+  if (standard >= 0) return standard;
   const char *run = NULL, *out = NULL;
   long max_vehicles = 4;
   for (int i = 1; i < argc; i++) {
@@ -270,8 +279,6 @@ int main(int argc, char **argv) {
       max_vehicles = strtol(argv[++i], &end, 10);
       if (*end != '\0' || max_vehicles < 1 || max_vehicles > MAX_PLOTTED)
         return usage("--vehicles: a number from 1 to 64");
-    } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-      return usage(NULL);
     } else if (run == NULL && argv[i][0] != '-') {
       run = argv[i];
     } else {
