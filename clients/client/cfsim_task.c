@@ -181,11 +181,8 @@ int cfsim_position_act(cfsim_position *c, const double *setpoints, const cfsim_o
                                       .pitch = FW_MODE_DISABLE,
                                       .yaw = FW_MODE_ABS,
                                       .quat = FW_MODE_DISABLE};
-    fw_state estimate; /* the truth the observation carries (State: legacy pitch, nose up +) */
-    memcpy(estimate.attitude_deg, obs[i].rpy_deg, sizeof estimate.attitude_deg);
-    memcpy(estimate.quat_xyzw, obs[i].quat_xyzw, sizeof estimate.quat_xyzw);
-    memcpy(estimate.position_m, obs[i].pos_m, sizeof estimate.position_m);
-    memcpy(estimate.velocity_ms, obs[i].vel_ms, sizeof estimate.velocity_ms);
+    /* the truth the observation carries (State: roll, legacy pitch nose up +, yaw) */
+    fw_state estimate = fw_state_of(obs[i].rpy_deg, obs[i].quat_xyzw, obs[i].pos_m, obs[i].vel_ms);
     fw_position_output command;
     fw_position_update(&c->params, &c->state[i], &target, &estimate, &command);
     out[i] = (cfsim_action){

@@ -85,12 +85,7 @@ static int fw_trajectory_task(void *self, const cfs_step_ctx *ctx, const void *c
       sp[v].thrust_pwm = 0.0;
       continue;
     }
-    fw_state estimate;
-    memset(&estimate, 0, sizeof estimate);
-    memcpy(estimate.attitude_deg, att[v].rpy_deg, sizeof estimate.attitude_deg);
-    memcpy(estimate.quat_xyzw, st[v].quat_xyzw, sizeof estimate.quat_xyzw);
-    memcpy(estimate.position_m, st[v].pos_m, sizeof estimate.position_m);
-    memcpy(estimate.velocity_ms, st[v].vel_ms, sizeof estimate.velocity_ms);
+    fw_state estimate = fw_state_of(att[v].rpy_deg, st[v].quat_xyzw, st[v].pos_m, st[v].vel_ms);
     fw_position_output command;
     fw_position_update(&s->position, &s->state[v], &target, &estimate, &command);
     sp[v].rpy_deg[0] = command.roll_deg;

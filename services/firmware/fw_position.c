@@ -1,7 +1,9 @@
 #include "fw_position.h"
-#include "cfs_units.h"
 
 #include <math.h>
+#include <string.h>
+
+#include "cfs_units.h"
 
 #define FW_UINT16_MAX 65535.0
 
@@ -32,6 +34,16 @@ static fw_pid_gains with_limit(const fw_pid_gains *g, double output_limit) {
   fw_pid_gains out = *g;
   out.output_limit = output_limit;
   return out;
+}
+
+fw_state fw_state_of(const double attitude_deg[3], const double quat_xyzw[4],
+                     const double position_m[3], const double velocity_ms[3]) {
+  fw_state s;
+  memcpy(s.attitude_deg, attitude_deg, sizeof s.attitude_deg);
+  memcpy(s.quat_xyzw, quat_xyzw, sizeof s.quat_xyzw);
+  memcpy(s.position_m, position_m, sizeof s.position_m);
+  memcpy(s.velocity_ms, velocity_ms, sizeof s.velocity_ms);
+  return s;
 }
 
 void fw_position_update(const fw_position_params *p, fw_position_state *s, const fw_setpoint *sp,

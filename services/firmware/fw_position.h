@@ -54,6 +54,11 @@ void fw_position_init(const fw_position_params *p, fw_position_state *s);
 void fw_position_reset(const fw_position_params *p, fw_position_state *s,
                        const double position_m[3]);
 
+/* The controller's state_t from an attitude (roll, legacy pitch, yaw), quaternion, position and
+ * velocity. */
+fw_state fw_state_of(const double attitude_deg[3], const double quat_xyzw[4],
+                     const double position_m[3], const double velocity_ms[3]);
+
 /* One 100 Hz call: position step then velocity step. */
 void fw_position_update(const fw_position_params *p, fw_position_state *s, const fw_setpoint *sp,
                         const fw_state *state, fw_position_output *out);
