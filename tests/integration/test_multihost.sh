@@ -7,7 +7,7 @@
 # 2. with nftables dropping 10% of the packets every host sends on its link: still identical;
 #    prints the packets dropped (nft counters) and the retransmits (Cyclone's trace); and with
 #    30% dropped: still identical;
-# 3. host c's link cut mid-run: the time-master aborts within 2 s naming a participant of c,
+# 3. host c's link cut mid-run: the time-master aborts within 3 s naming a participant of c,
 #    and every process exits (by PID), none hangs;
 # 4. the launcher's ssh path, with a stand-in for ssh: the same log.
 # Everything stays inside the namespaces (private addresses, no route out); the namespaces are
@@ -18,8 +18,11 @@
 SCENARIO=paper/lemniscate
 # The runs that compare logs use a 1 s lease: under heavy load (ctest -j2 on this shared 2-core
 # machine) a starved but live process can miss the default 0.25 s one, and the lease changes
-# no result (the log is still compared with a loopback run). The cut case keeps the default,
-# since it measures how fast a lost host is noticed.
+# no result (the log is still compared with a loopback run). The cut case measures how fast a
+# lost host is noticed through liveliness (these processes are not the launcher's children):
+# lease 0.5 s plus the 1 s for which a lapsed lease must stay lapsed (CFS_LIVELINESS_CONFIRM_S),
+# within 3 s (at the default 0.25 s lease a machine at load 14 falsely lost three hosts at once
+# during start-up).
 SLOW_LEASE=(--set run.lease_s=1)
 HOSTS=(a b c d)
 command -v nft >/dev/null || fail "no 'nft' (nftables; ./cfsim installs it): cannot run the packet-loss case"
@@ -94,15 +97,24 @@ nft_total() {
   echo "$total"
 }
 
+# complete_run DIR WHAT LIMIT_MS [run_hosts options]: a multi-host run into DIR that every
+# process must complete (exit 0) within LIMIT_MS; sets RUN_MS to its wall time
+complete_run() {
+  local dir="$1" what="$2" limit="$3" t0 exits
+  shift 3
+  t0=$(now_ms)
+  run_hosts "$dir" "$@" "${SLOW_LEASE[@]}"
+  wait_run "$limit"
+  exits="$(run_exits)"
+  [ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
+    fail_show "multi-host run $what failed: $exits"
+  RUN_MS=$(($(now_ms) - t0))
+}
+
 # --- 1. multi-host == loopback
 nft_links accept
-t0=$(now_ms)
-run_hosts "$WORK/mh" "${SLOW_LEASE[@]}"
-wait_run 120000
-exits="$(run_exits)"
-[ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
-  fail_show "multi-host run failed: $exits"
-mh_ms=$(($(now_ms) - t0))
+complete_run "$WORK/mh" "" 120000
+mh_ms=$RUN_MS
 sent_lossless=$(nft_total sent)
 "$BIN/cfsim-launch" "$WORK/mh/scenario.yaml" --out "$WORK/loop" >"$WORK/loop.log" 2>&1 ||
   fail_show "loopback run of the same resolved scenario failed"
@@ -114,13 +126,8 @@ echo "multi-host == loopback: byte-identical run.cbor ($(stat -c %s "$WORK/mh/ru
 # with N messages (the lost samples again, or a gap): their sum is the retransmit count.
 nft_links 'numgen random mod 10 == 0 counter name "dropped" drop'
 mkdir -p "$WORK/trace"
-t0=$(now_ms)
-run_hosts "$WORK/loss" --trace "$WORK/trace" "${SLOW_LEASE[@]}"
-wait_run 240000
-exits="$(run_exits)"
-[ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
-  fail_show "multi-host run with 10% loss failed: $exits"
-loss_ms=$(($(now_ms) - t0))
+complete_run "$WORK/loss" "with 10% loss" 240000 --trace "$WORK/trace"
+loss_ms=$RUN_MS
 cmp "$WORK/loss/run.cbor" "$WORK/loop/run.cbor" || fail "with 10% loss the log differs from the loopback log"
 sent=$(nft_total sent)
 dropped=$(nft_total dropped)
@@ -135,20 +142,15 @@ echo "10% loss: byte-identical to loopback; nftables dropped $dropped of $sent p
 # for acknowledgements; Cyclone's receive thread, which processes those, never waits
 # (cfs_exec.c), so the run completes with the same log (it once stalled: 3 runs of 3)
 nft_links 'numgen random mod 10 < 3 counter name "dropped" drop'
-t0=$(now_ms)
-run_hosts "$WORK/loss30" "${SLOW_LEASE[@]}"
-wait_run 240000
-exits="$(run_exits)"
-[ "$exits" = "timemaster=0 trajectory=0 physics=0 controller=0 sensors=0 estimator=0 recorder=0 " ] ||
-  fail_show "multi-host run with 30% loss failed: $exits"
-loss30_ms=$(($(now_ms) - t0))
+complete_run "$WORK/loss30" "with 30% loss" 240000
+loss30_ms=$RUN_MS
 cmp "$WORK/loss30/run.cbor" "$WORK/loop/run.cbor" || fail "with 30% loss the log differs from the loopback log"
 echo "30% loss: byte-identical to loopback; nftables dropped $(nft_total dropped) of" \
   "$(nft_total sent) packets; run ${loss30_ms} ms"
 nft_links accept
 
 # --- 3. cut host c's link mid-run (paced to wall clock, so the run is surely still going)
-run_hosts "$WORK/cut" --set run.realtime=1
+run_hosts "$WORK/cut" --set run.realtime=1 --set run.lease_s=0.5
 wait_growing "$WORK/cut/run.cbor" 15000 || fail_show "the run is not progressing (run.cbor does not grow)"
 [ ! -e "$WORK/cut/summary.json" ] || fail_show "the run ended before the cut"
 t0=$(now_ms)
@@ -160,7 +162,7 @@ done
 abort_ms=$(($(now_ms) - t0))
 reason="$(python3 -c "import json; print(json.load(open('$WORK/cut/summary.json'))['reason'])")"
 echo "host c cut: time-master aborted after ${abort_ms} ms: $reason"
-[ "$abort_ms" -le 2000 ] || fail_show "the abort took ${abort_ms} ms (limit 2000 ms)"
+[ "$abort_ms" -le 3000 ] || fail_show "the abort took ${abort_ms} ms (limit 3000 ms)"
 # every participant of host c is named (they are lost together), and nobody else
 grep -qF "(liveliness lost)" <<<"$reason" || fail_show "reason is not a lost participant: $reason"
 for p in controller sensors estimator; do
