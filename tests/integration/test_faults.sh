@@ -10,6 +10,8 @@
 #  - no process of the run is left (by PID);
 #  - the log exports (./cfsim export, exit 0; a log cut by the crash with a warning), unless
 #    the fault came before the run had one 240 Hz row (export then says so, named).
+# First, a participant that exits before it registers (a replacement program that fails):
+# exit 3 within 5 s of the launcher's start, naming it, its status and its last stderr line.
 # Prints per trial the time from the signal to the abort in summary.json (detection) and to
 # the launcher's exit, and their median and maximum.
 . "$(dirname "$0")/lib.sh"
@@ -83,6 +85,28 @@ trial() {
   detect_all+=("$detect")
   exit_all+=("$took")
 }
+
+# A participant that dies before it registers: the launcher names it with its exit status and
+# what it said last, at once (not after the registration timeout)
+startup_exit() {
+  local run="$WORK/early" fake="$WORK/early-physics" t0 rc
+  printf '#!/bin/sh\necho "early-physics: cannot open the model file" >&2\nexit 2\n' >"$fake"
+  chmod +x "$fake"
+  track_pid_file "$run/pids"
+  t0=$(now_ms)
+  rc=0
+  "$BIN/cfsim-launch" paper/line --out "$run" --set "run.replace.physics=$fake" \
+    >"$WORK/early.log" 2>&1 || rc=$?
+  local took=$(($(now_ms) - t0)) reason
+  reason="$(tail -n 1 "$WORK/early.log")"
+  echo "start-up exit: launcher exit $rc after ${took} ms (from its start): $reason"
+  [ "$rc" -eq 3 ] || fail_show "a participant that exits at start-up: launcher exit $rc, expected 3"
+  [ "$took" -le 5000 ] || fail_show "a participant that exits at start-up ended the run after ${took} ms (limit 5000 ms)"
+  grep -qE "participant 'physics' \(pid [0-9]+\) exited with status 2; its last line on stderr: early-physics: cannot open the model file" <<<"$reason" ||
+    fail_show "the reason does not name physics, its status and its last line: $reason"
+  none_alive "$run/pids"
+}
+startup_exit
 
 for ((k = 1; k <= TRIALS; k++)); do
   scn=${SCENARIOS[RANDOM % ${#SCENARIOS[@]}]}
