@@ -299,6 +299,13 @@ int cfs_mcap_export(const char *log_path, const char *mcap_path, cfs_mcap_export
     scan_free(&sc);
     return -1;
   }
+  if (h.n_topics > CFS_LOG_MAX_TOPICS) {
+    snprintf(err, errlen, "%s: the header lists %zu topics, at most %d are exported", log_path,
+             h.n_topics, CFS_LOG_MAX_TOPICS);
+    cfs_log_reader_close(r);
+    scan_free(&sc);
+    return -1;
+  }
   cfs_mcap_writer *w = cfs_mcap_open(mcap_path, "cfsim " CFS_BUILD_VERSION, err, errlen);
   if (w == NULL) {
     cfs_log_reader_close(r);
