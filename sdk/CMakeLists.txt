@@ -73,7 +73,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc DESTINATION ${CMAKE_INSTALL_L
 # The programs a run needs (cfsim-launch finds the others beside itself), and the tools.
 foreach(prog cfsim-launch cfsim-timemaster cfsim-recorder cfsim-physics cfsim-controller
     cfsim-sensors cfsim-estimator cfsim-odemodel cfsim-trajectory cfsim-gateway cfsim-device
-    cfsim-check cfsim-logdump cfsim-export cfsim-compare)
+    cfsim-check cfsim-logdump cfsim-export cfsim-compare cfsim-params)
   if(TARGET ${prog})
     install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

@@ -58,3 +58,8 @@ target_link_libraries(cfsim-export PRIVATE cfsim_mcap)
 # `./cfsim plot RUN`: figures of any run (position, attitude, motors, paths), PNG and SVG.
 add_executable(cfsim-plot cfsim_plot.c)
 target_link_libraries(cfsim-plot PRIVATE cfsim_core cfsim_tools)
+
+# `./cfsim params [PREFIX]`: every parameter with default, unit, range and meaning; --markdown
+# writes docs/parameters.md.
+add_executable(cfsim-params cfsim_params.c)
+target_link_libraries(cfsim-params PRIVATE cfsim_registry)

@@ -84,6 +84,27 @@ void cfs_params_format_range(const cfs_param_def *d, char *out, size_t outlen) {
   }
 }
 
+void cfs_params_unit(const cfs_param_def *d, char *out, size_t outlen) {
+  out[0] = '\0';
+  if (d->type != CFS_PARAM_DOUBLE && d->type != CFS_PARAM_INT) return;
+  const char *h = d->help;
+  size_t len = strlen(h);
+  if (len > 2 && h[len - 1] == ']') {
+    const char *open = strrchr(h, '[');
+    if (open) snprintf(out, outlen, "%.*s", (int)(h + len - 1 - open - 1), open + 1);
+    return;
+  }
+  const char *comma = NULL;
+  for (const char *c = h; (c = strstr(c, ", ")) != NULL; c += 2)
+    comma = c;
+  if (!comma) return;
+  const char *unit = comma + 2;
+  /* a remark after the comma ("0 = none", "1 on, 0 off", a sentence) is no unit */
+  if (strlen(unit) > 24 || strpbrk(unit, ":;=<>") || strstr(unit, "(0") || strstr(unit, " or "))
+    return;
+  snprintf(out, outlen, "%s", unit);
+}
+
 /* Levenshtein distance, one row at a time; keys are short (CFS_SCN_KEYLEN). */
 static size_t edit_distance(const char *a, const char *b) {
   size_t la = strlen(a), lb = strlen(b);

@@ -87,6 +87,11 @@ int cfs_params_check_range(const cfs_param_def *def, double v, const char *text,
 /* def's valid values as text: "[0, 10]", "(0, 10]", a choice list for ENUM, "" for STRING. */
 void cfs_params_format_range(const cfs_param_def *def, char *out, size_t outlen);
 
+/* def's unit by the tables' convention, help = "meaning, unit" or "meaning [unit]": the last
+ * comma-separated part when it is short and plain, or the trailing bracket; "" when the help
+ * names none (a count, a flag, a choice). */
+void cfs_params_unit(const cfs_param_def *def, char *out, size_t outlen);
+
 /* The key of tables[0..n) nearest to key by edit distance, if near enough to be a likely typo
  * (at most a quarter of its length, and at least 2, edits away); else NULL. */
 const char *cfs_params_nearest(const cfs_param_table *const *tables, size_t n, const char *key);
