@@ -618,6 +618,14 @@ static int secure_uri(char *out, size_t outlen, const char *run_uri, const char 
   return n > 0 && (size_t)n < outlen ? 0 : -1;
 }
 
+/* A completed run ends with one line: scenario, simulated and wall time, real-time factor, exit
+ * reason and run directory (nothing when summary.json is elsewhere: another host's). */
+static void print_summary_line(const char *summary, const char *dir) {
+  char line[2048];
+  if (cfs_summary_line(summary, dir, line, sizeof line) == 0) printf(ME ": %s\n", line);
+  fflush(stdout);
+}
+
 static void usage(FILE *out) {
   fprintf(out,
           "usage: %s NAME|FILE [--out DIR] [--set key=value]... [--window N]\n"
@@ -830,6 +838,7 @@ int main(int argc, char **argv) {
   snprintf(whc, sizeof whc, "%ld B", cfs_run_whc_high_init(&run, largest, open_run));
   if (fused) {
     int frc = run_fused(&sc, &run, &lineup, logp, summary, run_id);
+    if (frc == CFS_EXIT_OK) print_summary_line(summary, dir);
     cfs_scenario_free(&sc);
     return frc;
   }
@@ -898,7 +907,8 @@ int main(int argc, char **argv) {
   snprintf(master_bin, sizeof master_bin, "%s/cfsim-timemaster", bindir);
   char *margv[16] = {master_bin, "--scenario", scn, "--run-id", run_id, "--summary", summary};
   int mk = 7;
-  if (isatty(2) && !print_only) margv[mk++] = "--progress";
+  /* the time-master draws a bar on a terminal, plain lines elsewhere */
+  if (!print_only) margv[mk++] = "--progress";
   if (report_fd[0]) {
     margv[mk++] = "--supervisor-fd";
     margv[mk++] = report_fd;
@@ -1038,6 +1048,7 @@ int main(int argc, char **argv) {
               SUP_ABORT_GRACE_S, outcome.killed);
     fprintf(stderr, "; run directory %s\n", dir);
   }
+  if (rc == 0) print_summary_line(summary, dir);
   if (hosts_file) {
     int rec = -1;
     for (int i = 0; i < lineup.n; i++)

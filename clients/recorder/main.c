@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cfs_build.h"
+#include "cfs_registry.h"
 #include "cfs_cli.h"
 #include "cfs_log.h"
 #include "cfs_node.h"
@@ -145,7 +146,8 @@ int main(int argc, char **argv) {
   char err[1024];
   cfs_run_params run;
   cfs_lineup lineup;
-  if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
+  if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
+      cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       cfs_lineup_build(&sc, &run, &lineup, err, sizeof err) != 0)
     goto usage_err;
 

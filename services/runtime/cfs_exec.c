@@ -9,6 +9,7 @@
 
 #include "cfs_build.h"
 #include "cfs_cli.h"
+#include "cfs_registry.h"
 #include "cfs_node.h"
 #include "cfs_participant.h"
 #include "cfs_sched.h"
@@ -607,7 +608,10 @@ int cfs_service_main(int argc, char **argv, const cfs_service *svc) {
   memset(&p, 0, sizeof p);
   snprintf(p.name, sizeof p.name, "%s", name ? name : role);
   snprintf(p.role, sizeof p.role, "%s", role);
-  if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
+  /* the whole scenario, not only this service's sections: started by hand, a participant
+   * refuses a bad value at once, as the launcher would, instead of waiting for the time-master */
+  if (cfs_registry_check(&sc, err, sizeof err) != 0 ||
+      cfs_run_params_load(&sc, &run, err, sizeof err) != 0 ||
       svc->create(&p, &sc, &run, err, sizeof err) != 0) {
     fprintf(stderr, "cfsim-%s: %s\n", role, err);
     cfs_scenario_free(&sc);

@@ -2,6 +2,7 @@
 
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cfs_scenario.h"
@@ -286,6 +287,46 @@ static void json_string(FILE *f, const char *s) {
     fputc((unsigned char)*s >= 32 ? *s : ' ', f);
   }
   fputc('"', f);
+}
+
+/* The text of "key": "..." in a summary written above (escapes kept as written). */
+static int json_field(const char *json, const char *key, char *out, size_t outlen) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\": ", key);
+  const char *at = strstr(json, pat);
+  if (!at) return -1;
+  at += strlen(pat);
+  size_t n = 0;
+  if (*at == '"') {
+    for (at++; *at && *at != '"' && n + 1 < outlen; at++) {
+      if (*at == '\\' && at[1]) at++;
+      out[n++] = *at;
+    }
+  } else {
+    while (*at && *at != ',' && *at != '\n' && n + 1 < outlen)
+      out[n++] = *at++;
+  }
+  out[n] = '\0';
+  return 0;
+}
+
+int cfs_summary_line(const char *summary_path, const char *run_dir, char *out, size_t outlen) {
+  FILE *f = fopen(summary_path, "r");
+  if (!f) return -1;
+  char json[8192];
+  size_t n = fread(json, 1, sizeof json - 1, f);
+  fclose(f);
+  json[n] = '\0';
+  char scenario[256], sim[32], wall[32], rtf[32], reason[1024];
+  if (json_field(json, "scenario", scenario, sizeof scenario) ||
+      json_field(json, "sim_time_s", sim, sizeof sim) ||
+      json_field(json, "wall_time_s", wall, sizeof wall) ||
+      json_field(json, "real_time_factor", rtf, sizeof rtf) ||
+      json_field(json, "reason", reason, sizeof reason))
+    return -1;
+  snprintf(out, outlen, "%s: %.2f s simulated in %.2f s (%.1fx real time), %s; run directory %s",
+           scenario, atof(sim), atof(wall), atof(rtf), reason, run_dir);
+  return 0;
 }
 
 int cfs_summary_write(const char *path, const cfs_summary *s) {

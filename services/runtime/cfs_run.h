@@ -127,6 +127,11 @@ typedef struct {
 } cfs_summary;
 int cfs_summary_write(const char *path, const cfs_summary *s);
 
+/* The one line a finished run ends with, from its summary.json: "paper/line: 7.09 s simulated
+ * in 0.49 s (14.3x real time), completed; run directory out/paper-line". 0, or -1 when the file
+ * is missing or not one cfs_summary_write wrote. */
+int cfs_summary_line(const char *summary_path, const char *run_dir, char *out, size_t outlen);
+
 /* 0 for parameters that change how a run executes but never its results (window, pacing,
  * timeouts): they are left out of the log so such runs give identical logs. */
 int cfs_run_param_affects_results(const char *key);

@@ -63,6 +63,8 @@ typedef struct {
   char run_id[64];
   const char *summary_path;
   int show_progress;
+  int plain_progress;  /* stderr is no terminal: plain lines, not a bar */
+  int progress_tenths; /* tenths of the run last reported as a plain line */
   dds_entity_t dp, ws, r_reg, r_prog, w_start, w_grant, w_stop, w_abort;
   dds_entity_t r_request, w_reset; /* episodes: the client's requests, the master's resets */
   cfs_scenario sc;                 /* as started: every episode's scenario derives from it */
@@ -660,9 +662,20 @@ static int phase_ready(master *M) {
   }
 }
 
-static void show_progress(const master *M, int64_t tick, int final) {
+/* On a terminal a bar redrawn in place; elsewhere (a log file, a pipe, CI) one plain line each
+ * time another tenth of the run is done, so logs stay readable. Plain lines only in the first
+ * episode: a client that resets episodes runs a loop of its own. */
+static void show_progress(master *M, int64_t tick, int final) {
   double sim = (double)tick / M->base_rate, total = (double)M->end_tick / M->base_rate;
   double wall = cfs_now_s() - M->t_episode;
+  if (M->plain_progress) {
+    int tenth = M->end_tick > 0 ? (int)(10 * tick / M->end_tick) : 10;
+    if (M->episode != 0 || tenth <= M->progress_tenths || (tenth == 10 && !final)) return;
+    M->progress_tenths = tenth;
+    fprintf(stderr, ME ": %3d%%  %.2f / %.2f s simulated, %.1fx real time\n", 10 * tenth, sim,
+            total, wall > 0 ? sim / wall : 0.0);
+    return;
+  }
   int width = 30, filled = total > 0 ? (int)(width * sim / total) : width;
   char bar[64];
   for (int i = 0; i < width; i++)
@@ -868,7 +881,7 @@ static int phase_run(master *M) {
                   M->lineup.e[stalest].name, M->run.stall_timeout_s, m->progress + 1, M->horizon,
                   behind);
     }
-    if (M->show_progress && now - last_bar > 0.2) {
+    if (M->show_progress && (M->plain_progress || now - last_bar > 0.2)) {
       show_progress(M, minp < 0 ? 0 : minp, 0);
       last_bar = now;
     }
@@ -896,6 +909,7 @@ int main(int argc, char **argv) {
   int parsed = cfs_cli_parse(&cli, argc, argv, &sc, NULL);
   if (parsed >= 0) return parsed;
   M.show_progress = progress != NULL;
+  M.plain_progress = !isatty(STDERR_FILENO);
   if (run_id)
     snprintf(M.run_id, sizeof M.run_id, "%s", run_id);
   else
