@@ -1,13 +1,14 @@
 # cfsim with one service per container (README "Docker"):
-#   docker compose -f docker/compose.yaml up --build --exit-code-from timemaster
+#   docker compose -p cfsim -f docker/compose.yaml up --build --exit-code-from timemaster
+# (Debian 12's docker-compose 1.29 reads this file too: `docker-compose -p cfsim ...`.)
 # The one-shot "setup" resolves the scenario (CFSIM_SCENARIO, default paper/lemniscate) into
 # the shared volume, with one LAN Cyclone configuration per service (docker/hosts: unicast
 # peers by service name, no multicast); then every service runs from it. The time-master's
 # exit status is the run's; run.cbor and summary.json stay in the volume:
-#   docker compose -f docker/compose.yaml cp recorder:/out/run.cbor .
+#   docker compose -p cfsim -f docker/compose.yaml cp recorder:/out/run.cbor .
 # This lineup is the white-box object's (physics, controller, sensors, estimator, trajectory,
 # recorder): a scenario with other participants needs matching services and docker/hosts lines.
-name: cfsim
+# No top-level `name:` (docker-compose 1.29 refuses it): the project name is -p cfsim.
 
 x-cfsim: &cfsim
   image: cfsim:local

@@ -97,6 +97,10 @@ def start_order(services):
 def check_compose(src):
     c = load_compose(src)
     services = c.get("services") or {}
+    # Debian 12's docker-compose 1.29 refuses keys of the Compose spec it predates
+    for key in sorted(set(c) - {"services", "volumes", "networks", "configs", "secrets", "version"}):
+        if not key.startswith("x-"):
+            problem(f"top-level '{key}:' is refused by docker-compose 1.29 (Debian 12)")
     if set(services) != set(ROLES) | {"setup"}:
         problem(f"services are {sorted(services)}, expected setup + {ROLES}")
     volumes = c.get("volumes") or {}

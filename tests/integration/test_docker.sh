@@ -2,7 +2,7 @@
 # docker/ without a Docker engine (none here):
 # 1. compose.yaml and docker/hosts: one service per participant, image, command,
 #    CYCLONEDDS_URI, shared volume, peers by service name, start order (check_docker.py);
-#    `docker compose config` too where the compose plugin exists;
+#    `docker compose config` and `docker-compose config` (Debian 12's 1.29) where they exist;
 # 2. Dockerfile lint: named stages on debian:12, COPY sources exist, no compiler in the runtime
 #    stage, its packages exist and cover every shared library of the built programs;
 # 3. compose's setup step for real (cfsim-launch --hosts docker/hosts --print): the per-service
@@ -17,15 +17,19 @@ python3 -c 'import yaml' 2>/dev/null || fail "python3 has no yaml module (python
 
 python3 "$CHECK" compose "$SRC" || fail "docker/compose.yaml or docker/hosts"
 echo "compose.yaml: 8 services (setup + 7 participants) agree with docker/hosts"
+# both Compose implementations where present: v2 (the plugin) and Debian 12's docker-compose 1.29
+composers=0
 if docker compose version >/dev/null 2>&1; then
   docker compose -f "$SRC/docker/compose.yaml" config -q || fail "docker compose config rejects compose.yaml"
   echo "docker compose config: valid"
-elif docker-compose version >/dev/null 2>&1; then
-  docker-compose -f "$SRC/docker/compose.yaml" config -q || fail "docker-compose config rejects compose.yaml"
-  echo "docker-compose config: valid"
-else
-  echo "note: no docker compose here; compose.yaml checked by check_docker.py only"
+  composers=$((composers + 1))
 fi
+if docker-compose version >/dev/null 2>&1; then
+  docker-compose -f "$SRC/docker/compose.yaml" config -q || fail "docker-compose config rejects compose.yaml"
+  echo "docker-compose $(docker-compose version --short 2>/dev/null) config: valid"
+  composers=$((composers + 1))
+fi
+[ "$composers" -gt 0 ] || echo "note: no docker compose here; compose.yaml checked by check_docker.py only"
 python3 "$CHECK" dockerfile "$SRC" "$BIN" || fail "docker/Dockerfile"
 echo "Dockerfile: stages build, runtime on debian:12; sources exist; runtime libraries complete"
 
