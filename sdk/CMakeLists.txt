@@ -23,7 +23,8 @@ set(CFSIM_SDK_PARTS cfsim_param cfsim_core cfsim_runtime cfsim_registry cfsim_se
   cfsim_attitude_math cfsim_paper_pid cfsim_physics_model cfsim_controller_model
   cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model
   cfsim_firmware_model cfsim_firmware_plant cfsim_physics_service cfsim_controller_service
-  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service)
+  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service
+  cfsim_crtp_params)
 set(sdk_objects "")
 foreach(part ${CFSIM_SDK_PARTS})
   list(APPEND sdk_objects $<TARGET_OBJECTS:${part}>)

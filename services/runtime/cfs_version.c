@@ -14,6 +14,7 @@ void cfs_version_print(FILE *out, const char *program) {
 
 int cfs_version_standard_options(int argc, char **argv, const char *program,
                                  void (*usage)(FILE *out)) {
+  (void)cfs_version_command(program); /* taken now: the programs this one starts use their own */
   for (int i = 1; i < argc; i++) {
     if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
       usage(stdout);

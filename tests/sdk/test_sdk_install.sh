@@ -31,6 +31,14 @@ for f in lib/libcfsim.a lib/cmake/cfsim/cfsimConfig.cmake lib/pkgconfig/cfsim.pc
   [ -e "$PREFIX/$f" ] || fail "not installed: $f"
 done
 expect_in "$PREFIX/include/cfsim/cfsim_version.h" '#define CFSIM_VERSION_STRING "0.1.0"'
+# installed programs name themselves in their usage (issue 16), whatever ran them
+for prog in cfsim-launch cfsim-check cfsim-export cfsim-params cfsim-timemaster; do
+  [ -x "$PREFIX/bin/$prog" ] || fail "not installed: bin/$prog"
+  usage_line="$("$PREFIX/bin/$prog" --help | head -n 1)"
+  [[ "$usage_line" == "usage: $prog "* ]] || fail "installed $prog --help: '$usage_line'"
+  "$PREFIX/bin/$prog" --version | grep -qE "^$prog \(cfsim 0\.1\.0, git " ||
+    fail "installed $prog --version: $("$PREFIX/bin/$prog" --version)"
+done
 
 # the example, copied away from the source tree, sees cfsim only through the prefix
 cp -r "$SRC/clients/example-controller" "$WORK/example"
