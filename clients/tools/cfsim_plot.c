@@ -19,7 +19,6 @@
 #include "cfs_version.h"
 #include "paper_plot.h"
 #include "plot_canvas.h"
-#include "cfs_version.h"
 
 #define PLOT_W 1800
 #define PLOT_H 1080
