@@ -1071,7 +1071,10 @@ static int write_sample(cfs_node *n, int writer, const void *sample, int may_blo
       if (!may_block) return CFS_NODE_WOULD_BLOCK;
       if (deadline == 0) deadline = cfs_now_s() + WRITE_BLOCK_S;
       if (cfs_now_s() > deadline) break;
-      dds_wait_for_acks(w, DDS_MSECS(2)); /* until acknowledgements made room (bounded) */
+      /* until everything is acknowledged (a retransmitting writer may go on only then), at
+       * most 50 ms a round: each retry of the write forces a heartbeat, and a storm of them
+       * under heavy loss only provokes more retransmits */
+      dds_wait_for_acks(w, DDS_MSECS(50));
     }
     if (rc < 0) {
       o->todo = 0;

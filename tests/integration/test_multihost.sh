@@ -7,7 +7,7 @@
 # 2. with nftables dropping 10% of the packets every host sends on its link: still identical;
 #    prints the packets dropped (nft counters) and the retransmits (Cyclone's trace); and with
 #    30% dropped: still identical;
-# 3. host c's link cut mid-run: the time-master aborts within 3 s naming a participant of c,
+# 3. host c's link cut mid-run: the time-master aborts within 4 s naming a participant of c,
 #    and every process exits (by PID), none hangs;
 # 4. the launcher's ssh path, with a stand-in for ssh: the same log.
 # Everything stays inside the namespaces (private addresses, no route out); the namespaces are
@@ -20,9 +20,9 @@ SCENARIO=paper/lemniscate
 # machine) a starved but live process can miss the default 0.25 s one, and the lease changes
 # no result (the log is still compared with a loopback run). The cut case measures how fast a
 # lost host is noticed through liveliness (these processes are not the launcher's children):
-# lease 0.5 s plus the 1 s for which a lapsed lease must stay lapsed (CFS_LIVELINESS_CONFIRM_S),
-# within 3 s (at the default 0.25 s lease a machine at load 14 falsely lost three hosts at once
-# during start-up).
+# the same 1 s lease plus the 1 s for which a lapsed lease must stay lapsed
+# (CFS_LIVELINESS_CONFIRM_S), within 4 s (shorter leases: at load 14 a live host was
+# falsely lost, 0.25 s at start-up, 0.5 s once mid-run).
 SLOW_LEASE=(--set run.lease_s=1)
 HOSTS=(a b c d)
 command -v nft >/dev/null || fail "no 'nft' (nftables; ./cfsim installs it): cannot run the packet-loss case"
@@ -150,19 +150,19 @@ echo "30% loss: byte-identical to loopback; nftables dropped $(nft_total dropped
 nft_links accept
 
 # --- 3. cut host c's link mid-run (paced to wall clock, so the run is surely still going)
-run_hosts "$WORK/cut" --set run.realtime=1 --set run.lease_s=0.5
+run_hosts "$WORK/cut" --set run.realtime=1 "${SLOW_LEASE[@]}"
 wait_growing "$WORK/cut/run.cbor" 15000 || fail_show "the run is not progressing (run.cbor does not grow)"
 [ ! -e "$WORK/cut/summary.json" ] || fail_show "the run ended before the cut"
 t0=$(now_ms)
 ip -n "$NS_BR" link set "${PORT[c]}" down
 until grep -qF '"exit": "aborted"' "$WORK/cut/summary.json" 2>/dev/null; do
-  [ $(($(now_ms) - t0)) -lt 5000 ] || fail_show "no abort in summary.json 5 s after cutting host c"
+  [ $(($(now_ms) - t0)) -lt 6000 ] || fail_show "no abort in summary.json 6 s after cutting host c"
   sleep 0.02
 done
 abort_ms=$(($(now_ms) - t0))
 reason="$(python3 -c "import json; print(json.load(open('$WORK/cut/summary.json'))['reason'])")"
 echo "host c cut: time-master aborted after ${abort_ms} ms: $reason"
-[ "$abort_ms" -le 3000 ] || fail_show "the abort took ${abort_ms} ms (limit 3000 ms)"
+[ "$abort_ms" -le 4000 ] || fail_show "the abort took ${abort_ms} ms (limit 4000 ms)"
 # every participant of host c is named (they are lost together), and nobody else
 grep -qF "(liveliness lost)" <<<"$reason" || fail_show "reason is not a lost participant: $reason"
 for p in controller sensors estimator; do
