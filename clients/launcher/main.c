@@ -241,26 +241,6 @@ out:
   return rc;
 }
 
-/* The "reason" of a summary.json the time-master wrote (JSON string, unescaped). 0 if found. */
-static int summary_reason(const char *path, char *out, size_t outlen) {
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  char text[4096];
-  size_t n = fread(text, 1, sizeof text - 1, f);
-  fclose(f);
-  text[n] = '\0';
-  const char *p = strstr(text, "\"reason\": \"");
-  if (!p || outlen == 0) return -1;
-  p += strlen("\"reason\": \"");
-  size_t k = 0;
-  for (; *p && *p != '"' && k + 1 < outlen; p++) {
-    if (*p == '\\' && p[1]) p++;
-    out[k++] = *p;
-  }
-  out[k] = '\0';
-  return 0;
-}
-
 /* processes.json: what each process cost (for ./cfsim bench and the curious). */
 static void write_processes(const char *path) {
   FILE *f = fopen(path, "w");
@@ -1037,7 +1017,7 @@ int main(int argc, char **argv) {
     char why[800] = "";
     if (outcome.master[0])
       snprintf(why, sizeof why, ": %s", outcome.master);
-    else if (summary_reason(summary, why + 2, sizeof why - 2) == 0)
+    else if (cfs_summary_field(summary, "reason", why + 2, sizeof why - 2) == 0)
       memcpy(why, ": ", 2);
     if (outcome.master[0])
       fprintf(stderr, ME ": '%s' aborted%s", sc.name, why);

@@ -289,8 +289,16 @@ static void json_string(FILE *f, const char *s) {
   fputc('"', f);
 }
 
-/* The text of "key": "..." in a summary written above (escapes kept as written). */
-static int json_field(const char *json, const char *key, char *out, size_t outlen) {
+int cfs_summary_field(const char *summary_path, const char *key, char *out, size_t outlen) {
+  FILE *f = fopen(summary_path, "r");
+  if (!f || outlen == 0) {
+    if (f) fclose(f);
+    return -1;
+  }
+  char json[8192];
+  size_t got = fread(json, 1, sizeof json - 1, f);
+  fclose(f);
+  json[got] = '\0';
   char pat[64];
   snprintf(pat, sizeof pat, "\"%s\": ", key);
   const char *at = strstr(json, pat);
@@ -311,18 +319,12 @@ static int json_field(const char *json, const char *key, char *out, size_t outle
 }
 
 int cfs_summary_line(const char *summary_path, const char *run_dir, char *out, size_t outlen) {
-  FILE *f = fopen(summary_path, "r");
-  if (!f) return -1;
-  char json[8192];
-  size_t n = fread(json, 1, sizeof json - 1, f);
-  fclose(f);
-  json[n] = '\0';
   char scenario[256], sim[32], wall[32], rtf[32], reason[1024];
-  if (json_field(json, "scenario", scenario, sizeof scenario) ||
-      json_field(json, "sim_time_s", sim, sizeof sim) ||
-      json_field(json, "wall_time_s", wall, sizeof wall) ||
-      json_field(json, "real_time_factor", rtf, sizeof rtf) ||
-      json_field(json, "reason", reason, sizeof reason))
+  if (cfs_summary_field(summary_path, "scenario", scenario, sizeof scenario) ||
+      cfs_summary_field(summary_path, "sim_time_s", sim, sizeof sim) ||
+      cfs_summary_field(summary_path, "wall_time_s", wall, sizeof wall) ||
+      cfs_summary_field(summary_path, "real_time_factor", rtf, sizeof rtf) ||
+      cfs_summary_field(summary_path, "reason", reason, sizeof reason))
     return -1;
   snprintf(out, outlen, "%s: %.2f s simulated in %.2f s (%.1fx real time), %s; run directory %s",
            scenario, atof(sim), atof(wall), atof(rtf), reason, run_dir);

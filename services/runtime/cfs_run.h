@@ -132,6 +132,10 @@ int cfs_summary_write(const char *path, const cfs_summary *s);
  * is missing or not one cfs_summary_write wrote. */
 int cfs_summary_line(const char *summary_path, const char *run_dir, char *out, size_t outlen);
 
+/* One field of a summary.json cfs_summary_write wrote (a string unescaped, a number as text).
+ * 0, or -1 when the file or the field is missing. */
+int cfs_summary_field(const char *summary_path, const char *key, char *out, size_t outlen);
+
 /* 0 for parameters that change how a run executes but never its results (window, pacing,
  * timeouts): they are left out of the log so such runs give identical logs. */
 int cfs_run_param_affects_results(const char *key);
