@@ -6,7 +6,8 @@ set(RUNTIME_TESTS
     test_lineup:cfsim_core
     test_scenario:cfsim_registry
     test_scenario_write:cfsim_core
-    test_episode:cfsim_core)
+    test_episode:cfsim_core
+    test_outputs_check:cfsim_runtime)
 foreach(entry ${RUNTIME_TESTS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
