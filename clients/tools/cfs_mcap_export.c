@@ -52,6 +52,7 @@ typedef struct {
   uint32_t *vehicles;
   size_t n_vehicles, cap_vehicles;
   bool complete;
+  bool cut_short; /* no trailer because the file just ends (a crash), not damage */
   uint32_t last_episode; /* the newest (episode, tick) of the log */
   int64_t last_tick;
   uint64_t samples;
@@ -127,6 +128,7 @@ static int scan_log(const char *path, run_scan *sc, char *err, size_t errlen) {
     result = -1;
   }
   sc->complete = result == 0 && rc == 0;
+  sc->cut_short = rc != 0 && cfs_log_reader_status(r) == CFS_LOG_CUT_SHORT;
   cfs_log_reader_close(r);
   if (sc->n_path > 1) qsort(sc->path, sc->n_path, sizeof *sc->path, by_path);
   if (sc->n_vehicles > 1) qsort(sc->vehicles, sc->n_vehicles, sizeof *sc->vehicles, by_vehicle_id);
@@ -394,5 +396,5 @@ int cfs_mcap_export(const char *log_path, const char *mcap_path, cfs_mcap_export
              sc.reader_msg);
   }
   scan_free(&sc);
-  return sc.complete ? 0 : 1;
+  return sc.complete ? 0 : sc.cut_short ? 1 : 2;
 }

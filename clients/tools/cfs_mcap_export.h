@@ -27,8 +27,9 @@ typedef struct {
   int complete;      /* 1 if the log ended with its trailer */
 } cfs_mcap_export_report;
 
-/* Returns 0 for a complete log, 1 for a log without a valid trailer (exported up to its last
- * complete tick; err says so), -1 with err set (no file is left behind). */
+/* Returns 0 for a complete log; for a log without a valid trailer (exported up to its last
+ * complete tick; err says so) 1 when it is cut short (a crash) and 2 when it is damaged; -1 with
+ * err set (no file is left behind). */
 int cfs_mcap_export(const char *log_path, const char *mcap_path, cfs_mcap_export_report *report,
                     char *err, size_t errlen);
 

@@ -55,9 +55,11 @@ static int finish(int rc, const char *err) {
     fprintf(stderr, "cfsim export: %s\n", err);
     return 1;
   }
+  /* a log cut short by a crash (of any process, the recorder's included): the rows up to its
+   * last complete tick are all there is, a warning and success; a damaged one fails */
   if (rc > 0 || err[0]) {
     fprintf(stderr, "cfsim export: warning: %s\n", err);
-    return 1;
+    return rc == 1 ? 0 : 1;
   }
   return 0;
 }
@@ -144,13 +146,7 @@ int main(int argc, char **argv) {
               "cfsim export: warning: this run has %ld vehicles; the paper layout holds vehicle 0 "
               "only (every vehicle: --topic state --all-vehicles)\n",
               vehicles);
-    /* a log cut short by a crash (of any process, the recorder's included): the rows up to
-     * its last complete tick are all there is, a warning and success; a damaged one fails */
-    if (rc == 1) {
-      fprintf(stderr, "cfsim export: warning: %s\n", err);
-      return 0;
-    }
-    return finish(rc == 2 ? 1 : rc, err);
+    return finish(rc, err);
   }
 
   cfs_topic_export_options o = {.topic = topic,

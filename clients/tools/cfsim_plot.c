@@ -367,6 +367,7 @@ int main(int argc, char **argv) {
   char scenario[256];
   snprintf(scenario, sizeof scenario, "%s", h.scenario); /* h points into the reader */
   uint64_t seed = h.seed;
+  const int cut_short = cfs_log_reader_status(r) == CFS_LOG_CUT_SHORT;
   cfs_log_reader_close(r);
   int status = 0;
   if (vd == NULL || failed) {
@@ -398,7 +399,7 @@ int main(int argc, char **argv) {
            n_all);
   if (status == 0 && !complete) {
     fprintf(stderr, "cfsim plot: warning: plotted up to the last complete tick: %s\n", warning);
-    status = 1;
+    status = cut_short ? 0 : 1; /* a crash's cut is all there is; damage fails */
   }
   for (size_t k = 0; vd != NULL && k < n_plotted; k++) {
     series_free(&vd[k].state);

@@ -237,7 +237,8 @@ int cfs_topic_export(const char *log_path, const cfs_topic_export_options *opt,
   }
   report->complete = result == 0 && rc == 0;
   if (result == 0 && rc == 0) result = flush_pending(&o, &pending, log_path, err, errlen);
-  if (result == 0 && rc != 0) result = 1; /* cut short: the newest tick may be partial, dropped */
+  /* no trailer: the newest tick may be partial, dropped; a crash's cut is 1, damage 2 */
+  if (result == 0 && rc != 0) result = cfs_log_reader_status(r) == CFS_LOG_CUT_SHORT ? 1 : 2;
   report->vehicles_seen = (uint32_t)vehicles.n;
   report->rows = o.rows;
   if (result >= 0 && o.rows == 0) {
@@ -261,7 +262,7 @@ int cfs_topic_export(const char *log_path, const cfs_topic_export_options *opt,
     snprintf(err, errlen, "%s: write failed: %s", out_path, strerror(o.write_errno));
     result = -1;
   }
-  if (result == 1)
+  if (result >= 1)
     snprintf(err, errlen,
              "log %s: exported %llu rows up to the last complete tick of the %llu samples before "
              "byte %zu: %s",

@@ -39,9 +39,10 @@ typedef struct {
 /* Column name of value `index` of a field `name` with `count` values (see above) into out. */
 void cfs_topic_export_column(const char *name, int count, int index, char *out, size_t outlen);
 
-/* Writes the rows of one topic to out_path. Returns 0 for a complete log, 1 for a log without
- * a valid trailer (rows up to its last complete tick; err says why and where the log ends), or
- * -1 with err set (unknown topic, vehicle without samples, unwritable file; no file is left). */
+/* Writes the rows of one topic to out_path. Returns 0 for a complete log; for a log without a
+ * valid trailer (rows up to its last complete tick; err says why and where the log ends) 1 when
+ * it is cut short (a crash) and 2 when it is damaged; or -1 with err set (unknown topic, vehicle
+ * without samples, unwritable file; no file is left). */
 int cfs_topic_export(const char *log_path, const cfs_topic_export_options *o, const char *out_path,
                      cfs_topic_export_report *report, char *err, size_t errlen);
 

@@ -100,12 +100,12 @@ for s, c, j in zip(samples, every, rows):
 print(f"swarm: {len(rows)} motors samples in CSV and JSON, one-vehicle export {len(one)} rows")
 EOF
 
-# a log cut inside an item: exported up to its last complete tick, with a warning, exit 1
+# a log cut inside an item: exported up to its last complete tick, with a warning, exit 0
 size="$(stat -c %s "$WORK/line/run.cbor")"
 head -c $((size * 2 / 3)) "$WORK/line/run.cbor" >"$WORK/cut.cbor"
 rc=0
 "$BIN/cfsim-export" "$WORK/cut.cbor" --topic state --csv "$WORK/cut.csv" 2>"$WORK/cut.err" || rc=$?
-[ "$rc" -eq 1 ] || fail "cut log: exit $rc, expected 1"
+[ "$rc" -eq 0 ] || fail "cut log: exit $rc, expected 0"
 grep -q "warning: log truncated: exported .* rows up to the last complete tick" "$WORK/cut.err" \
   || fail "cut log: no warning: $(cat "$WORK/cut.err")"
 rows_cut=$(($(wc -l <"$WORK/cut.csv") - 1))

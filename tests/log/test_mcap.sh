@@ -65,7 +65,7 @@ grep -q "4 vehicles" "$WORK/swarm.out" || fail "export summary: $(cat "$WORK/swa
 # cut short inside an item: the valid prefix up to its last complete tick, with a warning
 size="$(stat -c %s "$WORK/swarm/run.cbor")"
 head -c $((size / 2 + 7)) "$WORK/swarm/run.cbor" >"$WORK/cut.cbor"
-export_and_check cut "$WORK/cut.cbor" 1
+export_and_check cut "$WORK/cut.cbor" 0
 grep -q "warning: log without its trailer: exported .* up to the last complete tick" \
   "$WORK/cut.err" || fail "cut log: no warning: $(cat "$WORK/cut.err")"
 

@@ -33,7 +33,7 @@ size="$(stat -c %s "$WORK/swarm/run.cbor")"
 head -c $((size / 2)) "$WORK/swarm/run.cbor" >"$WORK/cut.cbor"
 rc=0
 "$BIN/cfsim-plot" "$WORK/cut.cbor" --out "$WORK/cutplots" >/dev/null 2>"$WORK/cut.err" || rc=$?
-[ "$rc" -eq 1 ] || fail "cut log: exit $rc, expected 1"
+[ "$rc" -eq 0 ] || fail "cut log: exit $rc, expected 0"
 grep -q "warning: plotted up to the last complete tick" "$WORK/cut.err" \
   || fail "cut log: no warning: $(cat "$WORK/cut.err")"
 [ -s "$WORK/cutplots/vehicle0.png" ] && [ -s "$WORK/cutplots/vehicle3.svg" ] \
