@@ -257,8 +257,8 @@ void sup_supervise(const sup_plan *plan, sup_outcome *out) {
         char how[200];
         sup_describe(master, how, sizeof how);
         if (!out->master[0]) /* not frozen first */
-          snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s",
-                   (int)master->pid, how);
+          snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s", (int)master->pid,
+                   how);
         /* nobody aborts the run now: stop the participants (they cannot go on without it) */
         for (int i = 1; i < sup_n_children; i++)
           if (!sup_children[i].exited) kill(sup_children[i].pid, SIGTERM);

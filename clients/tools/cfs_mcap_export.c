@@ -52,7 +52,7 @@ typedef struct {
   uint32_t *vehicles;
   size_t n_vehicles, cap_vehicles;
   bool complete;
-  bool cut_short; /* no trailer because the file just ends (a crash), not damage */
+  bool cut_short;        /* no trailer because the file just ends (a crash), not damage */
   uint32_t last_episode; /* the newest (episode, tick) of the log */
   int64_t last_tick;
   uint64_t samples;

@@ -15,8 +15,9 @@
  *   trailer {"trailer": true, "exit": "completed" | "aborted: <reason>",
  *            "last_complete_tick": int, "samples": uint, "counts": {topic: uint}}
  *
- * docs/log-format.md describes it in full (CDDL). This header has no libcbor or DDS types. Every function reports failure with a return code and
- * a one-line message that names the file, the byte offset and what is wrong. */
+ * docs/log-format.md describes it in full (CDDL). This header has no libcbor or DDS types. Every
+ * function reports failure with a return code and a one-line message that names the file, the byte
+ * offset and what is wrong. */
 #ifndef CFS_LOG_H
 #define CFS_LOG_H
 

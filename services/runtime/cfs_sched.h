@@ -1,4 +1,5 @@
-/* cfs_sched: integer time arithmetic of the lockstep rule (README "Architecture", time and lockstep).
+/* cfs_sched: integer time arithmetic of the lockstep rule (README "Architecture", time and
+ * lockstep).
  *
  * Time is a count of base-clock ticks; the base rate is the LCM of every declared rate, so
  * every period is a whole number of ticks. A consumer stepping at tick t uses, from each input,
