@@ -345,7 +345,19 @@ int cfs_scenario_load(cfs_scenario *sc, const char *name_or_path, char *err, siz
   snprintf(sc->path, sizeof sc->path, "%s", path);
   int rc = cfs_scenario_parse(sc, text, len, path, err, errlen);
   free(text);
-  if (rc == 0 && !sc->name[0]) snprintf(sc->name, sizeof sc->name, "%s", name_or_path);
+  /* without a name: key the scenario is named as it was given; one too long to be a name is
+   * refused, never cut (two different long paths would log the same name) */
+  if (rc == 0 && !sc->name[0]) {
+    if (strlen(name_or_path) >= sizeof sc->name) {
+      snprintf(err, errlen,
+               "%s: has no 'name:' and its path is %zu characters, too long to be its name (at "
+               "most %zu): give it a name: key",
+               path, strlen(name_or_path), sizeof sc->name - 1);
+      cfs_scenario_free(sc);
+      return -1;
+    }
+    snprintf(sc->name, sizeof sc->name, "%s", name_or_path);
+  }
   return rc;
 }
 

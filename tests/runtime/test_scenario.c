@@ -141,6 +141,34 @@ static void test_long_name(void **state) {
   assert_contains(err, "name or path is 65535 characters long; at most ");
 }
 
+/* A file without name: is named by its path; a path too long for a name is refused (two long
+ * paths cut to 63 characters could log the same name), and a name: key makes it fine. */
+static void test_long_path_needs_name(void **state) {
+  (void)state;
+  char dir[] = "/tmp/cfsim-test-scenario.XXXXXX", path[256], err[1024] = "";
+  assert_non_null(mkdtemp(dir));
+  snprintf(path, sizeof path, "%s/%s.yaml", dir,
+           "a-scenario-file-whose-path-is-longer-than-a-scenario-name-may-be");
+  assert_true(strlen(path) > 63);
+  FILE *f = fopen(path, "w");
+  assert_non_null(f);
+  fputs("run: {rows: 10}\n", f);
+  assert_int_equal(fclose(f), 0);
+  cfs_scenario sc;
+  assert_int_equal(cfs_scenario_load(&sc, path, err, sizeof err), -1);
+  assert_contains(err, "has no 'name:' and its path is");
+  assert_contains(err, "give it a name: key");
+  f = fopen(path, "w");
+  assert_non_null(f);
+  fputs("name: long/path\nrun: {rows: 10}\n", f);
+  assert_int_equal(fclose(f), 0);
+  assert_int_equal(cfs_scenario_load(&sc, path, err, sizeof err), 0);
+  assert_string_equal(sc.name, "long/path");
+  cfs_scenario_free(&sc);
+  assert_int_equal(unlink(path), 0);
+  assert_int_equal(rmdir(dir), 0);
+}
+
 /* Every numeric parameter of every table has a range holding its default; every built-in
  * scenario passes the whole-scenario check with those ranges. */
 static void test_ranges_and_builtins(void **state) {
@@ -444,14 +472,23 @@ static void test_digest(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_yaml_syntax_errors), cmocka_unit_test(test_wrong_shapes),
-      cmocka_unit_test(test_unknown_key),        cmocka_unit_test(test_duplicate_key),
-      cmocka_unit_test(test_long_name),          cmocka_unit_test(test_ranges_and_builtins),
-      cmocka_unit_test(test_hostile_values),     cmocka_unit_test(test_wrong_type_and_enum),
-      cmocka_unit_test(test_set_errors),         cmocka_unit_test(test_set_overrides),
-      cmocka_unit_test(test_unknown_builtin),    cmocka_unit_test(test_builtin_dir_override),
-      cmocka_unit_test(test_builtin_chain),      cmocka_unit_test(test_nested_keys_and_clients),
-      cmocka_unit_test(test_nesting_limit),      cmocka_unit_test(test_digest),
+      cmocka_unit_test(test_yaml_syntax_errors),
+      cmocka_unit_test(test_wrong_shapes),
+      cmocka_unit_test(test_unknown_key),
+      cmocka_unit_test(test_duplicate_key),
+      cmocka_unit_test(test_long_name),
+      cmocka_unit_test(test_long_path_needs_name),
+      cmocka_unit_test(test_ranges_and_builtins),
+      cmocka_unit_test(test_hostile_values),
+      cmocka_unit_test(test_wrong_type_and_enum),
+      cmocka_unit_test(test_set_errors),
+      cmocka_unit_test(test_set_overrides),
+      cmocka_unit_test(test_unknown_builtin),
+      cmocka_unit_test(test_builtin_dir_override),
+      cmocka_unit_test(test_builtin_chain),
+      cmocka_unit_test(test_nested_keys_and_clients),
+      cmocka_unit_test(test_nesting_limit),
+      cmocka_unit_test(test_digest),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
