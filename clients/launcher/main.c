@@ -636,6 +636,7 @@ int main(int argc, char **argv) {
   /* -h, --help and --version, the same in every cfsim program */
   int standard = cfs_version_standard_options(argc, argv, "cfsim-launch", usage);
   if (standard >= 0) return standard;
+  int bad_rc = CFS_EXIT_USAGE; /* of the bad: path; error: makes it CFS_EXIT_ERROR */
   const char *out_dir = NULL;
   char *sets[80];
   const char *set_where[80]; /* "--set", or the option that stands for the parameter */
@@ -778,7 +779,7 @@ int main(int argc, char **argv) {
   }
   if (mkdirs(dir) != 0) {
     snprintf(err, sizeof err, "cannot create run directory %s: %s", dir, strerror(errno));
-    goto bad;
+    goto error;
   }
   if (hosts_file) {
     /* the commands for other hosts name it: absolute */
@@ -786,7 +787,7 @@ int main(int argc, char **argv) {
     if (!abs || strlen(abs) >= sizeof dir) {
       free(abs);
       snprintf(err, sizeof err, "run directory %s: no usable absolute path", dir);
-      goto bad;
+      goto error;
     }
     snprintf(dir, sizeof dir, "%s", abs);
     free(abs);
@@ -796,7 +797,7 @@ int main(int argc, char **argv) {
   snprintf(logp, sizeof logp, "%s/run.cbor", dir);
   snprintf(cfg, sizeof cfg, "%s/cyclonedds.xml", dir);
   unlink(summary);
-  if (cfs_scenario_write(&sc, scn, err, sizeof err) != 0) goto bad;
+  if (cfs_scenario_write(&sc, scn, err, sizeof err) != 0) goto error;
 
   /* a discovery tag no other run on this machine can share */
   struct timespec ts;
@@ -831,10 +832,11 @@ int main(int argc, char **argv) {
       goto bad;
     ps.hp = &hp;
     ps.print_only = print_only;
-    if (!print_only && copy_run_dir(&hp, dir, scn, err, sizeof err) != 0) goto bad;
+    if (!print_only && copy_run_dir(&hp, dir, scn, err, sizeof err) != 0) goto error;
   } else {
     const tpl_subst loopback[] = {{"@TAG@", tag}, {"@WHC_HIGH_INIT@", whc}};
-    if (write_config(datadir, "loopback.xml.in", cfg, loopback, 2, err, sizeof err) != 0) goto bad;
+    if (write_config(datadir, "loopback.xml.in", cfg, loopback, 2, err, sizeof err) != 0)
+      goto error;
     snprintf(path, sizeof path, "file://%s", cfg);
     if (cfg[0] != '/') {
       char cwd[512];
@@ -853,9 +855,9 @@ int main(int argc, char **argv) {
       free(abs);
       if (bad) {
         snprintf(err, sizeof err, "run directory %s: no usable absolute path for --secure", dir);
-        goto bad;
+        goto error;
       }
-      if (secure_prepare(dir_abs, &lineup, err, sizeof err) != 0) goto bad;
+      if (secure_prepare(dir_abs, &lineup, err, sizeof err) != 0) goto error;
     }
     if (isolate) isolate_network();
   }
@@ -874,7 +876,7 @@ int main(int argc, char **argv) {
   if (!hosts_file) {
     if (sup_init() != 0 || pipe2(report, O_CLOEXEC) != 0) {
       snprintf(err, sizeof err, "cannot set up supervision: %s", strerror(errno));
-      goto bad;
+      goto error;
     }
     snprintf(report_fd, sizeof report_fd, "%d", report[0]);
     size_t used = 0;
@@ -904,8 +906,8 @@ int main(int argc, char **argv) {
   }
   if (start_process(&ps, hosts_file ? hp.master : 0, "timemaster", margv, secure ? uri : NULL,
                     report[0]) < 0) {
-    snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
-    goto bad;
+    snprintf(err, sizeof err, "cannot start a process: %s", strerror(errno));
+    goto error;
   }
   if (report[0] >= 0) close(report[0]); /* the time-master's end */
   for (int i = 0; i < lineup.n; i++) {
@@ -949,10 +951,10 @@ int main(int argc, char **argv) {
     }
     if (start_process(&ps, hosts_file ? hp.of[i] : 0, e->name, pargv, secure ? uri : NULL, -1) <
         0) {
-      snprintf(err, sizeof err, "fork failed: %s", strerror(errno));
+      snprintf(err, sizeof err, "cannot start a process: %s", strerror(errno));
       sup_signal_all(SIGKILL);
       sup_wait_all(1.0);
-      goto bad;
+      goto error;
     }
   }
 
@@ -1039,9 +1041,11 @@ int main(int argc, char **argv) {
   }
   cfs_scenario_free(&sc);
   return rc;
+error: /* the machine failed us (a directory, a file, a process): 1; bad input is 2 */
+  bad_rc = CFS_EXIT_ERROR;
 bad:
   cfs_scenario_free(&sc);
 bad_nofree:
   fprintf(stderr, ME ": %s\n", err);
-  return CFS_EXIT_USAGE;
+  return bad_rc;
 }

@@ -120,7 +120,21 @@ summary_case() {
   echo "summary line (distributed and fused); progress: plain lines"
 }
 
+# the launcher's own failures (not the input's) exit 1, as the README says: a run directory that
+# cannot be made
+machine_failure_case() {
+  local rc=0
+  : >"$WORK/not-a-dir"
+  timeout 20 "$BIN/cfsim-launch" paper/line --isolate --out "$WORK/not-a-dir/run" \
+    >"$WORK/out" 2>"$WORK/err" || rc=$?
+  [ "$rc" -eq 1 ] || fail_show "run directory under a file: exit $rc, expected 1: $(cat "$WORK/err")"
+  grep -qF "cannot create run directory $WORK/not-a-dir/run" "$WORK/err" \
+    || fail "no reason naming the run directory: $(cat "$WORK/err")"
+  echo "a run directory that cannot be made: exit 1, named"
+}
+
 run_case help_version help_version_case
 run_case refusals refusals_case
 run_case summary summary_case
+run_case machine_failure machine_failure_case
 finish_cases
