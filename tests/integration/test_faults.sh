@@ -76,7 +76,8 @@ trial() {
   local erc=0
   "$BIN/cfsim-export" "$run" --csv "$run/run.csv" 2>"$run/export.err" || erc=$?
   if [ "$erc" -ne 0 ]; then
-    grep -qE "no 240 Hz rows to export|cannot open|no such file" "$run/export.err" ||
+    grep -qE "no 240 Hz rows to export|no header \(run was cut short\)|cannot open|no such file" \
+      "$run/export.err" ||
       fail_show "trial $k: the log does not export (exit $erc): $(cat "$run/export.err")"
     echo "  log: no 240 Hz row yet (the fault came at start-up): $(head -c 200 "$run/export.err")"
   else
