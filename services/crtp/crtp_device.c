@@ -58,6 +58,7 @@ enum {
 };
 #define TRAJ_LOCATION_MEM 1
 #define TRAJ_TYPE_POLY4D 0
+#define TRAJ_TYPE_POLY4D_COMPRESSED 1
 #define ALL_GROUPS 0
 
 enum { PRIORITY_DISABLE = 0, PRIORITY_HIGHLEVEL = 1, PRIORITY_CRTP = 2 };
@@ -322,6 +323,8 @@ double crtp_device_param_value(const crtp_device *d, int param) {
 static void send(crtp_device *d, uint8_t port, uint8_t channel, const uint8_t *data, size_t len) {
   crtp_packet r;
   crtp_packet_init(&r, port, channel, data, len);
+  /* the log task answers TOC and control requests in its one packet buffer, in place */
+  if (port == CRTP_PORT_LOG && channel != CRTP_CH_LOG_DATA) memcpy(d->log_packet, r.data, r.len);
   d->n.replies++;
   if (d->send) d->send(d->send_ctx, &r);
 }
@@ -509,7 +512,11 @@ static void free_block(crtp_device *d, crtp_device_block *b) {
 }
 
 /* logAppendBlockV2: entries [type, id u16]; the fetch type is the low nibble. Entries before an
- * error stay appended, as in the firmware. */
+ * error stay appended, as in the firmware. Id 0xFFFF is a raw memory variable: the firmware
+ * takes the stored type from the high nibble and, instead of the address that follows, points
+ * the variable at the bytes after the entry in its log packet buffer (the address of the next
+ * entry; the next two entries are skipped), so it logs what that buffer holds at each sample:
+ * here log_packet, the same buffer. No real memory is read. */
 static int append_block(crtp_device *d, int id, const uint8_t *e, int n) {
   crtp_device_block *b = find_block(d, id);
   if (!b) return ENOENT;
@@ -518,11 +525,23 @@ static int append_block(crtp_device *d, int id, const uint8_t *e, int n) {
     const uint16_t var = crtp_get_u16(e + 1);
     if (block_bytes(b) + crtp_log_type_size(fetch) > LOG_MAX_LEN) return E2BIG;
     if (d->ops_used >= CRTP_DEVICE_OPS) return ENOMEM;
-    if (var == 0xFFFF) return ENOENT; /* a raw memory address: there is no firmware memory */
+    crtp_device_op *op;
+    if (var == 0xFFFF) {
+      op = &b->op[b->n_ops++];
+      op->var = -1;
+      op->mem_offset = 2 + 3 * (i + 1); /* the entries start at byte 2 of the packet */
+      op->storage = (uint8_t)(e[0] >> 4);
+      op->fetch = fetch;
+      d->ops_used++;
+      i += 2;
+      e += 6;
+      continue;
+    }
     if (var >= CDV_N_VARS) return ENOENT;
-    crtp_device_op *op = &b->op[b->n_ops++];
+    op = &b->op[b->n_ops++];
     d->ops_used++;
     op->var = var;
+    op->mem_offset = -1;
     op->storage = log_toc[var].type & CRTP_PARAM_TYPE_MASK;
     op->fetch = fetch;
   }
@@ -620,8 +639,29 @@ static int32_t float_to_int(float f) {
   return (int32_t)f;
 }
 
-/* logRunBlock for one variable: read as its storage type, sent as the fetch type. Returns the
- * bytes written, 0 when it does not fit (the firmware then drops it and the rest). */
+/* logRunBlock's second half: the value read (valuei, valuef) sent as the fetch type. Returns
+ * the bytes written, 0 when it does not fit (the firmware then drops it and the rest). */
+static size_t log_fetch(const crtp_device_op *op, int32_t valuei, float valuef, uint8_t *out,
+                        size_t room) {
+  if (op->fetch == CRTP_LOG_FLOAT || op->fetch == CRTP_LOG_FP16) {
+    if (op->storage != CRTP_LOG_FLOAT) valuef = (float)valuei;
+    if (op->fetch == CRTP_LOG_FLOAT) {
+      if (room < 4) return 0;
+      crtp_put_f32(out, valuef);
+      return 4;
+    }
+    if (room < 2) return 0;
+    crtp_put_u16(out, fw_single2half(valuef));
+    return 2;
+  }
+  const size_t n = crtp_log_type_size(op->fetch);
+  if (n == 0 || room < n) return 0; /* (an unknown fetch type has no length in the firmware) */
+  for (size_t i = 0; i < n; i++)
+    out[i] = (uint8_t)((uint32_t)valuei >> (8 * i));
+  return n;
+}
+
+/* logRunBlock for one TOC variable: the model's value read as its storage type. */
 static size_t log_value(const crtp_device_op *op, double v, uint8_t *out, size_t room) {
   int32_t valuei = 0;
   float valuef = 0.0f;
@@ -646,22 +686,45 @@ static size_t log_value(const crtp_device_op *op, double v, uint8_t *out, size_t
     valuef = (float)v;
     valuei = float_to_int(valuef);
   }
-  if (op->fetch == CRTP_LOG_FLOAT || op->fetch == CRTP_LOG_FP16) {
-    if (op->storage != CRTP_LOG_FLOAT) valuef = (float)valuei;
-    if (op->fetch == CRTP_LOG_FLOAT) {
-      if (room < 4) return 0;
-      crtp_put_f32(out, valuef);
-      return 4;
-    }
-    if (room < 2) return 0;
-    crtp_put_u16(out, fw_single2half(valuef));
-    return 2;
+  return log_fetch(op, valuei, valuef, out, room);
+}
+
+/* logRunBlock for a raw memory variable: its bytes in the log packet buffer, little-endian, as
+ * its stored type; bytes past the buffer's 30 read as 0 (in the firmware: whatever RAM follows
+ * the buffer). A stored type the firmware does not read (0, 8 and up) gives 0. */
+static size_t log_memory(const crtp_device *d, const crtp_device_op *op, uint8_t *out,
+                         size_t room) {
+  uint8_t raw[4] = {0};
+  for (int k = 0; k < 4; k++)
+    if (op->mem_offset + k < CRTP_MAX_PAYLOAD) raw[k] = d->log_packet[op->mem_offset + k];
+  const uint32_t u = crtp_get_u32(raw);
+  int32_t valuei = 0;
+  float valuef = 0.0f;
+  switch (op->storage) {
+  case CRTP_LOG_UINT8:
+    valuei = (uint8_t)u;
+    break;
+  case CRTP_LOG_INT8:
+    valuei = (int8_t)(uint8_t)u;
+    break;
+  case CRTP_LOG_UINT16:
+    valuei = (uint16_t)u;
+    break;
+  case CRTP_LOG_INT16:
+    valuei = (int16_t)(uint16_t)u;
+    break;
+  case CRTP_LOG_UINT32:
+  case CRTP_LOG_INT32:
+    valuei = (int32_t)u;
+    break;
+  case CRTP_LOG_FLOAT:
+    valuef = crtp_get_f32(raw);
+    valuei = float_to_int(valuef);
+    break;
+  default:
+    break;
   }
-  const size_t n = crtp_log_type_size(op->fetch);
-  if (n == 0 || room < n) return 0; /* (an unknown fetch type has no length in the firmware) */
-  for (size_t i = 0; i < n; i++)
-    out[i] = (uint8_t)((uint32_t)valuei >> (8 * i));
-  return n;
+  return log_fetch(op, valuei, valuef, out, room);
 }
 
 void crtp_device_send_logs(crtp_device *d, double now_s, uint32_t timestamp_ms) {
@@ -680,7 +743,9 @@ void crtp_device_send_logs(crtp_device *d, double now_s, uint32_t timestamp_ms) 
                                    (uint8_t)(timestamp_ms >> 8), (uint8_t)(timestamp_ms >> 16)};
     size_t at = 4;
     for (int k = 0; k < b->n_ops; k++) {
-      const size_t w = log_value(&b->op[k], d->vars[b->op[k].var], p + at, sizeof p - at);
+      const crtp_device_op *op = &b->op[k];
+      const size_t w = op->mem_offset >= 0 ? log_memory(d, op, p + at, sizeof p - at)
+                                           : log_value(op, d->vars[op->var], p + at, sizeof p - at);
       if (w == 0) break;
       at += w;
     }
@@ -1182,7 +1247,14 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
     const int n = d->traj[id].n_pieces;
     const uint32_t off = d->traj[id].offset;
     if (d->traj[id].location != TRAJ_LOCATION_MEM) return 0;
-    if (d->traj[id].type != TRAJ_TYPE_POLY4D) return ENOEXEC; /* compressed: not here */
+    if (d->traj[id].type == TRAJ_TYPE_POLY4D_COMPRESSED) {
+      if (timescale != 1.0f || reversed) return ENOEXEC; /* the firmware flies neither */
+      if (crtp_planner_start_compressed(pl, d->traj_memory, CRTP_TRAJ_MEMORY, off, rel_pos,
+                                        d->hl_pos, t) != 0)
+        return ENOEXEC; /* the firmware would read past its memory */
+      return 0;
+    }
+    if (d->traj[id].type != TRAJ_TYPE_POLY4D) return 0; /* an unknown type: nothing, 0 */
     if (n < 1 || (uint64_t)off + (uint64_t)n * CRTP_POLY4D_BYTES > CRTP_TRAJ_MEMORY)
       return ENOEXEC; /* the firmware would read past its memory */
     return crtp_planner_start_trajectory(pl, d->traj_memory + off, n, timescale, reversed, rel_pos,
@@ -1197,8 +1269,17 @@ static int hl_command(crtp_device *d, const uint8_t *b, float t) {
     d->traj[id].n_pieces = b[8];
     return 0;
   }
-  case HL_SPIRAL:
-    return ENOEXEC; /* not modelled here (the firmware plans a spline spiral) */
+  case HL_SPIRAL: { /* [mask, sideways, clockwise, angle, r0, r1, ascent, duration] */
+    if (!in_group(d, mask)) return 0;
+    crtp_traj_eval from; /* the estimate's position, velocity and yaw; acc and omega 0 */
+    memset(&from, 0, sizeof from);
+    memcpy(from.pos, d->hl_pos, sizeof from.pos);
+    memcpy(from.vel, d->hl_vel, sizeof from.vel);
+    from.yaw = d->hl_yaw;
+    return crtp_planner_spiral_from(pl, &from, a[0], a[1], crtp_get_f32(a + 2), crtp_get_f32(a + 6),
+                                    crtp_get_f32(a + 10), crtp_get_f32(a + 14),
+                                    crtp_get_f32(a + 18), t);
+  }
   default:
     return ENOEXEC;
   }
@@ -1338,6 +1419,7 @@ void crtp_device_packet(crtp_device *d, const crtp_packet *q, double now_s) {
     on_mem(d, q);
     return;
   case CRTP_PORT_LOG:
+    take(q, d->log_packet); /* the log task receives every port 5 packet into its buffer */
     if (q->channel == CRTP_CH_TOC)
       on_toc(d, q, 1);
     else if (q->channel == CRTP_CH_LOG_CONTROL)

@@ -171,7 +171,8 @@ typedef struct {
 
 typedef struct {
   uint8_t storage, fetch; /* log types: the TOC variable's, the one sent */
-  int var;
+  int var;                /* TOC variable, or -1 for a raw memory variable */
+  int mem_offset;         /* raw memory variable: its bytes in log_packet (see CRTP.md); else -1 */
 } crtp_device_op;
 
 typedef struct {
@@ -197,7 +198,8 @@ typedef struct {
   /* log */
   crtp_device_block block[CRTP_DEVICE_BLOCKS];
   int ops_used;
-  uint8_t log_packet[CRTP_MAX_PAYLOAD]; /* the log task's one packet buffer (see on_log) */
+  uint8_t log_packet[CRTP_MAX_PAYLOAD]; /* the log task's one packet buffer: the last port 5
+                                         * request, its reply written over it */
   /* commander */
   fw_setpoint setpoint;
   int priority;

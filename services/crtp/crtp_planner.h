@@ -33,11 +33,31 @@ typedef struct {
   float t_begin_s, timescale, shift[3], shift_yaw;
 } crtp_piecewise;
 
+/* A compressed trajectory in the trajectory memory (pptraj_compressed's layout, CRTP.md), flown
+ * piece by piece: the current piece is decoded into a poly4d when the time reaches it. */
+#define CRTP_COMP_NONE ((size_t)-1) /* no current piece: past the end */
+typedef struct {
+  const uint8_t *memory;
+  size_t memory_len, start; /* start: offset of the start coordinates */
+  float t_begin_s, duration_s, shift[3];
+  size_t piece; /* offset of the current piece's header, or CRTP_COMP_NONE */
+  float piece_t_begin_rel_s;
+  crtp_poly4d poly; /* the current piece */
+} crtp_compressed;
+
+/* Loads the trajectory at offset (t_begin 0, no shift): -1 if its start coordinates do not fit
+ * memory_len. Pieces that would run past the memory end it there. */
+int crtp_compressed_load(crtp_compressed *c, const uint8_t *memory, size_t memory_len,
+                         size_t offset);
+/* At absolute time t; past the end it holds the last point at rest. */
+crtp_traj_eval crtp_compressed_eval(crtp_compressed *c, float t_s);
+
 enum { CRTP_PLAN_IDLE = 0, CRTP_PLAN_FLYING, CRTP_PLAN_LANDING, CRTP_PLAN_DISABLED };
 
 typedef struct {
-  int state, reversed;
+  int state, reversed, compressed;
   crtp_piecewise traj;
+  crtp_compressed comp;
 } crtp_planner;
 
 /* Piece i of a trajectory (planned or read from the memory). */
@@ -63,6 +83,18 @@ int crtp_planner_start_trajectory(crtp_planner *p, const uint8_t *memory, int n_
                                   float timescale, int reversed, int relative_position,
                                   int relative_yaw, const float start_pos[3], float start_yaw,
                                   float t_s);
+
+/* plan_spiral_from: from an evaluated start (its pos, vel and yaw; acc and omega are taken as
+ * 0 by the caller, as the firmware does), a turn of angle (clamped to +-2 pi) around a centre
+ * radius0 away (beside the vehicle, or ahead of it when sideways), ending radius1 from it and
+ * ascent higher, in one zero-jerk piece. 0. */
+int crtp_planner_spiral_from(crtp_planner *p, const crtp_traj_eval *from, int sideways,
+                             int clockwise, float angle_rad, float radius0_m, float radius1_m,
+                             float ascent_m, float duration_s, float t_s);
+/* A compressed trajectory from the memory at offset (timescale 1, not reversed: the caller
+ * refuses those as the firmware does); relative shifts it to start_pos. -1 if it does not fit. */
+int crtp_planner_start_compressed(crtp_planner *p, const uint8_t *memory, size_t memory_len,
+                                  size_t offset, int relative, const float start_pos[3], float t_s);
 
 float crtp_normalize_radians(float a);
 

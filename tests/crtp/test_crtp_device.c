@@ -211,6 +211,51 @@ static void test_log_type_conversions(void **state) {
   assert_int_equal(replies[0].data[7] | (replies[0].data[8] << 8), 0xC380); /* -3.75 fp16 */
 }
 
+/* A raw memory entry (id 0xFFFF) as log.c reads it: accepted (0), its stored type the high
+ * nibble, and its value the bytes after the entry in the log task's packet buffer (the firmware
+ * points the variable there, not at the address): the create request's own address bytes, then
+ * whatever later port 5 requests and replies leave there. The next two entries are skipped. */
+static void test_log_raw_memory(void **state) {
+  (void)state;
+  crtp_device d;
+  fresh(&d);
+  /* [create, block 1, u16 stored and fetched, 0xFFFF, address 0x20001234, 0, then a TOC entry
+   * that the firmware skips with the address] */
+  const uint8_t create[] = {6, 1, 0x22, 0xFF, 0xFF, 0x34, 0x12, 0x00, 0x20, 0x77, CDV_EST_X, 0};
+  ask(&d, 5, 1, create, sizeof create, 0);
+  const uint8_t ok[] = {6, 1, 0};
+  assert_reply(0, 5, 1, ok, 3);
+  assert_int_equal(d.block[0].n_ops, 1);
+  /* started every 10 ms: the START request (3 bytes, the rest of the buffer 0 here) is what
+   * the buffer holds, so bytes 5-6 read 0 */
+  const uint8_t start[] = {3, 1, 1};
+  ask(&d, 5, 1, start, sizeof start, 0);
+  n_replies = 0;
+  crtp_device_send_logs(&d, 0.01, 0);
+  assert_int_equal(n_replies, 1);
+  assert_int_equal(replies[0].len, 6);
+  assert_int_equal(crtp_get_u16(replies[0].data + 4), 0);
+  /* a log TOC item request and its reply ([2, id u16, type, "stabilizer", "roll"]) leave the
+   * group name's bytes 1-2 ("ta") where the variable points */
+  const uint8_t item_q[] = {2, CDV_STAB_ROLL, 0};
+  ask(&d, 5, 0, item_q, 3, 0);
+  n_replies = 0;
+  crtp_device_send_logs(&d, 0.02, 0);
+  assert_int_equal(n_replies, 1);
+  assert_int_equal(crtp_get_u16(replies[0].data + 4), 'a' << 8 | 't');
+  ask(&d, 5, 1, (const uint8_t[]){4, 1}, 2, 0); /* stop */
+  /* a stored type the firmware does not read (0) gives 0; fetched as float */
+  const uint8_t create2[] = {6, 2, 0x07, 0xFF, 0xFF, 1, 2, 3, 4};
+  ask(&d, 5, 1, create2, sizeof create2, 0);
+  const uint8_t start2[] = {8, 2, 0, 0}; /* START_V2, period 0: one sample */
+  ask(&d, 5, 1, start2, sizeof start2, 0);
+  n_replies = 0;
+  crtp_device_send_logs(&d, 0.03, 0);
+  assert_int_equal(n_replies, 1);
+  assert_int_equal(replies[0].data[0], 2);
+  assert_true(get_f32(replies[0].data + 4) == 0.0f);
+}
+
 static void test_params(void **state) {
   (void)state;
   crtp_device d;
@@ -449,6 +494,175 @@ static void test_uploaded_trajectory(void **state) {
   assert_int_equal(replies[n_replies - 1].data[3], ENOEXEC);
 }
 
+/* Writes bytes into the trajectory memory at offset, 24 bytes a packet as cflib does. */
+static void upload(crtp_device *d, const uint8_t *bytes, int n, uint32_t offset) {
+  for (int at = 0; at < n; at += 24) {
+    const uint32_t addr = offset + (uint32_t)at;
+    uint8_t w[29] = {0, (uint8_t)addr, (uint8_t)(addr >> 8), 0, 0};
+    const int k = n - at < 24 ? n - at : 24;
+    memcpy(w + 5, bytes + at, (size_t)k);
+    ask(d, 4, 2, w, 5u + (size_t)k, 0);
+  }
+}
+
+static void put_i16(uint8_t *b, int v) {
+  b[0] = (uint8_t)(v & 0xFF);
+  b[1] = (uint8_t)((v >> 8) & 0xFF);
+}
+
+/* A cubic Bezier (control points p[0..3]) at s in [0, 1] and its derivative in s: the
+ * definition, in double, independent of the code under test. */
+static double bezier3(const double p[4], double s, double *d_ds) {
+  const double u = 1.0 - s;
+  *d_ds = 3.0 * ((p[1] - p[0]) * u * u + 2.0 * (p[2] - p[1]) * u * s + (p[3] - p[2]) * s * s);
+  return u * u * u * p[0] + 3.0 * u * u * s * p[1] + 3.0 * u * s * s * p[2] + s * s * s * p[3];
+}
+
+/* Spiral (command 11) as plan_spiral_from defines it: a quarter turn counter-clockwise of radius
+ * 1 m around the centre to the left of the nose, 0.5 m up, in 2 s, from (0, 0, 1) facing +x:
+ * centre (0, 1), end (1, 1, 1.5) facing +y; the speed along the circle r omega at both ends,
+ * yaw and z linear (their end rates match their mean rates). */
+static void test_spiral(void **state) {
+  (void)state;
+  const double pi = 3.14159265358979323846;
+  crtp_planner pl;
+  crtp_planner_init(&pl);
+  crtp_traj_eval from;
+  memset(&from, 0, sizeof from);
+  from.pos[2] = 1.0f;
+  assert_int_equal(
+      crtp_planner_spiral_from(&pl, &from, 0, 0, (float)(pi / 2), 1.0f, 1.0f, 0.5f, 2.0f, 10.0f),
+      0);
+  assert_int_equal(pl.state, CRTP_PLAN_FLYING);
+  crtp_traj_eval e = crtp_planner_goal(&pl, 10.0f);
+  assert_true(fabs(e.pos[0]) < 1e-6 && fabs(e.pos[1]) < 1e-6 && fabs(e.pos[2] - 1.0) < 1e-6);
+  assert_true(fabs(e.vel[0] - pi / 4) < 1e-5 && fabs(e.vel[1]) < 1e-5 &&
+              fabs(e.vel[2] - 0.25) < 1e-6);
+  assert_true(fabs(e.acc[1] - pi * pi / 16) < 1e-4); /* centripetal, toward the centre (+y) */
+  e = crtp_planner_goal(&pl, 11.0f);
+  assert_true(fabs(e.pos[2] - 1.25) < 1e-5 && fabs(e.yaw - pi / 4) < 1e-5);
+  const double r_mid = hypot(e.pos[0] - 0.0, e.pos[1] - 1.0);
+  assert_true(fabs(r_mid - 1.0) < 0.01); /* the polynomial stays on the circle within 1 cm */
+  e = crtp_planner_goal(&pl, 12.0f);
+  assert_true(fabs(e.pos[0] - 1.0) < 1e-5 && fabs(e.pos[1] - 1.0) < 1e-5 &&
+              fabs(e.pos[2] - 1.5) < 1e-5);
+  assert_true(fabs(e.vel[0]) < 1e-5 && fabs(e.vel[1] - pi / 4) < 1e-5);
+  assert_true(fabs(e.yaw - pi / 2) < 1e-5);
+  /* sideways, clockwise, half a turn of 0.5 m: the centre is ahead of the nose, (0.5, 0); the
+   * end (1, 0) facing -x; the angle is clamped to one turn */
+  crtp_planner_init(&pl);
+  memset(&from, 0, sizeof from);
+  crtp_planner_spiral_from(&pl, &from, 1, 1, (float)pi, 0.5f, 0.5f, 0.0f, 1.0f, 0.0f);
+  e = crtp_planner_goal(&pl, 1.0f);
+  assert_true(fabs(e.pos[0] - 1.0) < 1e-5 && fabs(e.pos[1]) < 1e-5);
+  assert_true(fabs(fabs(e.yaw) - pi) < 1e-5);
+  crtp_planner_init(&pl);
+  crtp_planner_spiral_from(&pl, &from, 0, 0, 7.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f);
+  assert_true(fabs(crtp_planner_goal(&pl, 1.0f).yaw - 2 * pi) < 1e-5);
+  /* through the high-level port: [11, mask, sideways, clockwise, angle, r0, r1, ascent,
+   * duration] -> [11, mask, sideways, 0] */
+  crtp_device d;
+  fresh(&d);
+  uint64_t t = 0;
+  tick(&d, &t, 0.0); /* the planner takes the estimate (the origin) as its start */
+  uint8_t b[30] = {11, 0, 0, 0};
+  uint8_t *p = f32_at(b + 4, (float)(pi / 2));
+  p = f32_at(p, 1.0f);
+  p = f32_at(p, 1.0f);
+  p = f32_at(p, 0.5f);
+  f32_at(p, 2.0f);
+  ask(&d, 8, 0, b, 24, 0.0);
+  const uint8_t ok[] = {11, 0, 0, 0};
+  assert_reply(n_replies - 1, 8, 0, ok, 4);
+  fw_setpoint sp;
+  for (int i = 0; i < 10; i++)
+    sp = tick(&d, &t, 2.0);
+  assert_true(fabs(sp.position_m[0] - 1.0) < 1e-5 && fabs(sp.position_m[1] - 1.0) < 1e-5 &&
+              fabs(sp.position_m[2] - 0.5) < 1e-5);
+  assert_true(fabs(sp.attitude_deg[2] - 90.0) < 1e-3);
+}
+
+/* A compressed trajectory (type 1) in the trajectory memory: start (0, 0, 1 m, 0 deg); a linear
+ * piece in x to 1 m in 1 s; then 0.5 s with x a cubic Bezier (1, 1.5, 1.8, 2 m), y linear to
+ * 0.5 m, yaw linear to 90 deg; then the end (duration 0). Values from the definitions. */
+static void test_compressed_trajectory(void **state) {
+  (void)state;
+  const double pi = 3.14159265358979323846;
+  uint8_t m[40] = {0};
+  put_i16(m + 4, 1000);                 /* z, mm */
+  m[8] = 0x01;                          /* x linear, y z yaw constant */
+  put_i16(m + 9, 1000);                 /* 1000 ms */
+  put_i16(m + 11, 1000);                /* x -> 1000 mm */
+  m[13] = 0x02 | 0x01 << 2 | 0x01 << 6; /* x Bezier 3, y linear, z constant, yaw linear */
+  put_i16(m + 14, 500);
+  put_i16(m + 16, 1500);
+  put_i16(m + 18, 1800);
+  put_i16(m + 20, 2000);
+  put_i16(m + 22, 500); /* y, mm */
+  put_i16(m + 24, 900); /* yaw, 0.1 deg */
+  /* m[26..28]: the end (header 0, duration 0) */
+  crtp_device d;
+  fresh(&d);
+  uint64_t t = 0;
+  upload(&d, m, 29, 100);
+  const uint8_t define[] = {6, 5, 1, 1, 100, 0, 0, 0, 0}; /* id 5, memory, compressed, @100 */
+  ask(&d, 8, 0, define, sizeof define, 0);
+  assert_int_equal(replies[n_replies - 1].data[3], 0);
+  /* timescale other than 1, or reversed: ENOEXEC (the firmware flies neither) */
+  uint8_t start[30] = {13, 0, 0, 0, 0, 5};
+  put_f32(start + 6, 2.0f);
+  ask(&d, 8, 0, start, 10, 1.0);
+  assert_int_equal(replies[n_replies - 1].data[3], ENOEXEC);
+  put_f32(start + 6, 1.0f);
+  start[4] = 1;
+  ask(&d, 8, 0, start, 10, 1.0);
+  assert_int_equal(replies[n_replies - 1].data[3], ENOEXEC);
+  start[4] = 0;
+  ask(&d, 8, 0, start, 10, 1.0);
+  assert_int_equal(replies[n_replies - 1].data[3], 0);
+  assert_true(fabs(d.planner.comp.duration_s - 1.5) < 1e-6);
+  fw_setpoint sp;
+  for (int i = 0; i < 10; i++)
+    sp = tick(&d, &t, 1.5);
+  assert_true(fabs(sp.position_m[0] - 0.5) < 1e-5 && fabs(sp.velocity_ms[0] - 1.0) < 1e-5);
+  assert_true(fabs(sp.position_m[2] - 1.0) < 1e-6);
+  const double px[4] = {1.0, 1.5, 1.8, 2.0};
+  for (int k = 1; k <= 4; k++) { /* inside the Bezier piece */
+    const double s = k / 5.0, now = 2.0 + 0.5 * s;
+    double dx_ds;
+    const double x = bezier3(px, s, &dx_ds);
+    for (int i = 0; i < 10; i++)
+      sp = tick(&d, &t, now);
+    assert_true(fabs(sp.position_m[0] - x) < 1e-5);
+    assert_true(fabs(sp.velocity_ms[0] - dx_ds / 0.5) < 1e-4);
+    assert_true(fabs(sp.position_m[1] - 0.5 * s) < 1e-5 && fabs(sp.velocity_ms[1] - 1.0) < 1e-4);
+    assert_true(fabs(sp.attitude_deg[2] - 90.0 * s) < 1e-3);
+  }
+  /* back in time (a rewind), then past the end: the end, held at rest */
+  for (int i = 0; i < 10; i++)
+    sp = tick(&d, &t, 1.25);
+  assert_true(fabs(sp.position_m[0] - 0.25) < 1e-5);
+  for (int i = 0; i < 10; i++)
+    sp = tick(&d, &t, 4.0);
+  assert_true(fabs(sp.position_m[0] - 2.0) < 1e-5 && fabs(sp.position_m[1] - 0.5) < 1e-5);
+  assert_true(sp.velocity_ms[0] == 0.0 && sp.velocity_ms[1] == 0.0);
+  assert_true(fabs(sp.attitude_deg[2] - 90.0) < 1e-3);
+  (void)pi;
+  /* relative: shifted to start where the planner is (its last setpoint, (2, 0.5, 1)) */
+  start[2] = 1;
+  ask(&d, 8, 0, start, 10, 5.0);
+  for (int i = 0; i < 10; i++)
+    sp = tick(&d, &t, 5.5);
+  assert_true(fabs(sp.position_m[0] - 2.5) < 1e-5 && fabs(sp.position_m[1] - 0.5) < 1e-5 &&
+              fabs(sp.position_m[2] - 1.0) < 1e-5);
+  /* start coordinates past the memory: ENOEXEC (the firmware would read past it) */
+  const uint8_t far[] = {6, 6, 1, 1, 0xFC, 0x0F, 0, 0, 0}; /* offset 4092 */
+  ask(&d, 8, 0, far, sizeof far, 6.0);
+  start[5] = 6;
+  ask(&d, 8, 0, start, 10, 6.0);
+  assert_int_equal(replies[n_replies - 1].data[3], ENOEXEC);
+}
+
 static void test_localization_and_supervisor(void **state) {
   (void)state;
   crtp_device d;
@@ -477,11 +691,14 @@ int main(void) {
       cmocka_unit_test(test_memory),
       cmocka_unit_test(test_log_toc_and_blocks),
       cmocka_unit_test(test_log_type_conversions),
+      cmocka_unit_test(test_log_raw_memory),
       cmocka_unit_test(test_params),
       cmocka_unit_test(test_commander_legacy_and_supervisor),
       cmocka_unit_test(test_generic_setpoints),
       cmocka_unit_test(test_high_level_commander),
       cmocka_unit_test(test_uploaded_trajectory),
+      cmocka_unit_test(test_spiral),
+      cmocka_unit_test(test_compressed_trajectory),
       cmocka_unit_test(test_localization_and_supervisor),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
