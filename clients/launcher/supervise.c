@@ -298,3 +298,39 @@ void sup_supervise(const sup_plan *plan, sup_outcome *out) {
     while (sup_children[i].err_fd >= 0 && forward(&sup_children[i]))
       if (poll(&(struct pollfd){sup_children[i].err_fd, POLLIN, 0}, 1, 100) <= 0) break;
 }
+
+int sup_exit_code(const sup_child *c) {
+  if (WIFEXITED(c->status)) return WEXITSTATUS(c->status);
+  return 128 + WTERMSIG(c->status);
+}
+
+void sup_write_processes(const char *path) {
+  FILE *f = fopen(path, "w");
+  if (!f) return;
+  fprintf(f, "[\n");
+  for (int i = 0; i < sup_n_children; i++) {
+    const sup_child *c = &sup_children[i];
+    double user = c->usage.ru_utime.tv_sec + 1e-6 * c->usage.ru_utime.tv_usec;
+    double sys = c->usage.ru_stime.tv_sec + 1e-6 * c->usage.ru_stime.tv_usec;
+    fprintf(f,
+            "  {\"name\": \"%s\", \"pid\": %d, \"exit\": %d, \"max_rss_kb\": %ld, "
+            "\"user_s\": %.6f, \"sys_s\": %.6f}%s\n",
+            c->name, c->pid, sup_exit_code(c), c->usage.ru_maxrss, user, sys,
+            i + 1 < sup_n_children ? "," : "");
+  }
+  fprintf(f, "]\n");
+  fclose(f);
+}
+
+int sup_run_to_end(char *const argv[]) {
+  pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    execvp(argv[0], argv);
+    _exit(127);
+  }
+  int status;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
+}

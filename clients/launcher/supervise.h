@@ -77,4 +77,12 @@ typedef struct {
 /* Supervise until every child has exited (or *plan->interrupted). Child 0 is the time-master. */
 void sup_supervise(const sup_plan *plan, sup_outcome *out);
 
+/* A child's exit status as a shell reports it (128 + signal when killed). */
+int sup_exit_code(const sup_child *c);
+/* processes.json: name, pid, exit, peak RSS and CPU time of every child (./cfsim bench). */
+void sup_write_processes(const char *path);
+/* Run a command to its end, not supervised (ssh set-up, the security script); 0 if it exited
+ * 0. */
+int sup_run_to_end(char *const argv[]);
+
 #endif
