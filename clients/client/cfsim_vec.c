@@ -59,7 +59,7 @@ struct cfsim_vec {
   char name[64];
   int policy_entry; /* lineup index of the external participant */
   uint64_t seed;    /* run.seed of the scenario: the seed of a reset without options */
-  uint32_t rate_hz, base_rate_hz;
+  uint32_t rate_hz, base_rate_hz, row_rate_hz;
   int64_t period, end_tick;
   int n_envs;
   env *envs;
@@ -172,7 +172,7 @@ static int env_parts(const cfsim_vec *v, env *e, const cfs_scenario *sc, char *e
 
 static int env_build(const cfsim_vec *v, env *e, const cfs_scenario *sc, char *err, size_t errlen) {
   if (env_parts(v, e, sc, err, errlen) != 0) return -1;
-  e->sim = cfs_fused_sim_create(e->parts, e->n_parts, v->base_rate_hz, 1, err, errlen);
+  e->sim = cfs_fused_sim_create(e->parts, e->n_parts, v->row_rate_hz, 1, err, errlen);
   if (!e->sim) return -1;
   for (int i = 0; i < e->n_parts; i++)
     if (e->parts[i].self == &e->policy)
@@ -334,27 +334,25 @@ int cfsim_vec_step(cfsim_vec *v, const cfsim_action *actions, const unsigned cha
 
 /* ---- open and close ------------------------------------------------------------------------- */
 
-/* The base clock as the time-master computes it (the LCM of every task rate, the client rate
- * and the row rate), from the participants of episode 0; the step period and episode end. */
+/* The base clock as the time-master computes it (cfs_plan: the LCM of every task rate, the
+ * client rate and the row rate), from the participants of episode 0; the step period and
+ * episode end. */
 static int plan(cfsim_vec *v, const cfs_run_params *run) {
   env *probe = calloc(1, sizeof *probe);
   if (!probe) return fail(v, CFSIM_CLIENT_ERUN, "out of memory");
   char e[1024];
   int rc = 0;
-  uint32_t rates[CFS_MAX_LINEUP * CFS_MAX_TASKS + 1];
-  int n_rates = 0;
-  if (env_parts(v, probe, &v->sc, e, sizeof e) != 0) {
+  cfs_plan *p = calloc(1, sizeof *p);
+  v->row_rate_hz = (uint32_t)run->row_rate_hz;
+  if (!p) {
+    rc = fail(v, CFSIM_CLIENT_ERUN, "out of memory");
+  } else if (env_parts(v, probe, &v->sc, e, sizeof e) != 0 ||
+             cfs_fused_plan(probe->parts, probe->n_parts, v->row_rate_hz, p, e, sizeof e) != 0) {
     rc = fail(v, CFSIM_CLIENT_EINVAL, "%s", e);
   } else {
-    for (int i = 0; i < probe->n_parts; i++)
-      for (int k = 0; k < probe->parts[i].n_tasks; k++)
-        rates[n_rates++] = probe->parts[i].tasks[k].rate_hz;
-    rates[n_rates++] = (uint32_t)run->row_rate_hz;
-    v->base_rate_hz = cfs_base_rate(rates, n_rates);
-    if (v->base_rate_hz == 0)
-      rc = fail(v, CFSIM_CLIENT_EINVAL, "the rates (client rate %u Hz) need too fast a base clock",
-                v->rate_hz);
+    v->base_rate_hz = p->base_rate_hz;
   }
+  free(p);
   env_free(probe);
   free(probe);
   if (rc != 0) return rc;

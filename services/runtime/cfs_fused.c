@@ -35,6 +35,7 @@ typedef struct {
 
 typedef struct {
   int n_vehicles;
+  uint32_t base_rate_hz;
   ftopic topics[CFS_MAX_TOPICS];
   int n_topics;
   ftask tasks[CFS_MAX_LINEUP * CFS_MAX_TASKS];
@@ -104,60 +105,88 @@ static int order_tasks(fused *f, char *err, size_t errlen) {
   return 0;
 }
 
-static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t base, char *err,
-                 size_t errlen) {
-  for (int i = 0; i < n_parts; i++)
-    for (int k = 0; k < parts[i].n_tasks; k++) {
-      const cfs_task *t = &parts[i].tasks[k];
-      for (int o = 0; o < t->n_out; o++) {
-        if (find_topic(f, t->out[o].topic) >= 0) {
-          snprintf(err, errlen, "topic '%s' is written twice", t->out[o].topic);
-          return -1;
-        }
-        if (f->n_topics == CFS_MAX_TOPICS) {
-          snprintf(err, errlen, "too many topics");
-          return -1;
-        }
-        ftopic *ft = &f->topics[f->n_topics++];
-        snprintf(ft->info.topic, sizeof ft->info.topic, "%s", t->out[o].topic);
-        snprintf(ft->info.type_name, sizeof ft->info.type_name, "%s", t->out[o].type);
-        snprintf(ft->info.writer, sizeof ft->info.writer, "%s", parts[i].name);
-        ft->info.period_ticks = base / t->rate_hz;
-        ft->info.writers = 1;
-        ft->type = cfs_type_find(t->out[o].type);
-        if (!ft->type) {
-          snprintf(err, errlen, "topic '%s': unknown type '%s'", t->out[o].topic, t->out[o].type);
-          return -1;
-        }
-        ft->slots = calloc((size_t)HISTORY * f->n_vehicles, ft->type->size);
-        if (!ft->slots) {
-          snprintf(err, errlen, "out of memory");
-          return -1;
-        }
-        for (int s = 0; s < HISTORY; s++)
-          ft->stamps[s] = -1;
-      }
+/* What a participant in this process declares: its task rates, inputs and outputs. */
+static void declare(const cfs_participant *p, cfs_plan_member *m) {
+  memset(m, 0, sizeof *m);
+  snprintf(m->name, sizeof m->name, "%s", p->name);
+  snprintf(m->role, sizeof m->role, "%s", p->role);
+  for (int k = 0; k < p->n_tasks; k++) {
+    const cfs_task *t = &p->tasks[k];
+    m->rates_hz[m->n_rates++] = t->rate_hz;
+    for (int i = 0; i < t->n_in && m->n_reads < CFS_MAX_TOPICS; i++) {
+      cfs_plan_read *r = &m->reads[m->n_reads++];
+      snprintf(r->topic, sizeof r->topic, "%s", t->in[i].topic);
+      r->rate_hz = t->rate_hz;
     }
+    for (int o = 0; o < t->n_out && m->n_writes < CFS_MAX_TOPICS; o++) {
+      cfs_plan_write *w = &m->writes[m->n_writes++];
+      snprintf(w->topic, sizeof w->topic, "%s", t->out[o].topic);
+      snprintf(w->type_name, sizeof w->type_name, "%s", t->out[o].type);
+      w->rate_hz = t->rate_hz;
+    }
+  }
+}
+
+int cfs_fused_plan(const cfs_participant *parts, int n_parts, uint32_t row_rate_hz, cfs_plan *plan,
+                   char *err, size_t errlen) {
+  cfs_plan_member *m = calloc(n_parts > 0 ? (size_t)n_parts : 1, sizeof *m);
+  if (!m) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  for (int i = 0; i < n_parts; i++)
+    declare(&parts[i], &m[i]);
+  int rc = cfs_plan_make(m, n_parts, row_rate_hz, plan, err, errlen);
+  free(m);
+  return rc;
+}
+
+static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t row_rate_hz, char *err,
+                 size_t errlen) {
+  cfs_plan *plan = calloc(1, sizeof *plan);
+  if (!plan) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
+  int rc = cfs_fused_plan(parts, n_parts, row_rate_hz, plan, err, errlen);
+  f->base_rate_hz = plan->base_rate_hz;
+  for (int j = 0; rc == 0 && j < plan->n_topics; j++) {
+    ftopic *ft = &f->topics[f->n_topics++];
+    ft->info = plan->topics[j];
+    ft->type = cfs_type_find(ft->info.type_name);
+    if (!ft->type) {
+      snprintf(err, errlen, "topic '%s': unknown type '%s'", ft->info.topic, ft->info.type_name);
+      rc = -1;
+    } else if (!(ft->slots = calloc((size_t)HISTORY * f->n_vehicles, ft->type->size))) {
+      snprintf(err, errlen, "out of memory");
+      rc = -1;
+    }
+    for (int s = 0; s < HISTORY; s++)
+      ft->stamps[s] = -1;
+  }
+  free(plan);
+  if (rc != 0) return -1;
   for (int i = 0; i < n_parts; i++)
     for (int k = 0; k < parts[i].n_tasks; k++) {
       ftask *ft = &f->tasks[f->n_tasks++];
       ft->p = &parts[i];
       ft->t = &parts[i].tasks[k];
-      ft->period = base / ft->t->rate_hz;
+      ft->period = f->base_rate_hz / ft->t->rate_hz;
       for (int j = 0; j < ft->t->n_in; j++) {
-        ft->in_topic[j] = find_topic(f, ft->t->in[j].topic);
-        if (ft->in_topic[j] < 0) {
-          snprintf(err, errlen, "participant '%s' reads topic '%s', which no participant writes",
-                   parts[i].name, ft->t->in[j].topic);
-          return -1;
-        }
+        ft->in_topic[j] = find_topic(f, ft->t->in[j].topic); /* the plan checked it is written */
         ft->in_buf[j] = calloc((size_t)f->n_vehicles, f->topics[ft->in_topic[j]].type->size);
+        if (!ft->in_buf[j]) rc = -1;
       }
       for (int o = 0; o < ft->t->n_out; o++) {
         ft->out_topic[o] = find_topic(f, ft->t->out[o].topic);
         ft->out_buf[o] = calloc((size_t)f->n_vehicles, f->topics[ft->out_topic[o]].type->size);
+        if (!ft->out_buf[o]) rc = -1;
       }
     }
+  if (rc != 0) {
+    snprintf(err, errlen, "out of memory");
+    return -1;
+  }
   return order_tasks(f, err, errlen);
 }
 
@@ -268,23 +297,13 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
     return -1;
   }
   f->n_vehicles = (int)runp->vehicles;
-  uint32_t rates[CFS_MAX_LINEUP * CFS_MAX_TASKS + 1];
-  int n_rates = 0;
-  for (int i = 0; i < n_parts; i++)
-    for (int k = 0; k < parts[i].n_tasks; k++)
-      rates[n_rates++] = parts[i].tasks[k].rate_hz;
-  rates[n_rates++] = (uint32_t)runp->row_rate_hz;
-  uint32_t base = cfs_base_rate(rates, n_rates);
   int rc = -1;
   cfs_log_writer *log = NULL;
-  if (base == 0) {
-    snprintf(err, errlen, "no usable rates declared");
-    goto done;
-  }
+  if (setup(f, parts, n_parts, (uint32_t)runp->row_rate_hz, err, errlen) != 0) goto done;
+  uint32_t base = f->base_rate_hz;
   int64_t end = cfs_run_end_tick(runp, base);
   res->base_rate_hz = base;
   res->end_tick = end;
-  if (setup(f, parts, n_parts, base, err, errlen) != 0) goto done;
   if (log_path) {
     cfs_topic_info infos[CFS_MAX_TOPICS];
     for (int k = 0; k < f->n_topics; k++)
@@ -328,7 +347,7 @@ struct cfs_fused_sim {
   int next;
 };
 
-cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_t base_rate_hz,
+cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_t row_rate_hz,
                                     int n_vehicles, char *err, size_t errlen) {
   cfs_fused_sim *s = calloc(1, sizeof *s);
   fused *f = calloc(1, sizeof *f);
@@ -340,7 +359,7 @@ cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_
   }
   s->f = f;
   f->n_vehicles = n_vehicles;
-  if (setup(f, parts, n_parts, base_rate_hz, err, errlen) != 0 ||
+  if (setup(f, parts, n_parts, row_rate_hz, err, errlen) != 0 ||
       initial_outputs(f, err, errlen) != 0) {
     cfs_fused_sim_destroy(s);
     return NULL;

@@ -16,11 +16,9 @@
 #include <dds/dds.h>
 
 #include "cfs_episode.h"
+#include "cfs_plan.h" /* cfs_topic_info: what Start told us about one topic */
 #include "cfs_run.h"
 #include "cfs_types.h"
-
-#define CFS_MAX_TOPICS 32
-#define CFS_MAX_THINNED 4 /* thinned streams per topic */
 
 typedef struct cfs_node cfs_node;
 
@@ -31,22 +29,6 @@ typedef struct {
   uint64_t config_digest;    /* digest of the resolved scenario, checked against Start */
   uint64_t type_hash;        /* normally CFS_TYPE_HASH; tests may lie */
 } cfs_node_config;
-
-/* What Start told us about one topic. */
-typedef struct {
-  char topic[64];
-  char type_name[32];
-  char writer[64];
-  int64_t period_ticks;
-  uint32_t writers, readers;
-  /* its writer is a cfsim runtime participant (Registration derived_streams): it sends the
-   * topic on a log stream too when the run records (cfs_node_add_log_reader), and on the
-   * thinned streams below */
-  int log_stream;
-  /* thinned streams <topic>_every<k> (cfs_thinning) and how many participants read each */
-  uint32_t thinned[CFS_MAX_THINNED], thinned_readers[CFS_MAX_THINNED];
-  int n_thinned;
-} cfs_topic_info;
 
 typedef struct {
   char run_id[64];

@@ -22,6 +22,7 @@
 #include "cfs_cli.h"
 #include "cfs_episode.h"
 #include "cfs_node.h"
+#include "cfs_plan.h"
 #include "cfs_qos.h"
 #include "cfs_registry.h"
 #include "cfs_scenario.h"
@@ -44,14 +45,7 @@ typedef struct {
   int reset_phase;      /* reset steps done for the next episode (Progress.phase) */
   dds_instance_handle_t reg_handle, prog_handle;
   int32_t pid;
-  uint32_t rates[16];
-  int n_rates;
-  char reads[CFS_MAX_TOPICS][64];
-  uint32_t read_rates[CFS_MAX_TOPICS]; /* the rate each is read at (0: every sample) */
-  int n_reads, read_all;
-  cfs_topic_info writes[CFS_MAX_TOPICS];
-  uint32_t write_rates[CFS_MAX_TOPICS];
-  int n_writes;
+  cfs_plan_member decl; /* what its Registration declares */
 } member;
 
 typedef struct {
@@ -196,25 +190,28 @@ static int take_registration(master *M, const cfsim_Registration *r, dds_instanc
   m->reg_handle = h;
   pthread_mutex_unlock(&M->live_lock);
   m->pid = r->pid;
-  m->n_rates = 0;
-  for (uint32_t k = 0; k < r->rates_hz._length && k < 16; k++)
-    m->rates[m->n_rates++] = r->rates_hz._buffer[k];
+  cfs_plan_member *d = &m->decl;
+  memset(d, 0, sizeof *d);
+  snprintf(d->name, sizeof d->name, "%s", r->name); /* the lineup's name (find_member) */
+  snprintf(d->role, sizeof d->role, "%s", r->role);
+  d->derived_streams = r->derived_streams; /* its writers have log and thinned streams */
+  for (uint32_t k = 0; k < r->rates_hz._length && k < CFS_PLAN_MAX_RATES; k++)
+    d->rates_hz[d->n_rates++] = r->rates_hz._buffer[k];
   for (uint32_t k = 0; k < r->reads._length && k < CFS_MAX_TOPICS; k++) {
     if (strcmp(r->reads._buffer[k], "*") == 0) {
-      m->read_all = 1;
+      d->read_all = 1;
     } else {
+      cfs_plan_read *rd = &d->reads[d->n_reads++];
+      snprintf(rd->topic, sizeof rd->topic, "%s", r->reads._buffer[k]);
       /* another vendor's client sends no rates: it reads every sample */
-      m->read_rates[m->n_reads] = k < r->read_rates_hz._length ? r->read_rates_hz._buffer[k] : 0;
-      snprintf(m->reads[m->n_reads++], 64, "%s", r->reads._buffer[k]);
+      rd->rate_hz = k < r->read_rates_hz._length ? r->read_rates_hz._buffer[k] : 0;
     }
   }
   for (uint32_t k = 0; k < r->writes._length && k < CFS_MAX_TOPICS; k++) {
-    cfs_topic_info *w = &m->writes[m->n_writes];
+    cfs_plan_write *w = &d->writes[d->n_writes++];
     snprintf(w->topic, sizeof w->topic, "%s", r->writes._buffer[k].topic);
     snprintf(w->type_name, sizeof w->type_name, "%s", r->writes._buffer[k].type_name);
-    snprintf(w->writer, sizeof w->writer, "%s", r->name);
-    w->log_stream = r->derived_streams; /* its writer has log and thinned streams */
-    m->write_rates[m->n_writes++] = r->writes._buffer[k].rate_hz;
+    w->rate_hz = r->writes._buffer[k].rate_hz;
   }
   return 0;
 }
@@ -488,131 +485,40 @@ static int phase_register(master *M) {
   }
 }
 
-/* The base clock is the LCM of every declared task rate and run.row_rate_hz, so each rate's
- * period is a whole number of ticks. A rate "does not divide the base clock" when no base clock
- * of at most MAX_BASE_RATE_HZ (a tick of 1 us) is a multiple of it and of the others: 239 Hz
- * beside 240 Hz would need 57360 Hz and is accepted; 999983 Hz beside 240 Hz is not. */
-#define MAX_BASE_RATE_HZ 1000000u
 #define REALTIME_WINDOW_S 0.32 /* least lockstep window of a paced run (32 periods of 100 Hz) */
 
-/* LCM of the run's rates, leaving out member `skip` (-1: none); 0 above MAX_BASE_RATE_HZ. */
-static uint64_t rates_lcm(const master *M, int skip) {
-  uint64_t l = (uint64_t)M->run.row_rate_hz;
-  for (int i = 0; i < M->lineup.n; i++)
-    for (int k = 0; k < M->m[i].n_rates && i != skip; k++)
-      if (M->m[i].rates[k] && (l = cfs_lcm(l, M->m[i].rates[k], MAX_BASE_RATE_HZ)) == 0) return 0;
-  return l;
-}
-
-static void rates_text(const member *m, char *out, size_t outlen) {
-  size_t used = 0;
-  out[0] = '\0';
-  for (int k = 0; k < m->n_rates && used < outlen; k++)
-    used += (size_t)snprintf(out + used, outlen - used, "%s%u Hz", k ? ", " : "", m->rates[k]);
-  if (!used) snprintf(out, outlen, "none");
-}
-
-/* A base clock over the limit: blame the participant whose rates alone cause it. */
-static int fail_base_clock(master *M) {
-  for (int i = 0; i < M->lineup.n; i++) {
-    uint64_t others = rates_lcm(M, i);
-    if (others == 0) continue;
-    for (int k = 0; k < M->m[i].n_rates; k++) {
-      uint32_t r = M->m[i].rates[k];
-      if (r == 0 || cfs_lcm(others, r, MAX_BASE_RATE_HZ) != 0) continue;
-      return fail(M, M->lineup.e[i].name, -1,
-                  "participant '%s' declares a task rate of %u Hz that does not divide the "
-                  "base clock: with the other rates (base clock %" PRIu64
-                  " Hz) it would need a base clock above %u Hz; use a rate that divides %" PRIu64
-                  " Hz",
-                  M->lineup.e[i].name, r, others, MAX_BASE_RATE_HZ, others);
-    }
-  }
-  return fail(M, "", -1,
-              "the declared rates together need a base clock (their LCM with run.row_rate_hz = "
-              "%ld Hz) above %u Hz",
-              M->run.row_rate_hz, MAX_BASE_RATE_HZ);
-}
-
-static void add_thinned(cfs_topic_info *t, uint32_t k) {
-  for (int i = 0; i < t->n_thinned; i++)
-    if (t->thinned[i] == k) {
-      t->thinned_readers[i]++;
-      return;
-    }
-  if (t->n_thinned == CFS_MAX_THINNED) return; /* more rates than streams: read the topic */
-  t->thinned[t->n_thinned] = k;
-  t->thinned_readers[t->n_thinned++] = 1;
-}
-
+/* Start's base clock and topics (cfs_plan), the end tick and the window. A refusal aborts the
+ * run, naming the participant the plan blames. */
 static int plan(master *M) {
-  uint32_t fastest = 0;
-  for (int i = 0; i < M->lineup.n; i++)
-    for (int k = 0; k < M->m[i].n_rates; k++)
-      if (M->m[i].rates[k] > fastest) fastest = M->m[i].rates[k];
-  if (fastest == 0) return fail(M, "", -1, "no participant declared a task rate");
-  uint64_t base = rates_lcm(M, -1);
-  if (base == 0) return fail_base_clock(M);
-  M->base_rate = (uint32_t)base;
-  M->end_tick = cfs_run_end_tick(&M->run, M->base_rate);
-  M->window = M->run.window * (int64_t)(M->base_rate / fastest);
-  /* In real time the wall clock bounds everyone's lead; the window only has to ride out lags.
-   * One shorter than a participant's start-up lag (~0.2 s measured) stalls the whole run while
-   * a real vehicle flies on (object crazyflie, 400 Hz: 32 periods are 80 ms). */
-  int64_t realtime_floor = (int64_t)(REALTIME_WINDOW_S * M->base_rate);
-  if (M->run.realtime > 0 && M->window < realtime_floor) M->window = realtime_floor;
-  cfs_start_info *s = &M->start;
-  memset(s, 0, sizeof *s);
-  for (int i = 0; i < M->lineup.n; i++) {
-    const member *m = &M->m[i];
-    for (int k = 0; k < m->n_writes; k++) {
-      for (int j = 0; j < s->n_topics; j++)
-        if (strcmp(s->topics[j].topic, m->writes[k].topic) == 0)
-          return fail(M, M->lineup.e[i].name, -1, "topic '%s' is written by both '%s' and '%s'",
-                      m->writes[k].topic, s->topics[j].writer, M->lineup.e[i].name);
-      if (s->n_topics == CFS_MAX_TOPICS) return fail(M, "", -1, "too many topics");
-      if (m->write_rates[k] == 0 || M->base_rate % m->write_rates[k])
-        return fail(M, M->lineup.e[i].name, -1, "topic '%s': bad rate %u Hz", m->writes[k].topic,
-                    m->write_rates[k]);
-      cfs_topic_info *t = &s->topics[s->n_topics++];
-      *t = m->writes[k];
-      t->period_ticks = M->base_rate / m->write_rates[k];
-      t->writers = 1;
-    }
+  cfs_plan_member *decl = calloc((size_t)M->lineup.n, sizeof *decl);
+  cfs_plan *p = calloc(1, sizeof *p);
+  char err[700];
+  int rc = -1;
+  if (decl && p) {
+    for (int i = 0; i < M->lineup.n; i++)
+      decl[i] = M->m[i].decl;
+    rc = cfs_plan_make(decl, M->lineup.n, (uint32_t)M->run.row_rate_hz, p, err, sizeof err);
+  } else {
+    snprintf(err, sizeof err, "out of memory");
   }
-  for (int j = 0; j < s->n_topics; j++)
-    for (int i = 0; i < M->lineup.n; i++) {
-      const member *m = &M->m[i];
-      int reads = m->read_all, at = -1;
-      for (int k = 0; k < m->n_reads && !reads; k++)
-        if (strcmp(m->reads[k], s->topics[j].topic) == 0) reads = 1, at = k;
-      s->topics[j].readers += (uint32_t)reads;
-      /* a reader at 1/k of the writer's rate gets a stream of every k-th sample, when the
-       * writer writes such streams (another vendor's does not: its readers read the topic) */
-      uint32_t k =
-          at < 0 ? 1 : cfs_thinning(s->topics[j].period_ticks, M->base_rate, m->read_rates[at]);
-      if (k > 1 && s->topics[j].log_stream) add_thinned(&s->topics[j], k);
-    }
-  for (int i = 0; i < M->lineup.n; i++)
-    for (int k = 0; k < M->m[i].n_reads; k++) {
-      int j;
-      for (j = 0; j < s->n_topics; j++)
-        if (strcmp(s->topics[j].topic, M->m[i].reads[k]) == 0) break;
-      if (j == s->n_topics) {
-        char rates[160], written[400] = "";
-        rates_text(&M->m[i], rates, sizeof rates);
-        size_t used = 0;
-        for (int w = 0; w < s->n_topics && used < sizeof written; w++)
-          used += (size_t)snprintf(written + used, sizeof written - used, "%s%s", w ? ", " : "",
-                                   s->topics[w].topic);
-        return fail(M, M->lineup.e[i].name, -1,
-                    "participant '%s' (role %s, task rates %s) reads topic '%s', which no "
-                    "participant writes (written: %s)",
-                    M->lineup.e[i].name, M->lineup.e[i].role, rates, M->m[i].reads[k],
-                    used ? written : "none");
-      }
-    }
-  return 0;
+  if (rc == 0) {
+    M->base_rate = p->base_rate_hz;
+    M->end_tick = cfs_run_end_tick(&M->run, M->base_rate);
+    M->window = M->run.window * (int64_t)(M->base_rate / p->fastest_hz);
+    /* In real time the wall clock bounds everyone's lead; the window only has to ride out
+     * lags. One shorter than a participant's start-up lag (~0.2 s measured) stalls the whole
+     * run while a real vehicle flies on (object crazyflie, 400 Hz: 32 periods are 80 ms). */
+    int64_t realtime_floor = (int64_t)(REALTIME_WINDOW_S * M->base_rate);
+    if (M->run.realtime > 0 && M->window < realtime_floor) M->window = realtime_floor;
+    memset(&M->start, 0, sizeof M->start);
+    M->start.n_topics = p->n_topics;
+    memcpy(M->start.topics, p->topics, sizeof p->topics);
+  } else {
+    rc = fail(M, p ? p->blame : "", -1, "%s", err);
+  }
+  free(p);
+  free(decl);
+  return rc;
 }
 
 static int publish_start(master *M) {

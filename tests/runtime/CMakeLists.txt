@@ -1,7 +1,8 @@
-# cmocka unit tests of the DDS-free runtime: the lockstep rule, scenarios, parameter tables and
-# the participant lineup.
+# cmocka unit tests of the DDS-free runtime: the lockstep rule, the plan, scenarios, parameter
+# tables and the participant lineup.
 set(RUNTIME_TESTS
     test_sched:cfsim_core
+    test_plan:cfsim_core
     test_param:cfsim_core
     test_lineup:cfsim_core
     test_scenario:cfsim_registry
