@@ -36,7 +36,8 @@ struct cfsim_client {
   int have_sc;
   cfs_run_params run;
   cfs_node *node;
-  int r_state, w_setpoint;
+  int r_state, w_action;
+  int action_level;     /* run.action: what the actions become (cfsim_sample_of_action) */
   int64_t period;       /* client step, base ticks */
   int64_t state_period; /* producer period of the state topic */
   int64_t end_tick;
@@ -45,8 +46,8 @@ struct cfsim_client {
   uint32_t episode;
   int64_t tick; /* tick of the observation last returned */
   int have_obs, done;
-  cfsim_State *states;       /* per vehicle: the last observation */
-  cfsim_Setpoint *setpoints; /* per vehicle: the step's actions as samples */
+  cfsim_State *states;          /* per vehicle: the last observation */
+  cfsim_action_sample *samples; /* per vehicle: the step's actions as samples */
   char err[1024];
 };
 
@@ -188,14 +189,16 @@ static int join_run(cfsim_client *c, const cfsim_client_config *cfg) {
   uint32_t rate = cfg->rate_hz ? cfg->rate_hz : DEFAULT_RATE_HZ;
   c->n_vehicles = (int)c->run.vehicles;
   c->states = calloc((size_t)c->n_vehicles, sizeof *c->states);
-  c->setpoints = calloc((size_t)c->n_vehicles, sizeof *c->setpoints);
-  if (!c->states || !c->setpoints) return fail(c, CFSIM_CLIENT_ERUN, "out of memory");
+  c->samples = calloc((size_t)c->n_vehicles, sizeof *c->samples);
+  if (!c->states || !c->samples) return fail(c, CFSIM_CLIENT_ERUN, "out of memory");
+  c->action_level = c->run.action;
+  const cfsim_action_port port = cfsim_action_port_of(c->action_level);
   cfs_node_config nc = {c->name, me->role, &c->run, cfs_scenario_digest(&c->sc), CFS_TYPE_HASH};
   cfs_start_info start;
   if (!(c->node = cfs_node_create(&nc, err, sizeof err)) ||
       (c->r_state = cfs_node_add_reader(c->node, "state", "State", err, sizeof err)) < 0 ||
-      (c->w_setpoint =
-           cfs_node_add_writer(c->node, "setpoint", "Setpoint", rate, 0, err, sizeof err)) < 0 ||
+      (c->w_action =
+           cfs_node_add_writer(c->node, port.topic, port.type, rate, 0, err, sizeof err)) < 0 ||
       cfs_node_enable_episode_requests(c->node, err, sizeof err) != 0)
     return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
   cfs_node_add_rate(c->node, rate);
@@ -256,13 +259,39 @@ void cfsim_observe_state(const cfsim_State *s, cfsim_observation *o) {
   memcpy(o->omega_rads, s->omega_rads, sizeof o->omega_rads);
 }
 
-int cfsim_setpoint_of_action(const cfsim_action *a, uint32_t vehicle, int64_t tick,
-                             cfsim_Setpoint *sp, char *why, size_t whylen) {
-  const cfs_type_info *type = cfs_type_find("Setpoint");
+cfsim_action_port cfsim_action_port_of(int level) {
+  return level == CFS_ACTION_MOTORS ? (cfsim_action_port){"motor_command", "Motors"}
+                                    : (cfsim_action_port){"setpoint", "Setpoint"};
+}
+
+int cfsim_sample_of_action(int level, const cfsim_action *a, uint32_t vehicle, int64_t tick,
+                           cfsim_action_sample *out, char *why, size_t whylen) {
+  memset(out, 0, sizeof *out);
+  const cfs_type_info *type = cfs_type_find(cfsim_action_port_of(level).type);
+  if (level == CFS_ACTION_MOTORS) {
+    cfsim_Motors *m = &out->motors;
+    m->vehicle = vehicle;
+    m->tick = tick;
+    memcpy(m->pwm, a->motor_pwm, sizeof m->pwm);
+    if (cfs_sample_check(type, m, why, whylen) == 0) return 0;
+    /* name the field as the caller knows it */
+    char field[200];
+    snprintf(field, sizeof field, "%s", why);
+    if (strncmp(field, "pwm", 3) == 0) snprintf(why, whylen, "motor_%s", field);
+    return -1;
+  }
+  cfsim_Setpoint *sp = &out->setpoint;
   *sp = (cfsim_Setpoint){vehicle, tick, {0}, a->thrust_pwm, {0}};
-  memcpy(sp->rpy_deg, a->rpy_deg, sizeof sp->rpy_deg);
+  /* rates: the controller reads Setpoint.rpy_deg as body rates (cfs_action_level) */
+  memcpy(sp->rpy_deg, level == CFS_ACTION_RATES ? a->rate_dps : a->rpy_deg, sizeof sp->rpy_deg);
   memcpy(sp->target_pos_m, a->target_pos_m, sizeof sp->target_pos_m);
-  return cfs_sample_check(type, sp, why, whylen);
+  if (cfs_sample_check(type, sp, why, whylen) == 0) return 0;
+  if (level == CFS_ACTION_RATES && strncmp(why, "rpy_deg", 7) == 0) {
+    char field[200];
+    snprintf(field, sizeof field, "%s", why + 7);
+    snprintf(why, whylen, "rate_dps%s", field);
+  }
+  return -1;
 }
 
 /* The object's state at tick (every vehicle), once the grant allows it. */
@@ -344,13 +373,13 @@ int cfsim_client_step(cfsim_client *c, const cfsim_action *actions, cfsim_observ
   char err[1024], why[200];
   /* check every action before sending any: a refused step leaves the run untouched */
   for (int v = 0; v < c->n_vehicles; v++)
-    if (cfsim_setpoint_of_action(&actions[v], (uint32_t)v, c->tick, &c->setpoints[v], why,
-                                 sizeof why) != 0)
+    if (cfsim_sample_of_action(c->action_level, &actions[v], (uint32_t)v, c->tick, &c->samples[v],
+                               why, sizeof why) != 0)
       return fail(c, CFSIM_CLIENT_EINVAL, "action for vehicle %d: %s (nothing sent)", v, why);
   for (int v = 0; v < c->n_vehicles; v++)
-    if (cfs_node_write(c->node, c->w_setpoint, &c->setpoints[v], err, sizeof err) != 0)
+    if (cfs_node_write(c->node, c->w_action, &c->samples[v], err, sizeof err) != 0)
       return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
-  if (cfs_node_flush(c->node, c->w_setpoint, err, sizeof err) != 0 ||
+  if (cfs_node_flush(c->node, c->w_action, err, sizeof err) != 0 ||
       cfs_node_progress(c->node, c->tick, err, sizeof err) != 0)
     return fail(c, CFSIM_CLIENT_ERUN, "%s", err);
   int rc = read_states(c, c->tick + c->period, obs);
@@ -398,7 +427,7 @@ int cfsim_client_close(cfsim_client *c, char *err, size_t errlen) {
   if (rc != 0 && err) snprintf(err, errlen, "%s", c->err);
   if (c->have_sc) cfs_scenario_free(&c->sc);
   free(c->states);
-  free(c->setpoints);
+  free(c->samples);
   free(c);
   return rc;
 }

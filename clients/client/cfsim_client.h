@@ -56,10 +56,18 @@ typedef struct {
   double omega_rads[3]; /* world frame */
 } cfsim_observation;
 
+/* One vehicle's action. Which fields count is the scenario's run.action (the action level):
+ *   attitude (default): rpy_deg and thrust_pwm
+ *   rates:  rate_dps and thrust_pwm (the controller's rate loop; the attitude loop is yours)
+ *   motors: motor_pwm (the four motor commands; the controller's loops are bypassed)
+ * target_pos_m is logged at the attitude and rates levels. Fields of other levels are ignored.
+ * Units and ranges per level and profile: clients/python/cfsim/tasks.py (and the README). */
 typedef struct {
-  double rpy_deg[3];      /* desired roll, pitch, yaw, as the object takes them */
-  double thrust_pwm;      /* 0..65535 */
+  double rpy_deg[3];      /* attitude: desired roll, pitch, yaw, deg, within +-180 */
+  double thrust_pwm;      /* attitude, rates: 0..65535 */
   double target_pos_m[3]; /* logged only: where the policy is going (0 if you do not care) */
+  double rate_dps[3];     /* rates: desired roll, pitch, yaw rate, deg/s, within +-180 */
+  double motor_pwm[4];    /* motors: M1..M4, PWM counts 0..65535 */
 } cfsim_action;
 
 typedef struct {

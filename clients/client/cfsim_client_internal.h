@@ -11,8 +11,22 @@
 
 void cfsim_observe_state(const cfsim_State *s, cfsim_observation *o);
 
-/* The Setpoint sample of an action for a vehicle at tick; 0, or -1 with why (NaN, range). */
-int cfsim_setpoint_of_action(const cfsim_action *a, uint32_t vehicle, int64_t tick,
-                             cfsim_Setpoint *sp, char *why, size_t whylen);
+/* The sample an action becomes at the run's action level (cfs_action_level, run.action):
+ * a Setpoint on `setpoint` (attitude, rates) or a Motors on `motor_command` (motors). */
+typedef union {
+  cfsim_Setpoint setpoint;
+  cfsim_Motors motors;
+} cfsim_action_sample;
+
+typedef struct {
+  const char *topic, *type;
+} cfsim_action_port;
+
+/* The topic and type the client writes at level. */
+cfsim_action_port cfsim_action_port_of(int level);
+
+/* The sample of an action for a vehicle at tick at level; 0, or -1 with why (NaN, range). */
+int cfsim_sample_of_action(int level, const cfsim_action *a, uint32_t vehicle, int64_t tick,
+                           cfsim_action_sample *out, char *why, size_t whylen);
 
 #endif

@@ -185,8 +185,9 @@ int cfsim_position_act(cfsim_position *c, const double *setpoints, const cfsim_o
     fw_state estimate = fw_state_of(obs[i].rpy_deg, obs[i].quat_xyzw, obs[i].pos_m, obs[i].vel_ms);
     fw_position_output command;
     fw_position_update(&c->params, &c->state[i], &target, &estimate, &command);
-    out[i] = (cfsim_action){
-        {command.roll_deg, command.pitch_deg, sp4[3]}, command.thrust, {sp4[0], sp4[1], sp4[2]}};
+    out[i] = (cfsim_action){.rpy_deg = {command.roll_deg, command.pitch_deg, sp4[3]},
+                            .thrust_pwm = command.thrust,
+                            .target_pos_m = {sp4[0], sp4[1], sp4[2]}};
   }
   return 0;
 }

@@ -31,7 +31,8 @@
 #define MAX_THREADS 64
 
 typedef struct {
-  cfsim_Setpoint setpoint; /* the action of the coming step, as a sample */
+  cfsim_action_sample action; /* the action of the coming step, as a sample */
+  size_t size;                /* of the sample at the run's action level */
 } policy_self;
 
 typedef struct {
@@ -59,6 +60,7 @@ struct cfsim_vec {
   char name[64];
   int policy_entry; /* lineup index of the external participant */
   uint64_t seed;    /* run.seed of the scenario: the seed of a reset without options */
+  int action_level; /* run.action: what the actions become (cfsim_sample_of_action) */
   uint32_t rate_hz, base_rate_hz, row_rate_hz;
   int64_t period, end_tick;
   int n_envs;
@@ -113,12 +115,14 @@ static int policy_step(void *self, const cfs_step_ctx *ctx, const void *const *i
                        char *err, size_t errlen) {
   (void)ctx, (void)in, (void)err, (void)errlen;
   const policy_self *p = self;
-  memcpy(out[0], &p->setpoint, sizeof p->setpoint);
+  memcpy(out[0], &p->action, p->size);
   return 0;
 }
 
 static void policy_participant(cfs_participant *p, const char *name, uint32_t rate_hz,
-                               policy_self *self) {
+                               int action_level, policy_self *self) {
+  const cfsim_action_port port = cfsim_action_port_of(action_level);
+  self->size = action_level == CFS_ACTION_MOTORS ? sizeof(cfsim_Motors) : sizeof(cfsim_Setpoint);
   memset(p, 0, sizeof *p);
   snprintf(p->name, sizeof p->name, "%s", name);
   snprintf(p->role, sizeof p->role, "%s", name);
@@ -129,7 +133,7 @@ static void policy_participant(cfs_participant *p, const char *name, uint32_t ra
                            .n_in = 1,
                            .in = {{"state", "State", 0}},
                            .n_out = 1,
-                           .out = {{"setpoint", "Setpoint", 0}},
+                           .out = {{port.topic, port.type, 0}},
                            .step = policy_step};
 }
 
@@ -153,7 +157,7 @@ static int env_parts(const cfsim_vec *v, env *e, const cfs_scenario *sc, char *e
     if (strcmp(le->role, "recorder") == 0) continue;
     cfs_participant *p = &e->parts[e->n_parts];
     if (i == v->policy_entry) {
-      policy_participant(p, le->name, v->rate_hz, &e->policy);
+      policy_participant(p, le->name, v->rate_hz, v->action_level, &e->policy);
       e->n_parts++;
       continue;
     }
@@ -297,8 +301,8 @@ int cfsim_vec_step(cfsim_vec *v, const cfsim_action *actions, const unsigned cha
       return fail(v, CFSIM_CLIENT_ESTATE,
                   "environment %d: episode %u is over (it reached the scenario's %.3f s): reset it",
                   i, e->episode, (double)v->end_tick / v->base_rate_hz);
-    if (cfsim_setpoint_of_action(&actions[i], 0, e->tick, &e->policy.setpoint, why, sizeof why) !=
-        0)
+    if (cfsim_sample_of_action(v->action_level, &actions[i], 0, e->tick, &e->policy.action, why,
+                               sizeof why) != 0)
       return fail(v, CFSIM_CLIENT_EINVAL, "action for environment %d: %s (nothing stepped)", i,
                   why);
   }
@@ -462,6 +466,7 @@ cfsim_vec *cfsim_vec_open(const cfsim_vec_config *cfg, char *err, size_t errlen)
     rc = fail(v, CFSIM_CLIENT_EINVAL,
               "run.realtime = %g: a vector environment runs as fast as it can (run.realtime=0)",
               run.realtime);
+  if (rc == 0) v->action_level = run.action;
   if (rc == 0) rc = plan(v, &run);
   if (rc == 0 && !(v->envs = calloc((size_t)v->n_envs, sizeof *v->envs)))
     rc = fail(v, CFSIM_CLIENT_ERUN, "out of memory (%d environments)", v->n_envs);

@@ -31,3 +31,15 @@ void attitude_controller_update(const controller_params *p, attitude_controller_
     if (rate_des_dps != NULL) rate_des_dps[axis] = rate_des;
   }
 }
+
+void attitude_controller_rate_update(const controller_params *p, attitude_controller_state *s,
+                                     const double rate_des[3], const double gyro_rads[3],
+                                     double delta_pwm[3]) {
+  const double dt_s = 1.0 / p->pid_rate_hz;
+  for (int axis = 0; axis < 3; axis++) {
+    const paper_pid_gains rate_gains = {p->rate_kp[axis], p->rate_ki[axis], p->rate_kd[axis], dt_s,
+                                        p->i_clip};
+    delta_pwm[axis] =
+        paper_pid_update(&rate_gains, &s->rate[axis], rate_des[axis], gyro_rads[axis]);
+  }
+}

@@ -31,4 +31,12 @@ void attitude_controller_update(const controller_params *p, attitude_controller_
                                 const double gyro_rads[3], double rate_des_dps[3],
                                 double delta_pwm[3]);
 
+/* One 100 Hz update of the rate PID alone (the rates action level: the client gives the rate
+ * set point the attitude PID would have given); the attitude PIDs are left as they are.
+ *   rate_des: desired [roll, pitch, yaw] rate in the rate PID's set-point unit (compared with
+ *             gyro_rads as above) */
+void attitude_controller_rate_update(const controller_params *p, attitude_controller_state *s,
+                                     const double rate_des[3], const double gyro_rads[3],
+                                     double delta_pwm[3]);
+
 #endif

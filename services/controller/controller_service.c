@@ -57,6 +57,42 @@ static int attitude_task(void *self, const cfs_step_ctx *ctx, const void *const 
   return 0;
 }
 
+/* run.action = rates: the client's Setpoint.rpy_deg are the desired gyro rates (x, y, z), deg/s.
+ * The paper's rate PID compares its set point with the gyro in rad/s (attitude_controller.h), so
+ * the set point goes in converted to rad/s: the vehicle then turns at the rate asked. */
+static int rates_task(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
+                      char *err, size_t errlen) {
+  (void)out, (void)err, (void)errlen;
+  controller_service_data *s = self;
+  const cfsim_Setpoint *sp = in[0];
+  const cfsim_Imu *imu = in[1];
+  for (int v = 0; v < ctx->n_vehicles; v++) {
+    double rate_des[3];
+    for (int axis = 0; axis < 3; axis++)
+      rate_des[axis] = sp[v].rpy_deg[axis] * CFS_DEG_TO_RAD;
+    attitude_controller_rate_update(&s->p, &s->state[v], rate_des, imu[v].gyro_rads,
+                                    s->delta_pwm[v]);
+  }
+  return 0;
+}
+
+/* run.action = motors: the client's four commands go to the motors, within the mixer's clip */
+static int motors_task(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
+                       char *err, size_t errlen) {
+  (void)err, (void)errlen;
+  controller_service_data *s = self;
+  const cfsim_Motors *cmd = in[0];
+  cfsim_Motors *m = out[0];
+  for (int v = 0; v < ctx->n_vehicles; v++)
+    for (int i = 0; i < 4; i++) {
+      const double pwm = cmd[v].pwm[i];
+      m[v].pwm[i] = pwm < s->p.motor_pwm_min   ? s->p.motor_pwm_min
+                    : pwm > s->p.motor_pwm_max ? s->p.motor_pwm_max
+                                               : pwm;
+    }
+  return 0;
+}
+
 static int mixer_task(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
                       char *err, size_t errlen) {
   (void)err, (void)errlen;
@@ -83,6 +119,7 @@ typedef struct {
   fw_controller_state *controller; /* per vehicle */
   fw_control *control;             /* per vehicle, held between attitude ticks */
   double *battery_filtered_v;      /* per vehicle */
+  int rates;                       /* run.action = rates */
 } fw_controller_data;
 
 /* The firmware's tick of a task's step: steps of a task at rate r are main_rate / r ticks apart. */
@@ -102,14 +139,20 @@ static int fw_pid_task(void *self, const cfs_step_ctx *ctx, const void *const *i
   for (int v = 0; v < ctx->n_vehicles; v++) {
     fw_setpoint setpoint;
     memset(&setpoint, 0, sizeof setpoint);
+    /* rates: the firmware's rate mode (VELOCITY): roll and pitch rates go to the rate PIDs, the
+     * yaw rate moves the desired yaw (fw_controller_step) */
+    const fw_mode angle_mode = s->rates ? FW_MODE_VELOCITY : FW_MODE_ABS;
     setpoint.mode = (fw_setpoint_modes){.x = FW_MODE_DISABLE,
                                         .y = FW_MODE_DISABLE,
                                         .z = FW_MODE_DISABLE,
-                                        .roll = FW_MODE_ABS,
-                                        .pitch = FW_MODE_ABS,
-                                        .yaw = FW_MODE_ABS,
+                                        .roll = angle_mode,
+                                        .pitch = angle_mode,
+                                        .yaw = angle_mode,
                                         .quat = FW_MODE_DISABLE};
-    memcpy(setpoint.attitude_deg, sp[v].rpy_deg, sizeof setpoint.attitude_deg);
+    if (s->rates)
+      memcpy(setpoint.attitude_rate_dps, sp[v].rpy_deg, sizeof setpoint.attitude_rate_dps);
+    else
+      memcpy(setpoint.attitude_deg, sp[v].rpy_deg, sizeof setpoint.attitude_deg);
     setpoint.thrust = sp[v].thrust_pwm;
     setpoint.quat_xyzw[3] = 1.0;
     /* the estimate: attitude only (position and velocity feed the position loop, which the
@@ -149,6 +192,20 @@ static int fw_mixer_task(void *self, const cfs_step_ctx *ctx, const void *const 
     for (int i = 0; i < FW_MOTORS; i++)
       m[v].pwm[i] = ratio[i];
   }
+  return 0;
+}
+
+/* run.action = motors: the firmware's motor power override (motorPowerSet, enable 1), which
+ * sets the four PWM ratios as given, past the mixer, the battery compensation and the cap; the
+ * ratios are uint16, so the fraction is dropped as the parameter's conversion does. */
+static int fw_motors_task(void *self, const cfs_step_ctx *ctx, const void *const *in,
+                          void *const *out, char *err, size_t errlen) {
+  (void)self, (void)err, (void)errlen;
+  const cfsim_Motors *cmd = in[0];
+  cfsim_Motors *m = out[0];
+  for (int v = 0; v < ctx->n_vehicles; v++)
+    for (int i = 0; i < FW_MOTORS; i++)
+      m[v].pwm[i] = ctx->index == 0 ? 0.0 : (double)(uint16_t)cmd[v].pwm[i]; /* power-on: 0 */
   return 0;
 }
 
@@ -195,6 +252,18 @@ static int fw_controller_create(cfs_participant *p, const cfs_scenario *sc,
                        errlen) != 0 ||
       cfs_service_rate(cp->main_rate_hz, "fw_controller.main_rate_hz", &mixer_hz, err, errlen) != 0)
     return -1;
+  if (run->action == CFS_ACTION_MOTORS) {
+    p->n_tasks = 1;
+    p->tasks[0] = (cfs_task){.name = "motors",
+                             .rate_hz = mixer_hz,
+                             .n_in = 1,
+                             .in = {{"motor_command", "Motors", 0}},
+                             .n_out = 1,
+                             .out = {{"motors", "Motors", 0}},
+                             .step = fw_motors_task};
+    return 0;
+  }
+  s->rates = run->action == CFS_ACTION_RATES;
   p->n_tasks = 2;
   p->tasks[0] = (cfs_task){
       .name = "pid",
@@ -231,15 +300,34 @@ static int controller_service_create(cfs_participant *p, const cfs_scenario *sc,
   if (cfs_service_rate(s->p.pid_rate_hz, "controller.pid_rate_hz", &pid_hz, err, errlen) != 0 ||
       cfs_service_rate(s->p.mixer_rate_hz, "controller.mixer_rate_hz", &mixer_hz, err, errlen) != 0)
     return -1;
+  if (run->action == CFS_ACTION_MOTORS) {
+    p->n_tasks = 1;
+    p->tasks[0] = (cfs_task){.name = "motors",
+                             .rate_hz = mixer_hz,
+                             .n_in = 1,
+                             .in = {{"motor_command", "Motors", 0}},
+                             .n_out = 1,
+                             .out = {{"motors", "Motors", 0}},
+                             .step = motors_task};
+    return 0;
+  }
   cfs_port feedback = s->p.attitude_source == CONTROLLER_ATTITUDE_TRUTH
                           ? (cfs_port){"state", "State", 0}
                           : (cfs_port){"attitude", "Attitude", 0};
   p->n_tasks = 2;
-  p->tasks[0] = (cfs_task){.name = "attitude",
-                           .rate_hz = pid_hz,
-                           .n_in = 3,
-                           .in = {{"setpoint", "Setpoint", 0}, {"imu", "Imu", 0}, feedback},
-                           .step = attitude_task};
+  if (run->action == CFS_ACTION_RATES) { /* no attitude feedback: the client closes that loop */
+    p->tasks[0] = (cfs_task){.name = "rates",
+                             .rate_hz = pid_hz,
+                             .n_in = 2,
+                             .in = {{"setpoint", "Setpoint", 0}, {"imu", "Imu", 0}},
+                             .step = rates_task};
+  } else {
+    p->tasks[0] = (cfs_task){.name = "attitude",
+                             .rate_hz = pid_hz,
+                             .n_in = 3,
+                             .in = {{"setpoint", "Setpoint", 0}, {"imu", "Imu", 0}, feedback},
+                             .step = attitude_task};
+  }
   p->tasks[1] = (cfs_task){.name = "mixer",
                            .rate_hz = mixer_hz,
                            .n_in = 1,

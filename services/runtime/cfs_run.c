@@ -11,6 +11,7 @@ static const char *const object_choices[] = {"whitebox", "ode", "none", "crazyfl
 static const char *const profile_choices[] = {"paper2022", "cf2firmware", NULL};
 static const char *const exec_choices[] = {"listener", "waitset", NULL};
 static const char *const bad_input_choices[] = {"abort", "drop", NULL};
+const char *const cfs_action_level_names[] = {"attitude", "rates", "motors", NULL};
 
 static const cfs_param_def run_defs[] = {
     CFS_PARAM_E(
@@ -38,6 +39,9 @@ static const cfs_param_def run_defs[] = {
                 "how participants wait for inputs: listener (woken by DDS callbacks) or waitset"),
     CFS_PARAM_E(cfs_run_params, bad_input, "run.bad_input", CFS_BAD_INPUT_ABORT, bad_input_choices,
                 "an invalid sample from a topic's writer: abort the run, or drop it"),
+    CFS_PARAM_E(cfs_run_params, action, "run.action", CFS_ACTION_ATTITUDE, cfs_action_level_names,
+                "what the white-box controller takes from the client: attitude (roll, pitch, yaw "
+                "deg + thrust), rates (body rates deg/s + thrust) or motors (M1..M4 PWM)"),
     CFS_PARAM_D(cfs_run_params, start_timeout_s, "run.start_timeout_s", 20, (0.5, 3600),
                 "wall-clock deadline for every participant to register and match, s"),
     CFS_PARAM_D(cfs_run_params, stall_timeout_s, "run.stall_timeout_s", 5, (0.5, 3600),
@@ -179,6 +183,29 @@ static int replace_swap(cfs_lineup *l, const cfs_run_params *run, char *err, siz
   return 0;
 }
 
+/* run.action rates and motors: only the white-box controller takes them (cfs_action_level). */
+static int action_check(const cfs_lineup *l, const cfs_run_params *run, char *err, size_t errlen) {
+  if (run->action == CFS_ACTION_ATTITUDE) return 0;
+  const char *level = cfs_action_level_names[run->action];
+  if (run->object != CFS_OBJECT_WHITEBOX) {
+    snprintf(err, errlen,
+             "run.action = %s needs object: whitebox (only the white-box controller takes %s; "
+             "the %s object takes attitude set points)",
+             level, level, run->object == CFS_OBJECT_ODE ? "ode" : "chosen");
+    return -1;
+  }
+  for (int i = 0; i < l->n; i++)
+    if (strcmp(l->e[i].role, "trajectory") == 0 &&
+        strcmp(l->e[i].program, "cfsim-trajectory") == 0) {
+      snprintf(err, errlen,
+               "run.action = %s: the trajectory client writes attitude set points; fly %s "
+               "from an external client (clients: [policy:external])",
+               level, level);
+      return -1;
+    }
+  return 0;
+}
+
 int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out, char *err,
                      size_t errlen) {
   static const char *const whitebox[] = {"physics", "controller", "sensors", "estimator", NULL};
@@ -214,6 +241,7 @@ int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_line
     }
   }
   if (run->record && add_role(out, "recorder", err, errlen) != 0) return -1;
+  if (action_check(out, run, err, errlen) != 0) return -1;
   if (replace_swap(out, run, err, errlen) != 0) return -1;
   return gateway_swap(out, run, err, errlen);
 }

@@ -34,6 +34,15 @@ typedef enum { CFS_EXEC_LISTENER, CFS_EXEC_WAITSET } cfs_exec_mode;
  * writer are always dropped. */
 typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 
+/* What the white-box controller takes from the run's client (run.action), the action levels of
+ * libcfsim-client: attitude (Setpoint: roll, pitch, yaw deg and thrust), rates (Setpoint with
+ * rpy_deg read as body rates, deg/s, and thrust) or motors (Motors on `motor_command`: the four
+ * motor commands, the controller's own loops bypassed). Only the white-box controller takes
+ * rates and motors, from an external client: cfs_lineup_build refuses them with any other object
+ * and with the trajectory client (it writes attitude set points). */
+typedef enum { CFS_ACTION_ATTITUDE, CFS_ACTION_RATES, CFS_ACTION_MOTORS } cfs_action_level;
+extern const char *const cfs_action_level_names[];
+
 #define CFS_RUN_N_REPLACEABLE 6
 
 /* A lapsed liveliness lease (run.lease_s) is a participant (or the time-master) gone only once
@@ -54,6 +63,7 @@ typedef struct {
   double realtime;                    /* 0: as fast as possible; F: paced to wall clock x F */
   int exec;                           /* cfs_exec_mode: how a participant waits for its inputs */
   int bad_input;                      /* cfs_bad_input: what an invalid sample does to the run */
+  int action;                         /* cfs_action_level: what the controller takes */
   double start_timeout_s;             /* registration and matching deadline */
   double stall_timeout_s;             /* no progress within this wall time aborts the run */
   double lease_s;                     /* writer liveliness lease */

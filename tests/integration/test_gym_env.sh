@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Issue 21: the cfsim package (Gymnasium API): vector == single == distributed lockstep, the API
-# shape, render, errors, and no files left behind (gym_env.py says what exactly).
+# shape, render, errors, and no files left behind (gym_env.py says what exactly); the rates and
+# motors action levels (gym_levels.py).
 . "$(dirname "$0")/lib.sh"
 PY="$(python_with_numpy)" || fail "no python3 with numpy (Debian: python3-numpy)"
 mkdir -p "$WORK/tmp"
 # the lockstep runs' processes, started by the library, are ours to stop if the test fails
 TMPDIR="$WORK/tmp" CFSIM_SRC="$SRC" "$PY" "$SRC/tests/integration/gym_env.py" || fail "gym_env.py failed"
+# the rates and motors action levels: fused == lockstep for both profiles, and they do what they say
+TMPDIR="$WORK/tmp" CFSIM_SRC="$SRC" "$PY" "$SRC/tests/integration/gym_levels.py" || fail "gym_levels.py failed"
+[ -z "$(ls -A "$WORK/tmp")" ] || fail "the action-level runs left files behind: $(ls "$WORK/tmp")"

@@ -66,6 +66,28 @@ static void test_rate_loop_uses_rad_s_without_pitch_inversion(void **state) {
   assert_near(dpwm[1], -1501.0, 1e-9);
 }
 
+/* the rates action level: the rate PID alone equals the full update's rate loop fed the same
+ * rate set point, and leaves the attitude PIDs untouched */
+static void test_rate_update_is_the_rate_loop_alone(void **state) {
+  (void)state;
+  controller_params p;
+  controller_params_default(&p);
+  attitude_controller_state full, alone;
+  attitude_controller_reset(&full);
+  attitude_controller_reset(&alone);
+  const double des[3] = {5, -3, 20}, att[3] = {1, 2, 3}, gyro[3] = {0.2, -0.1, 0.05};
+  double rate_des[3], dpwm_full[3], dpwm_alone[3];
+  for (int k = 0; k < 3; k++) { /* past the first call's derivative kick */
+    attitude_controller_update(&p, &full, des, att, gyro, rate_des, dpwm_full);
+    attitude_controller_rate_update(&p, &alone, rate_des, gyro, dpwm_alone);
+    for (int axis = 0; axis < 3; axis++)
+      assert_near(dpwm_alone[axis], dpwm_full[axis], 0.0);
+  }
+  attitude_controller_state reset;
+  attitude_controller_reset(&reset);
+  assert_memory_equal(&alone.attitude, &reset.attitude, sizeof reset.attitude);
+}
+
 static void test_feedback_source(void **state) {
   (void)state;
   controller_params p;
@@ -109,6 +131,7 @@ int main(void) {
       cmocka_unit_test(test_first_pitch_update),
       cmocka_unit_test(test_roll_and_yaw_axes),
       cmocka_unit_test(test_rate_loop_uses_rad_s_without_pitch_inversion),
+      cmocka_unit_test(test_rate_update_is_the_rate_loop_alone),
       cmocka_unit_test(test_feedback_source),
       cmocka_unit_test(test_mixer_signs),
       cmocka_unit_test(test_mixer_clips_to_motor_range),

@@ -10,7 +10,9 @@
  *
  * Script lines (vehicle 0 only; '#' starts a comment):
  *   reset [seed=N] [key=value]...   start an episode (no options: episode 0 as started)
- *   step ROLL PITCH YAW THRUST      one action, deg and PWM counts
+ *   step A B C D                    one action: at run.action attitude (the default) roll,
+ *                                   pitch, yaw (deg) and thrust (PWM); at rates the roll,
+ *                                   pitch, yaw rates (deg/s) and thrust; at motors M1..M4 (PWM)
  * Output: one line per observation, "E K T x y z qx qy qz qw r p y vx vy vz wx wy wz"
  * (episode, step, time). Exit status 0, or 1 with the library's message on stderr. */
 #include <stdio.h>
@@ -127,14 +129,18 @@ int main(int argc, char **argv) {
       rc = do_reset(&b, have ? &o : NULL, &obs, &t);
       step = 0;
     } else if (strcmp(word, "step") == 0) {
-      cfsim_action a = {{0}, 0, {0}};
+      cfsim_action a;
+      memset(&a, 0, sizeof a);
       double v[4];
       for (int i = 0; i < 4; i++) {
         word = strtok_r(NULL, " \t\r\n", &save);
         v[i] = word ? strtod(word, NULL) : 0;
       }
+      /* every level's fields: the library reads those of the scenario's run.action */
       memcpy(a.rpy_deg, v, sizeof a.rpy_deg);
+      memcpy(a.rate_dps, v, sizeof a.rate_dps);
       a.thrust_pwm = v[3];
+      memcpy(a.motor_pwm, v, sizeof a.motor_pwm);
       rc = do_step(&b, &a, &obs, &t);
       step++;
     } else {

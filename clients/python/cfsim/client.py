@@ -12,8 +12,10 @@ environments on top of it.) The low-level distributed run:
 
 obs is a flat list of OBS_SIZE floats per vehicle (vehicle-major): position (3, m), quaternion
 (4, xyzw), roll/pitch/yaw (3, deg), velocity (3, m/s), body rates (3, rad/s). An action is 4
-floats per vehicle: desired roll, pitch, yaw (deg) and thrust (PWM counts, 0..65535). Errors
-raise CfsimError with the library's message; a NaN action is refused before anything is sent.
+floats per vehicle, read at the scenario's action level (run.action): attitude (the default),
+desired roll, pitch, yaw (deg) and thrust (PWM counts, 0..65535); rates, desired roll, pitch,
+yaw rates (deg/s) and thrust; motors, M1..M4 (PWM counts). Errors raise CfsimError with the
+library's message; a NaN action is refused before anything is sent.
 """
 
 import ctypes
@@ -36,7 +38,18 @@ class _Observation(ctypes.Structure):
 
 class _Action(ctypes.Structure):
     _fields_ = [("rpy_deg", ctypes.c_double * 3), ("thrust_pwm", ctypes.c_double),
-                ("target_pos_m", ctypes.c_double * 3)]
+                ("target_pos_m", ctypes.c_double * 3), ("rate_dps", ctypes.c_double * 3),
+                ("motor_pwm", ctypes.c_double * 4)]
+
+
+# cfsim_action as doubles (the vector environment's batch rows): where each level's 4 values go
+ACTION_DOUBLES = 14
+_ACTION_COLUMNS = {"attitude": (0, 1, 2, 3), "rates": (7, 8, 9, 3), "motors": (10, 11, 12, 13)}
+
+
+def action_columns(level):
+    """The cfsim_action columns (as doubles) that the 4 values of action level take."""
+    return _ACTION_COLUMNS[level]
 
 
 class _ResetOptions(ctypes.Structure):
@@ -243,8 +256,11 @@ class Env:
                              % (len(action), ACTION_SIZE * self.vehicles, ACTION_SIZE))
         for v in range(self.vehicles):
             a = self._actions[v]
-            a.rpy_deg[0], a.rpy_deg[1], a.rpy_deg[2], a.thrust_pwm = (
-                float(x) for x in action[ACTION_SIZE * v:ACTION_SIZE * (v + 1)])
+            x = [float(x) for x in action[ACTION_SIZE * v:ACTION_SIZE * (v + 1)]]
+            # every level's fields: the library reads those of the run's action level
+            a.rpy_deg[0], a.rpy_deg[1], a.rpy_deg[2], a.thrust_pwm = x
+            a.rate_dps[0], a.rate_dps[1], a.rate_dps[2] = x[0:3]
+            a.motor_pwm[0], a.motor_pwm[1], a.motor_pwm[2], a.motor_pwm[3] = x
         t = ctypes.c_double()
         done = ctypes.c_int()
         self._check(self._lib.cfsim_client_step(self._handle, self._actions, self._obs,

@@ -29,10 +29,11 @@ class CfsimEnv(_EnvBase):
         if render_mode not in (None, "rgb_array"):
             raise ValueError("render_mode '%s': only 'rgb_array'" % render_mode)
         self.task = tasks.make_task(task, **task_options)
+        sets = tasks.level_sets(action_level, sets)
         if backend == "fused":
-            core = vector._VecCore(1, scenario, list(sets), int(rate_hz), 0)
+            core = vector._VecCore(1, scenario, sets, int(rate_hz), 0)
         else:
-            core = vector._LockstepCore(scenario, list(sets), int(rate_hz), bin_dir)
+            core = vector._LockstepCore(scenario, sets, int(rate_hz), bin_dir)
         self._b = vector._Batch(core, self.task, action_level, max_steps)
         self.backend = backend
         self.dt = core.dt

@@ -17,13 +17,25 @@ track(shape="lemniscate", ...)
     firmware profile's "helix", "figure_eight", "yaw_step", "hover", from its first point.
     Reward per step: 1 - distance to the path's point at that time - 0.05 |body rates|.
 
-Action levels (action_level=...):
+Action levels (action_level=...), 4 values per environment, clipped to the space:
     "attitude": [roll, pitch, yaw (deg), thrust (PWM counts)], within
-                [-30, -30, -180, 0] .. [30, 30, 180, 65535] (clipped to it): the object input.
+                [-30, -30, -180, 0] .. [30, 30, 180, 65535]: the controller's attitude loop
+                flies it (the object input of the paper).
+    "rates":    [roll, pitch, yaw rate (deg/s), thrust (PWM counts)], within
+                [-180, -180, -180, 0] .. [180, 180, 180, 65535]: the controller's rate loop
+                flies it, its attitude loop is bypassed (sets run.action=rates). paper2022:
+                the rates are the gyro's x, y, z (rad/s in the observation's last three
+                values, here in deg/s); cf2firmware: the firmware's rate mode, pitch rate
+                positive nose up, and the yaw rate moves the desired yaw.
+    "motors":   [M1, M2, M3, M4 (PWM counts)], within [0] * 4 .. [65535] * 4: the four motor
+                commands, every control loop bypassed (sets run.action=motors). paper2022:
+                clipped to controller.motor_pwm_min..max; cf2firmware: the firmware's motor
+                power override (motorPowerSet), no battery compensation, fraction dropped.
     "position": [x, y, z (m), yaw (deg)] set point, within [-20, -20, 0, -180] ..
                 [20, 20, 20, 180], turned into the attitude input by the firmware's position
                 and velocity PIDs (the cf2firmware profile's client, default gains) at the
                 control rate on the observed state (cfsim_position_* in libcfsim-client).
+Rates and motors need the white-box object (not object=ode).
 """
 import ctypes
 
@@ -32,21 +44,38 @@ import numpy as np
 from . import spaces
 
 OBS_SIZE = 16
-ACTION_LEVELS = ("attitude", "position")
-_UNAVAILABLE_LEVELS = ("rates", "motors")
+ACTION_LEVELS = ("attitude", "rates", "motors", "position")
+# the controller's input (run.action) each level flies through
+_RUN_ACTION = {"attitude": "attitude", "position": "attitude", "rates": "rates",
+               "motors": "motors"}
 
 
 def action_space(level):
     if level == "attitude":
         return spaces.Box(np.array([-30.0, -30.0, -180.0, 0.0]),
                           np.array([30.0, 30.0, 180.0, 65535.0]), dtype=np.float64)
+    if level == "rates":
+        return spaces.Box(np.array([-180.0, -180.0, -180.0, 0.0]),
+                          np.array([180.0, 180.0, 180.0, 65535.0]), dtype=np.float64)
+    if level == "motors":
+        return spaces.Box(np.zeros(4), np.full(4, 65535.0), dtype=np.float64)
     if level == "position":
         return spaces.Box(np.array([-20.0, -20.0, 0.0, -180.0]),
                           np.array([20.0, 20.0, 20.0, 180.0]), dtype=np.float64)
-    if level in _UNAVAILABLE_LEVELS:
-        raise ValueError("action_level '%s' is not available yet; available: %s"
-                         % (level, ", ".join(ACTION_LEVELS)))
     raise ValueError("unknown action_level '%s'; available: %s" % (level, ", ".join(ACTION_LEVELS)))
+
+
+def level_sets(level, sets):
+    """The run's settings for action level: sets plus run.action (refused if sets says
+    otherwise)."""
+    action_space(level)  # an unknown level fails here, named
+    sets = list(sets)
+    want = "run.action=" + _RUN_ACTION[level]
+    for s in sets:
+        if s.replace(" ", "").startswith("run.action=") and s.replace(" ", "") != want:
+            raise ValueError("sets has '%s' but action_level '%s' needs %s" % (s, level, want))
+    # attitude is the default: leave the run's settings as the user gave them
+    return sets if want == "run.action=attitude" else sets + [want]
 
 
 def observation_space():

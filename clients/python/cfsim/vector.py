@@ -48,7 +48,7 @@ class _VecCore:
         self.dt = lib.cfsim_vec_dt(h)
         self.episode_steps = int(lib.cfsim_vec_episode_steps(h))
         self.raw = np.zeros((n, tasks.OBS_SIZE))
-        self._actions = np.zeros((n, 7))
+        self._actions = np.zeros((n, _client.ACTION_DOUBLES))
         self._done = np.zeros(n, dtype=np.int32)
 
     def _error(self):
@@ -64,7 +64,9 @@ class _VecCore:
 
     def step(self, actions, skip):
         """actions (n, 4); skip: uint8 (n,) or None. Updates raw; returns done flags (n,)."""
-        self._actions[:, 0:4] = actions
+        # every level's fields, as cfsim_client.Env does: the library reads the run's level
+        for level in ("attitude", "rates", "motors"):
+            self._actions[:, list(_client.action_columns(level))] = actions
         if self._lib.cfsim_vec_step(self._handle, _ptr(self._actions),
                                     None if skip is None else _ptr(skip), _ptr(self.raw),
                                     _ptr(self._done)) != 0:
@@ -123,7 +125,7 @@ class _PositionLevel:
         if not self._h:
             raise _client.CfsimError(err.value.decode(errors="replace"))
         self._setpoints = np.zeros((n, 4))
-        self._out = np.zeros((n, 7))
+        self._out = np.zeros((n, _client.ACTION_DOUBLES))
 
     def reset(self, i, raw):
         self._lib.cfsim_position_reset(self._h, i, _ptr(raw[i:i + 1]))
@@ -239,7 +241,8 @@ class CfsimVecEnv(_VectorBase):
                  scenario=DEFAULT_SCENARIO, sets=(), rate_hz=DEFAULT_RATE_HZ, threads=0,
                  max_steps=None, render_mode=None, **task_options):
         self.task = tasks.make_task(task, **task_options)
-        core = _VecCore(int(num_envs), scenario, list(sets), int(rate_hz), int(threads))
+        sets = tasks.level_sets(action_level, sets)
+        core = _VecCore(int(num_envs), scenario, sets, int(rate_hz), int(threads))
         self._b = _Batch(core, self.task, action_level, max_steps)
         self.num_envs = core.n
         self.dt = core.dt
