@@ -101,19 +101,41 @@ def _find_library():
     return ctypes.util.find_library("cfsim-client") or built
 
 
+def _library_root():
+    """The build directory or install prefix that $CFSIM_CLIENT_LIB lives in (its lib/'s
+    parent), for a package installed apart from it (pip); None if that is not a cfsim layout."""
+    lib = os.environ.get("CFSIM_CLIENT_LIB")
+    if not lib:
+        return None
+    root = os.path.dirname(os.path.dirname(os.path.abspath(lib)))
+    return root if os.path.isdir(os.path.join(root, "bin")) else None
+
+
 def default_bin_dir():
-    """Where the cfsim programs are: $CFSIM_BIN, the install's bin/ or the build's bin/."""
+    """Where the cfsim programs are: $CFSIM_BIN, the install's bin/, the bin/ beside
+    $CFSIM_CLIENT_LIB's lib/ (a pip-installed package) or the build's bin/."""
     if os.environ.get("CFSIM_BIN"):
         return os.environ["CFSIM_BIN"]
     if _installed():
         return os.path.join(_PREFIX, _install.BIN_DIR)
+    root = _library_root()
+    if root:
+        return os.path.join(root, "bin")
     return os.path.join(_SOURCE_ROOT, "build", "bin")
 
 
 def _use_installed_scenarios():
-    # the in-process vector environment reads the built-in scenarios from here
-    if _installed() and not os.environ.get("CFSIM_SCENARIO_DIR"):
+    # the in-process vector environment reads the built-in scenarios from here: the install's,
+    # or those of the install prefix $CFSIM_CLIENT_LIB is in (a build tree's library knows its
+    # source tree's by itself)
+    if os.environ.get("CFSIM_SCENARIO_DIR"):
+        return
+    if _installed():
         os.environ["CFSIM_SCENARIO_DIR"] = os.path.join(_PREFIX, _install.DATA_DIR, "scenarios")
+        return
+    root = _library_root()
+    if root and os.path.isdir(os.path.join(root, "share", "cfsim", "scenarios")):
+        os.environ["CFSIM_SCENARIO_DIR"] = os.path.join(root, "share", "cfsim", "scenarios")
 
 
 _lib = None
