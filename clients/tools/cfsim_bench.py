@@ -81,8 +81,8 @@ def ddsperf_floor(src_dir, work):
 def reset_times(src, work, resets=40):
     """Wall time of a reset through libcfsim-client: from the request to the new episode's first
     observation, every participant quiesced, flushed and rebuilt (measured, not asserted)."""
-    sys.path.insert(0, os.path.join(src, "clients", "client", "python"))
-    from cfsim_client import Env
+    sys.path.insert(0, os.path.join(src, "clients", "python"))
+    from cfsim.client import Env
     times = []
     with Env("policy/hover", run_dir=os.path.join(work, "episodes"),
              sets=["run.record=1"]) as env:

@@ -8,7 +8,7 @@
 #  - a NaN action is refused with a clear error, nothing is sent, and the run goes on.
 . "$(dirname "$0")/lib.sh"
 export CFSIM_CLIENT_LIB="$BIN/../lib/libcfsim-client.so"
-PY="$SRC/clients/client/python/replay.py"
+PY="$SRC/clients/python/examples/replay.py"
 
 actions() { # 30 deterministic, varied actions
   awk 'BEGIN { for (i = 1; i <= 30; i++)
@@ -70,8 +70,8 @@ grep -q '"exit": "completed"' "$WORK/n/summary.json" ||
   fail "the run did not end cleanly after the refused action"
 python3 - "$WORK/pn" <<'PY' || fail "Python NaN check failed"
 import math, sys
-sys.path.insert(0, sys.argv[0] and __import__("os").environ["CFSIM_SRC"] + "/clients/client/python")
-from cfsim_client import CfsimError, Env
+sys.path.insert(0, sys.argv[0] and __import__("os").environ["CFSIM_SRC"] + "/clients/python")
+from cfsim.client import CfsimError, Env
 with Env(run_dir=sys.argv[1], sets=["run.lease_s=1"]) as env:
     obs, info = env.reset()
     try:

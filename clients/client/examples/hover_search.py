@@ -19,14 +19,14 @@ import argparse
 import math
 import os
 import random
-import socket
-import subprocess
 import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
-from cfsim_client import CfsimError, Env  # noqa: E402
+# the cfsim package of the source tree (clients/python)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+from cfsim.client import CfsimError, Env  # noqa: E402
+from cfsim.fakecf import FakeCrazyflie  # noqa: E402
 
 TARGET = (0.0, 0.0, 1.0)  # m
 EPISODE_S = 3.5           # seconds flown per episode
@@ -98,36 +98,17 @@ def report(label, rec):
     return err
 
 
-def free_udp_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 def fly_crazyflie(theta, work, bin_dir):
     """The policy against cfsim-fakecf over CRTP, paced to the wall clock."""
-    port = free_udp_port()
-    fake = subprocess.Popen([os.path.join(bin_dir, "cfsim-fakecf"), "--listen",
-                             "udp://127.0.0.1:%d" % port, "--scenario", "policy/hover",
-                             "--max-seconds", "60"],
-                            stdout=open(os.path.join(work, "fakecf.log"), "w"),
-                            stderr=subprocess.STDOUT)
-    try:
+    with FakeCrazyflie(["--scenario", "policy/hover", "--max-seconds", "60"],
+                       program=os.path.join(bin_dir, "cfsim-fakecf"),
+                       output=os.path.join(work, "fakecf.log")) as fake:
         with Env("policy/hover", run_dir=os.path.join(work, "crazyflie"),
                  sets=["object=crazyflie", "run.realtime=1", "run.lease_s=1",
-                       "run.crazyflie_uri=udp://127.0.0.1:%d" % port]) as env:
+                       "run.crazyflie_uri=" + fake.uri]) as env:
             rec = []
             fly(env, theta, record=rec)  # episode 0 as started: a real Crazyflie flies once
         return report("crazyflie (cfsim-fakecf)", rec)
-    finally:
-        deadline = time.time() + 5
-        while fake.poll() is None and time.time() < deadline:
-            time.sleep(0.05)
-        if fake.poll() is None:
-            fake.terminate()  # by its PID: we started it
-            fake.wait(5)
 
 
 def main():

@@ -1,6 +1,6 @@
 /* cfsim-client-replay: fly a scripted action sequence through libcfsim-client and print every
  * observation exactly (%.17g round-trips a double), for tests and as a small example of the C
- * API; clients/client/python/replay.py does the same through the Python binding.
+ * API; clients/python/examples/replay.py does the same through the Python binding.
  *
  *   cfsim-client-replay [--scenario S] [--set k=v]...  [--run-dir D] [--rate HZ]
  *                       [--vec] < script

@@ -26,8 +26,6 @@ Needs Debian's python3 with python3-numpy and a built (or installed) cfsim.
 import argparse
 import json
 import os
-import socket
-import subprocess
 import sys
 import tempfile
 import time
@@ -38,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))  # the source tree's clients/python
 import cfsim  # noqa: E402
 from cfsim import client  # noqa: E402
+from cfsim.fakecf import FakeCrazyflie  # noqa: E402
 
 NAMES = ("base", "kz", "kvz", "kiz", "kx", "kvx")
 MEAN0 = np.array([38000.0, 6000.0, 3000.0, 0.0, 0.0, 0.0])
@@ -134,27 +133,14 @@ def fly_env(theta, sets, backend="lockstep"):
         env.close()
 
 
-def free_udp_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 def fly_crazyflie(theta, work):
     """The policy against cfsim-fakecf over CRTP, paced to the wall clock: episode 0 of the run
     as started (a real Crazyflie flies once), through the low-level client."""
-    port = free_udp_port()
-    log = open(os.path.join(work, "fakecf.log"), "w")
-    fake = subprocess.Popen([os.path.join(client.default_bin_dir(), "cfsim-fakecf"), "--listen",
-                             "udp://127.0.0.1:%d" % port, "--scenario", "policy/hover",
-                             "--set", "profile=paper2022", "--max-seconds", "60"],
-                            stdout=log, stderr=subprocess.STDOUT)
-    try:
+    with FakeCrazyflie(["--scenario", "policy/hover", "--set", "profile=paper2022",
+                        "--max-seconds", "60"], output=os.path.join(work, "fakecf.log")) as fake:
         with client.Env("policy/hover", rate_hz=RATE_HZ,
                         sets=["object=crazyflie", "run.realtime=1", "run.lease_s=1",
-                              "run.crazyflie_uri=udp://127.0.0.1:%d" % port]) as env:
+                              "run.crazyflie_uri=" + fake.uri]) as env:
             raw, info = env.reset()
             policy = LinearPolicy(theta, env.dt)
             path = [(0.0,) + tuple(raw[0:3])]
@@ -166,14 +152,6 @@ def fly_crazyflie(theta, work):
                 if done:
                     break
         return path
-    finally:
-        deadline = time.time() + 5
-        while fake.poll() is None and time.time() < deadline:
-            time.sleep(0.05)
-        if fake.poll() is None:
-            fake.terminate()  # by its PID: we started it
-            fake.wait(5)
-        log.close()
 
 
 def main():

@@ -23,14 +23,8 @@ import threading
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-
-
-def free_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(('127.0.0.1', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
+sys.path.insert(0, os.path.join(HERE, '..', '..', '..', 'clients', 'python'))
+from cfsim.fakecf import FakeCrazyflie  # noqa: E402
 
 
 class Relay:
@@ -210,14 +204,12 @@ def git_head(path):
 
 def record(name, args):
     fn, fake_args = SESSIONS[name]
-    port = free_port()
-    fake = subprocess.Popen([args.fakecf, '--listen', 'udp://127.0.0.1:%d' % port,
-                             '--linger-s', '1.0', '--max-seconds', '60'] + fake_args,
-                            stderr=subprocess.PIPE, text=True)
+    fake = FakeCrazyflie(['--linger-s', '1.0', '--max-seconds', '60'] + fake_args,
+                         program=args.fakecf, output=subprocess.PIPE)
     relay = None
     try:
         time.sleep(1.0)  # the model services start
-        relay = Relay(port)
+        relay = Relay(fake.port)
         import cflib.crtp
         from cflib.crazyflie import Crazyflie
         from cflib.crazyflie.syncCrazyflie import SyncCrazyflie
@@ -241,12 +233,8 @@ def record(name, args):
     finally:
         if relay:
             relay.close()
-        try:
-            fake.wait(5)
-        except subprocess.TimeoutExpired:
-            fake.terminate()
-            fake.wait(5)
-    err = fake.stderr.read()
+        fake.stop()
+    err = fake.process.stderr.read()
     if failure:
         sys.stderr.write('%s: %s\n%s' % (name, failure[0], err))
         return 1

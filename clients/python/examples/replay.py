@@ -5,8 +5,8 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfsim_client import CfsimError, Env  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))  # clients/python
+from cfsim.client import CfsimError, Env  # noqa: E402
 
 
 def line(episode, step, t, obs):
