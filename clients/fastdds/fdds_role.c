@@ -111,7 +111,7 @@ int fdds_role_step(fdds_role *r, int64_t tick, int64_t period_ticks, const fdds_
     memcpy(s->omega_rads, in[v].omega_rads, sizeof s->omega_rads);
   }
   memset(r->out, 0, (size_t)r->n_vehicles * sizeof *r->out);
-  cfs_step_ctx ctx = {tick, tick / period_ticks, 1.0 / t->rate_hz, r->n_vehicles};
+  cfs_step_ctx ctx = {tick, tick / period_ticks, 1.0 / t->rate_hz, r->n_vehicles, t->task_ctx};
   const void *ins[1] = {r->in};
   void *outs[1] = {r->out};
   if (t->step(r->p.self, &ctx, ins, outs, err, errlen) != 0) return -1;

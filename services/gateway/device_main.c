@@ -380,7 +380,7 @@ static void on_step(device *d, const gw_wire_msg *m, const struct sockaddr_in *f
     snprintf(why, sizeof why, "task '%s' has no initial outputs", d->p.tasks[m->task].name);
   if (!why[0] && (m->initial || take_inputs(d, m, why, sizeof why) == 0)) {
     const cfs_task *t = &d->p.tasks[m->task];
-    cfs_step_ctx ctx = {m->tick, m->index, 1.0 / t->rate_hz, d->n_vehicles};
+    cfs_step_ctx ctx = {m->tick, m->index, 1.0 / t->rate_hz, d->n_vehicles, t->task_ctx};
     if (run_step(d, (int)m->task, &ctx, m->initial, m->seq, why, sizeof why) == 0) {
       gw_wire_seq_accept(&d->requests, m->seq);
       /* the previous answer is kept only to inject a stale one (--faults stale) */
@@ -463,7 +463,7 @@ static double run_due(device *d) {
         d->used_index[k] = d->input_index[k];
         d->used_tick[k] = d->input_tick[k];
         cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++,
-                            1.0 / d->p.tasks[k].rate_hz, d->n_vehicles};
+                            1.0 / d->p.tasks[k].rate_hz, d->n_vehicles, d->p.tasks[k].task_ctx};
         char why[GW_WIRE_TEXT_LEN];
         if (run_step(d, k, &ctx, 0, ++d->answer_seq, why, sizeof why) != 0) {
           complain(d, GW_MSG_ERROR, d->session, 0, &d->peer, "%s", why);

@@ -61,6 +61,7 @@ typedef struct {
   char in_topic[CFS_MAX_TASKS][CFS_MAX_TASK_PORTS][64];
   char out_topic[CFS_MAX_TASKS][CFS_MAX_TASK_PORTS][64];
   uint32_t tasks_hz[CFS_MAX_TASKS];
+  int task_index[CFS_MAX_TASKS];       /* task k's context pointer points at k (forward_step) */
   int64_t period_ticks[CFS_MAX_TASKS]; /* real time: learnt from the first step with index > 0 */
   gw_latest latest[CFS_MAX_TASKS];
   double t0_wall;
@@ -408,9 +409,11 @@ static int realtime_step(gateway *g, int k, const cfs_step_ctx *ctx, const void 
   return 0;
 }
 
-static int gateway_step(void *self, int k, const cfs_step_ctx *ctx, const void *const *in,
-                        void *const *out, int initial, char *err, size_t errlen) {
+/* Every task's step and initial: the task's context pointer says which one it is. */
+static int forward(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
+                   int initial, char *err, size_t errlen) {
   gateway *g = self;
+  int k = *(const int *)ctx->task_ctx;
   err[0] = '\0';
   /* the initial outputs come before the run's clock starts: asked for in lockstep always */
   int rc = g->realtime > 0 && !initial ? realtime_step(g, k, ctx, in, out, err, errlen)
@@ -423,23 +426,15 @@ static int gateway_step(void *self, int k, const cfs_step_ctx *ctx, const void *
   return rc;
 }
 
-/* cfs_task steps have no task argument: one small function per task slot passes it on. */
-#define GW_TASK_SLOT(k)                                                                            \
-  static int step_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,                  \
-                      void *const *out, char *err, size_t errlen) {                                \
-    return gateway_step(self, k, ctx, in, out, 0, err, errlen);                                    \
-  }                                                                                                \
-  static int initial_##k(void *self, const cfs_step_ctx *ctx, const void *const *in,               \
-                         void *const *out, char *err, size_t errlen) {                             \
-    return gateway_step(self, k, ctx, in, out, 1, err, errlen);                                    \
-  }
-GW_TASK_SLOT(0)
-GW_TASK_SLOT(1)
-GW_TASK_SLOT(2)
-GW_TASK_SLOT(3)
-_Static_assert(CFS_MAX_TASKS == 4, "one GW_TASK_SLOT per task slot");
-static const cfs_step_fn slot_step[CFS_MAX_TASKS] = {step_0, step_1, step_2, step_3};
-static const cfs_step_fn slot_initial[CFS_MAX_TASKS] = {initial_0, initial_1, initial_2, initial_3};
+static int forward_step(void *self, const cfs_step_ctx *ctx, const void *const *in,
+                        void *const *out, char *err, size_t errlen) {
+  return forward(self, ctx, in, out, 0, err, errlen);
+}
+
+static int forward_initial(void *self, const cfs_step_ctx *ctx, const void *const *in,
+                           void *const *out, char *err, size_t errlen) {
+  return forward(self, ctx, in, out, 1, err, errlen);
+}
 
 /* The participant the gateway registers: the service's tasks, forwarding steps. Also fills
  * g->msg with the hello. */
@@ -449,6 +444,7 @@ static int build(gateway *g, const cfs_service *svc, const cfs_scenario *sc,
   memset(&real, 0, sizeof real);
   snprintf(real.name, sizeof real.name, "%s", p->name);
   snprintf(real.role, sizeof real.role, "%s", p->role);
+  real.tasks_only = 1; /* the model runs on the device */
   if (svc->create(&real, sc, run, err, errlen) != 0) {
     cfs_participant_destroy(&real);
     return -1;
@@ -470,10 +466,12 @@ static int build(gateway *g, const cfs_service *svc, const cfs_scenario *sc,
       t->out[o].type = cfs_type_find(t->out[o].type) ? cfs_type_find(t->out[o].type)->name : "?";
     }
     g->tasks_hz[k] = t->rate_hz;
-    t->step = slot_step[k];
-    t->initial = real.tasks[k].initial ? slot_initial[k] : NULL;
+    g->task_index[k] = k;
+    t->task_ctx = &g->task_index[k];
+    t->step = forward_step;
+    t->initial = real.tasks[k].initial ? forward_initial : NULL;
   }
-  cfs_participant_destroy(&real); /* the model stays on the device */
+  cfs_participant_destroy(&real);
   g->n_tasks = p->n_tasks;
   if (gw_task_shapes(p, g->shape, err, errlen) != 0) return -1;
   /* scratch for one message's samples, and the latest answers of real time */

@@ -127,6 +127,16 @@ static int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const c
   if (cfs_scenario_apply(sc, &fw_motor_param_table, &s->p, err, errlen) != 0) return -1;
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "fw_motor.rate_hz", &rate, err, errlen) != 0) return -1;
+  p->n_tasks = 1;
+  p->tasks[0] = (cfs_task){.name = "step",
+                           .rate_hz = rate,
+                           .n_in = 1,
+                           .in = {{"motors", "Motors", 0}},
+                           .n_out = 1,
+                           .out = {{"state", "State", 1}},
+                           .step = fw_physics_task,
+                           .initial = fw_physics_initial};
+  if (p->tasks_only) return 0; /* no plant */
   const int n = (int)run->vehicles;
   double(*start)[3] = calloc((size_t)n, sizeof *start);
   s->duty = calloc((size_t)n, sizeof *s->duty);
@@ -142,15 +152,6 @@ static int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const c
     snprintf(err, errlen, "cannot create the firmware plant (fw_motor parameters?)");
     return -1;
   }
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "step",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"motors", "Motors", 0}},
-                           .n_out = 1,
-                           .out = {{"state", "State", 1}},
-                           .step = fw_physics_task,
-                           .initial = fw_physics_initial};
   return 0;
 }
 
@@ -164,6 +165,18 @@ static int physics_service_create(cfs_participant *p, const cfs_scenario *sc,
   p->self = s;
   p->destroy = physics_service_destroy;
   if (cfs_scenario_apply(sc, &physics_param_table, &s->p, err, errlen) != 0) return -1;
+  uint32_t rate;
+  if (cfs_service_rate(s->p.rate_hz, "physics.rate_hz", &rate, err, errlen) != 0) return -1;
+  p->n_tasks = 1;
+  p->tasks[0] = (cfs_task){.name = "step",
+                           .rate_hz = rate,
+                           .n_in = 1,
+                           .in = {{"motors", "Motors", 0}},
+                           .n_out = 1,
+                           .out = {{"state", "State", 1}},
+                           .step = physics_task,
+                           .initial = physics_initial};
+  if (p->tasks_only) return 0; /* no Bullet world */
   int n = (int)run->vehicles;
   double(*start)[3] = calloc((size_t)n, sizeof *start);
   s->pwm = calloc((size_t)n, sizeof *s->pwm);
@@ -179,17 +192,6 @@ static int physics_service_create(cfs_participant *p, const cfs_scenario *sc,
     snprintf(err, errlen, "cannot create the Bullet world");
     return -1;
   }
-  uint32_t rate;
-  if (cfs_service_rate(s->p.rate_hz, "physics.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "step",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"motors", "Motors", 0}},
-                           .n_out = 1,
-                           .out = {{"state", "State", 1}},
-                           .step = physics_task,
-                           .initial = physics_initial};
   return 0;
 }
 

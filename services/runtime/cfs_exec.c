@@ -91,7 +91,7 @@ static int start_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_v
     void *outs[CFS_MAX_TASK_PORTS] = {0};
     for (int o = 0; o < t->n_out; o++)
       if (t->out[o].offset_periods > 0) outs[o] = rt->out_buf[o];
-    cfs_step_ctx ctx = {0, 0, 1.0 / t->rate_hz, n_vehicles};
+    cfs_step_ctx ctx = {0, 0, 1.0 / t->rate_hz, n_vehicles, t->task_ctx};
     if (t->initial(p->self, &ctx, NULL, outs, err, errlen) != 0 ||
         cfs_task_check_outputs(p, t, outs, n_vehicles, 0, err, errlen) != 0)
       return -1;
@@ -199,7 +199,7 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
           if (got != 0) return -1;
         }
       }
-      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles};
+      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles, t->task_ctx};
       if (t->step(p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, err, errlen) != 0 ||
           cfs_task_check_outputs(p, t, rt->out_buf, n_vehicles, tick, err, errlen) != 0)
         return -1;
@@ -355,7 +355,7 @@ static void advance(event_exec *x, int may_block) {
           if (got == 0) return; /* not there yet: the next arrival calls us again */
         }
       }
-      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, x->n_vehicles};
+      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, x->n_vehicles, t->task_ctx};
       if (t->step(x->p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, x->err,
                   sizeof x->err) != 0 ||
           cfs_task_check_outputs(x->p, t, rt->out_buf, x->n_vehicles, tick, x->err,

@@ -202,7 +202,8 @@ static int step_task(fused *f, ftask *ft, int64_t tick, char *err, size_t errlen
     }
     memcpy(ft->in_buf[i], src, (size_t)f->n_vehicles * t->type->size);
   }
-  cfs_step_ctx ctx = {tick, tick / ft->period, 1.0 / ft->t->rate_hz, f->n_vehicles};
+  cfs_step_ctx ctx = {tick, tick / ft->period, 1.0 / ft->t->rate_hz, f->n_vehicles,
+                      ft->t->task_ctx};
   if (ft->t->step(ft->p->self, &ctx, (const void *const *)ft->in_buf, ft->out_buf, err, errlen) ||
       cfs_task_check_outputs(ft->p, ft->t, ft->out_buf, f->n_vehicles, tick, err, errlen))
     return -1;
@@ -237,7 +238,7 @@ static int initial_outputs(fused *f, char *err, size_t errlen) {
     void *outs[CFS_MAX_TASK_PORTS] = {0};
     for (int o = 0; o < ft->t->n_out; o++)
       if (ft->t->out[o].offset_periods > 0) outs[o] = ft->out_buf[o];
-    cfs_step_ctx ctx = {0, 0, 1.0 / ft->t->rate_hz, f->n_vehicles};
+    cfs_step_ctx ctx = {0, 0, 1.0 / ft->t->rate_hz, f->n_vehicles, ft->t->task_ctx};
     if (ft->t->initial(ft->p->self, &ctx, NULL, outs, err, errlen) != 0 ||
         cfs_task_check_outputs(ft->p, ft->t, outs, f->n_vehicles, 0, err, errlen) != 0)
       return -1;

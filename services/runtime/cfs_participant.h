@@ -24,10 +24,13 @@ typedef struct {
   int64_t index;  /* step number of this task: tick / period */
   double dt_s;    /* task period, s */
   int n_vehicles; /* samples per port: vehicles 0..n-1 */
+  void *task_ctx; /* the task's own context pointer (cfs_task.task_ctx) */
 } cfs_step_ctx;
 
-/* in[i]: n_vehicles samples of input i. out[o]: n_vehicles samples to fill (vehicle and tick
- * are stamped by the executor). Returns 0, or -1 with err. */
+/* self: the participant's self. ctx->task_ctx: the stepped task's task_ctx, so one function can
+ * serve several tasks (the gateway forwards every task of a service with one). in[i]:
+ * n_vehicles samples of input i. out[o]: n_vehicles samples to fill (vehicle and tick are
+ * stamped by the executor). Returns 0, or -1 with err. */
 typedef int (*cfs_step_fn)(void *self, const cfs_step_ctx *ctx, const void *const *in,
                            void *const *out, char *err, size_t errlen);
 
@@ -47,6 +50,7 @@ typedef struct {
   cfs_step_fn step;
   /* Fills, at tick 0, the outputs with offset_periods > 0 (others are NULL in out). */
   cfs_step_fn initial;
+  void *task_ctx; /* handed to step and initial as cfs_step_ctx.task_ctx (NULL: unused) */
 } cfs_task;
 
 typedef struct {
@@ -56,6 +60,10 @@ typedef struct {
   cfs_task tasks[CFS_MAX_TASKS];
   void *self;
   void (*destroy)(void *self);
+  /* Set by the caller before create: only the task table is wanted, the tasks are never stepped
+   * (cfsim-gateway: the model runs on the device). create may then leave its model unbuilt
+   * (physics: no Bullet world); destroy must still work. */
+  int tasks_only;
 } cfs_participant;
 
 /* A service: what a cfsim-<role> executable runs. create builds the participant from the

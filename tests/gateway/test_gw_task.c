@@ -136,6 +136,38 @@ static void test_controller_tasks(void **state) {
   assert_int_equal(gw_task_compare(&f->p, f->other, why, sizeof why), -1);
 }
 
+/* What the gateway registers for physics, built with tasks_only (no Bullet world: the model
+ * runs on the device), has the tasks a full create has, in both profiles. */
+static void test_physics_tasks_only(void **state) {
+  (void)state;
+  const char *const profiles[] = {"profile=paper2022", "profile=cf2firmware"};
+  for (int k = 0; k < 2; k++) {
+    cfs_scenario sc;
+    cfs_run_params run;
+    char err[512], why[256];
+    assert_int_equal(cfs_scenario_load(&sc, "paper/lemniscate", err, sizeof err), 0);
+    assert_int_equal(cfs_scenario_set(&sc, profiles[k], err, sizeof err), 0);
+    assert_int_equal(cfs_run_params_load(&sc, &run, err, sizeof err), 0);
+    cfs_participant full, declared;
+    memset(&full, 0, sizeof full);
+    memset(&declared, 0, sizeof declared);
+    declared.tasks_only = 1;
+    assert_int_equal(physics_service.create(&full, &sc, &run, err, sizeof err), 0);
+    assert_int_equal(physics_service.create(&declared, &sc, &run, err, sizeof err), 0);
+    gw_wire_msg *hello = calloc(1, sizeof *hello);
+    assert_non_null(hello);
+    gw_task_describe(&full, hello);
+    assert_int_equal(hello->n_tasks, 1);
+    assert_int_equal(gw_task_compare(&declared, hello, why, sizeof why), 0);
+    assert_int_equal(declared.tasks[0].out[0].offset_periods, 1);
+    assert_non_null(declared.tasks[0].initial);
+    free(hello);
+    cfs_participant_destroy(&declared);
+    cfs_participant_destroy(&full);
+    cfs_scenario_free(&sc);
+  }
+}
+
 /* The hello carries what the controller reads, resolved; execution-only run keys stay out. */
 static void test_hello_parameters(void **state) {
   fixture *f = *state;
@@ -343,6 +375,7 @@ static void test_lineup(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_state_values_in_idl_order),
+      cmocka_unit_test(test_physics_tasks_only),
       cmocka_unit_test_setup_teardown(test_controller_tasks, setup, teardown),
       cmocka_unit_test_setup_teardown(test_hello_parameters, setup, teardown),
       cmocka_unit_test_setup_teardown(test_parameter_check, setup, teardown),

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Issue 6, lockstep: paper/lemniscate with the controller replaced by cfsim-gateway plus
-# cfsim-device gives a log bit-identical to the all-DDS run; also when the device drops,
+# Issue 6, lockstep: paper/lemniscate with the controller (or physics) replaced by
+# cfsim-gateway plus cfsim-device gives a log bit-identical to the all-DDS run; also when the device drops,
 # duplicates, garbles, delays and reorders its answers and strangers send it garbage.
 # The device runs by hand, so the launcher runs without --isolate: lib.sh already put this
 # script in a private network namespace, where the device at 127.0.0.1 is reachable.
@@ -21,24 +21,35 @@ DDS="$WORK/dds" # the reference: every block its own DDS process
 "$BIN/cfsim-launch" "${COMMON[@]}" --out "$DDS" >"$WORK/dds.log" 2>&1 ||
   fail_show "the all-DDS run failed"
 
-identical() {
+# same_as_dds ROLE REQUESTS: ROLE through the gateway and a device with its own settings (it
+# checks the run's parameters against them) gives the all-DDS log, in REQUESTS requests
+same_as_dds() {
   local port
   port=$(free_port)
-  # a device with its own settings: it checks the run's parameters against them
-  start device "$BIN/cfsim-device" --role controller --listen "udp://127.0.0.1:$port" \
+  start device "$BIN/cfsim-device" --role "$1" --listen "udp://127.0.0.1:$port" \
     --scenario paper/lemniscate --sessions 1
-  "$BIN/cfsim-launch" "${COMMON[@]}" --out "$WORK/gw" --set run.gateway_for=controller \
+  "$BIN/cfsim-launch" "${COMMON[@]}" --out "$WORK/gw" --set "run.gateway_for=$1" \
     --set "run.gateway_device=udp://127.0.0.1:$port" >"$WORK/gw.log" 2>&1 ||
     fail_show "the gateway run failed"
   wait_gone "$PID_device" 5000 || fail_show "the device did not end after its session"
   [ "$(exit_of "$PID_device")" -eq 0 ] || fail_show "the device failed"
   cmp "$DDS/run.cbor" "$WORK/gw/run.cbor" ||
-    fail_show "the gateway run's log differs from the all-DDS log"
+    fail_show "the gateway run's log ($1) differs from the all-DDS log"
+  expect_in "$WORK/gw.log" "cfsim-gateway ($1 -> udp://127.0.0.1:$port, lockstep): $2 requests, $2 answered"
+  expect_in "$WORK/device.log" "ended by the gateway: $2 requests, $2 steps"
+}
+
+identical() {
+  same_as_dds controller 4253
   expect_in "$WORK/gw/pids" "controller "
-  expect_in "$WORK/gw.log" "cfsim-gateway (controller -> udp://127.0.0.1:$port, lockstep): 4253 requests, 4253 answered"
-  expect_in "$WORK/device.log" "ended by the gateway: 4253 requests, 4253 steps"
   echo "gateway + device == all-DDS ($(stat -c %s "$WORK/gw/run.cbor") bytes)"
   grep -F "cfsim-gateway (" "$WORK/gw.log"
+}
+
+# physics: the gateway builds only the task table (no Bullet world), the device the model
+physics() {
+  same_as_dds physics 3003
+  echo "physics: gateway + device == all-DDS"
 }
 
 faults() {
@@ -81,5 +92,6 @@ faults() {
 }
 
 run_case identical identical
+run_case physics physics
 run_case faults faults
 finish_cases

@@ -92,19 +92,21 @@ static int create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_para
   cfs_task *t = &p->tasks[0];
   t->name = p->name;
   if (strcmp(p->name, "chain_a") == 0) {
-    *t = (cfs_task){"a",    240,      1, {{"chain_d", "Scalar", 0}}, 1, {{"chain_a", "Scalar", 1}},
-                    a_step, a_initial};
+    *t = (cfs_task){
+        "a",    240,       1,   {{"chain_d", "Scalar", 0}}, 1, {{"chain_a", "Scalar", 1}},
+        a_step, a_initial, NULL};
   } else if (strcmp(p->name, "chain_b") == 0) {
-    *t = (cfs_task){"b",    100, 1, {{"chain_a", "Scalar", 0}}, 1, {{"chain_b", "Scalar", 0}},
-                    b_step, NULL};
+    *t = (cfs_task){"b",    100,  1,   {{"chain_a", "Scalar", 0}}, 1, {{"chain_b", "Scalar", 0}},
+                    b_step, NULL, NULL};
   } else if (strcmp(p->name, "chain_c") == 0) {
     *t = (cfs_task){"c",    48,
                     2,      {{"chain_b", "Scalar", 0}, {"chain_a", "Scalar", 0}},
                     1,      {{"chain_c", "Scalar", 0}},
-                    c_step, NULL};
+                    c_step, NULL,
+                    NULL};
   } else if (strcmp(p->name, "chain_d") == 0) {
-    *t = (cfs_task){"d",    50,  1, {{"chain_c", "Scalar", 0}}, 1, {{"chain_d", "Scalar", 0}},
-                    d_step, NULL};
+    *t = (cfs_task){"d",    50,   1,   {{"chain_c", "Scalar", 0}}, 1, {{"chain_d", "Scalar", 0}},
+                    d_step, NULL, NULL};
   } else {
     snprintf(err, errlen, "unknown chain link '%s' (chain_a, chain_b, chain_c, chain_d)", p->name);
     return -1;
