@@ -443,3 +443,28 @@ void crtp_stop_encode(crtp_packet *p) {
 int crtp_is_stop(const crtp_packet *p) {
   return p->port == CRTP_PORT_SETPOINT_GENERIC && p->channel == 0 && p->len >= 1 && p->data[0] == 0;
 }
+
+/* data_go_to_2 of crtp_commander_high_level.c after the command byte: group mask, relative,
+ * linear (u8 each), x, y, z, yaw, duration (f32, packed): 24 bytes in all. */
+void crtp_hl_go_to_encode(crtp_packet *p, const crtp_hl_go_to *g) {
+  uint8_t b[24] = {CRTP_HL_GO_TO_2, g->group_mask, (uint8_t)(g->relative != 0),
+                   (uint8_t)(g->linear != 0)};
+  const float f[5] = {g->pos_m[0], g->pos_m[1], g->pos_m[2], g->yaw_rad, g->duration_s};
+  for (int i = 0; i < 5; i++)
+    crtp_put_f32(b + 4 + 4 * i, f[i]);
+  crtp_packet_init(p, CRTP_PORT_SETPOINT_HL, 0, b, sizeof b);
+}
+
+/* data_stop: the group mask after the command byte. */
+void crtp_hl_stop_encode(crtp_packet *p, uint8_t group_mask) {
+  const uint8_t b[2] = {CRTP_HL_STOP, group_mask};
+  crtp_packet_init(p, CRTP_PORT_SETPOINT_HL, 0, b, sizeof b);
+}
+
+int crtp_hl_reply_parse(const crtp_packet *p, crtp_hl_reply *out) {
+  if (p->port != CRTP_PORT_SETPOINT_HL || p->len != 4) return -1;
+  out->cmd = p->data[0];
+  out->result = p->data[3];
+  return 0;
+}
+

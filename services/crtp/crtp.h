@@ -210,4 +210,20 @@ int crtp_rpyt_make(const crtp_rpyt_limits *lim, double roll_deg, double pitch_de
 void crtp_stop_encode(crtp_packet *p);
 int crtp_is_stop(const crtp_packet *p);
 
+/* High-level commander (port 8 ch 0), the commands cfsim-crtp sends, laid out as the firmware's
+ * packed structs (crtp_commander_high_level.c). Every command is answered [cmd, byte 1, byte 2,
+ * result]. */
+enum { CRTP_HL_STOP = 3, CRTP_HL_GO_TO_2 = 12 };
+typedef struct {
+  uint8_t group_mask; /* 0: every Crazyflie */
+  int relative, linear;
+  float pos_m[3], yaw_rad, duration_s;
+} crtp_hl_go_to;
+void crtp_hl_go_to_encode(crtp_packet *p, const crtp_hl_go_to *g); /* 24 bytes */
+void crtp_hl_stop_encode(crtp_packet *p, uint8_t group_mask);      /* motors off, planner idle */
+typedef struct {
+  uint8_t cmd, result; /* result: 0, or the firmware's error (errno, or 1 for the planner's no) */
+} crtp_hl_reply;
+int crtp_hl_reply_parse(const crtp_packet *p, crtp_hl_reply *out);
+
 #endif

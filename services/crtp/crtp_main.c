@@ -8,6 +8,9 @@
  *     as a legacy RPYT setpoint at once when it differs from the last one sent; out the State
  *     and Attitude stamped one period ahead, made from the latest log data that arrived by the
  *     wall-clock time of that stamp (real time: the time-master paces the run, run.realtime = 1);
+ *     with crtp.high_level = 1 the Setpoint's target and yaw go out as a high-level go_to
+ *     instead, the Crazyflie's planner and position controller fly them, and no keep-alive is
+ *     streamed (the high-level stop replaces zero thrust below);
  *   - a link thread streams the setpoint at crtp.stream_hz as the firmware's keep-alive (zero
  *     thrust until the first step: the thrust unlock), and zero thrust when the run's steps stop
  *     coming for crtp.watchdog_s; when the run ends (Stop, Abort, a signal) it streams zero
@@ -30,6 +33,7 @@
 #include "cfs_participant.h"
 #include "cfs_services.h"
 #include "cfs_time.h"
+#include "cfs_units.h"
 #include "cfsim.h"
 #include "crtp.h"
 #include "crtp_link.h"
@@ -41,8 +45,10 @@
 
 typedef struct {
   uint64_t steps, clamped_steps, clamped_fields, yaw_ignored, watchdog_trips, late_steps;
-  uint64_t sent, sent_new, sent_deferred; /* all packets; new setpoints at once; after a wait */
-  double behind_max_s, behind_max_at_s;   /* and the simulated time of that step */
+  uint64_t hl_replies, hl_refused;           /* high-level answers; those with a non-zero result */
+  uint8_t hl_refused_cmd, hl_refused_result; /* the last refusal */
+  uint64_t sent, sent_new, sent_deferred;    /* all packets; new setpoints at once; after a wait */
+  double behind_max_s, behind_max_at_s;      /* and the simulated time of that step */
 } crtp_counts;
 
 /* How old what crosses the link is: a mean and a maximum, s. */
@@ -69,13 +75,15 @@ typedef struct {
   pthread_t thread;
   int thread_started;
   pthread_mutex_t mu; /* held around every send, so the two threads' packets keep the rules */
+  int high_level;     /* crtp.high_level: go_to from the Setpoint's target, no keep-alive stream */
+  crtp_packet safe;   /* motors off: zero thrust (legacy), or the high-level stop */
   /* step -> link thread, under mu */
-  crtp_rpyt cmd;
+  crtp_packet cmd;
   int cmd_pending, flying;         /* cmd_pending: a new setpoint not sent yet (min gap) */
   double cmd_wall, cmd_stamp_wall; /* when the step gave it; wall time of its Setpoint's stamp */
   /* the link thread's, under mu: the step sends nothing once ending */
   int ending;
-  crtp_rpyt last_sent;
+  crtp_packet last_sent;
   double last_send_wall;
   crtp_age setpoint_age; /* a new setpoint sent, from the wall time of its Setpoint's stamp */
   /* link thread -> step, under mu */
@@ -96,18 +104,28 @@ static void on_signal(int sig) {
   got_signal = sig;
 }
 
-static int same_rpyt(const crtp_rpyt *a, const crtp_rpyt *b) {
-  return a->roll_deg == b->roll_deg && a->pitch_deg == b->pitch_deg && a->yaw == b->yaw &&
-         a->thrust == b->thrust;
+static int same_packet(const crtp_packet *a, const crtp_packet *b) {
+  return a->port == b->port && a->channel == b->channel && a->len == b->len &&
+         memcmp(a->data, b->data, a->len) == 0;
 }
 
 /* Under mu. A refused or failed send is a lost packet: the stream goes on, the next may pass. */
-static void send_locked(crtp_object *o, const crtp_rpyt *sp, double now) {
-  crtp_packet pk;
-  crtp_rpyt_encode(&pk, sp);
+static void send_locked(crtp_object *o, const crtp_packet *pk, double now) {
   o->last_send_wall = now;
-  o->last_sent = *sp;
-  if (o->link.send(&o->link, &pk) == 0) o->n.sent++;
+  o->last_sent = *pk;
+  if (o->link.send(&o->link, pk) == 0) o->n.sent++;
+}
+
+/* Under mu: an answer of the high-level commander, counted (a refusal is kept for the end). */
+static void take_hl_reply(crtp_object *o, const crtp_packet *pk) {
+  crtp_hl_reply r;
+  if (crtp_hl_reply_parse(pk, &r) != 0) return;
+  o->n.hl_replies++;
+  if (r.result != 0) {
+    o->n.hl_refused++;
+    o->n.hl_refused_cmd = r.cmd;
+    o->n.hl_refused_result = r.result;
+  }
 }
 
 /* Under mu: the step's setpoint goes out now unless the last packet was too recent. */
@@ -120,7 +138,6 @@ static void send_new_locked(crtp_object *o, double now) {
 
 static void *link_thread(void *arg) {
   crtp_object *o = arg;
-  const crtp_rpyt zero = {0, 0, 0, 0};
   double end_start = 0;
   int tripped = 0, zero_due = 0;
   crtp_packet pk;
@@ -132,6 +149,8 @@ static void *link_thread(void *arg) {
       o->pose = o->session.pose;
       o->pose_wall = now;
       if (pk.len >= 1 && pk.data[0] == 0) o->position_wall = now;
+    } else if (got == 1) {
+      take_hl_reply(o, &pk);
     }
     if (!o->ending && (got_signal || atomic_load(&o->end))) {
       o->ending = 1;
@@ -143,7 +162,9 @@ static void *link_thread(void *arg) {
       pthread_mutex_unlock(&o->mu);
       break;
     }
-    const crtp_rpyt *sp = &zero;
+    const crtp_packet *sp = &o->safe;
+    /* the high-level commander flies between go_tos: no stream, only the stop when needed */
+    int keep_alive = !o->high_level || o->ending || tripped;
     if (!o->ending && o->flying) {
       if (now - o->cmd_wall > o->p.watchdog_s) {
         if (!tripped) { /* the run stopped stepping: zero thrust */
@@ -157,12 +178,13 @@ static void *link_thread(void *arg) {
         sp = &o->cmd;
       }
     }
+    if (o->high_level && !o->flying) keep_alive = 0; /* nothing to stop before the flight */
     double since = now - o->last_send_wall;
     if (o->cmd_pending) {
       if (since >= o->min_gap_s) o->n.sent_deferred++;
       send_new_locked(o, now);
-    } else if (since >= o->stream_period_s || (zero_due && since >= o->min_gap_s)) {
-      send_locked(o, sp, now); /* the keep-alive, or the first zero thrust */
+    } else if ((keep_alive && since >= o->stream_period_s) || (zero_due && since >= o->min_gap_s)) {
+      send_locked(o, sp, now); /* the keep-alive, or the first zero thrust (high-level stop) */
       zero_due = 0;
     }
     pthread_mutex_unlock(&o->mu);
@@ -250,16 +272,26 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
     o->n.behind_max_s = behind;
     o->n.behind_max_at_s = sim_s;
   }
-  /* the legacy packet's yaw is a rate in the firmware's default mode: the heading is held */
-  crtp_rpyt cmd;
-  int changed =
-      crtp_rpyt_make(&o->limits, sp->rpy_deg[0], sp->rpy_deg[1], 0.0, sp->thrust_pwm, &cmd);
+  crtp_packet cmd;
   o->n.steps++;
-  if (changed) {
-    o->n.clamped_steps++;
-    o->n.clamped_fields += (uint64_t)changed;
+  if (o->high_level) { /* the target point and yaw: the Crazyflie's planner flies there */
+    crtp_hl_go_to g = {0, 0, 0, {0, 0, 0}, 0, (float)o->p.hl_go_to_s};
+    for (int k = 0; k < 3; k++)
+      g.pos_m[k] = (float)sp->target_pos_m[k];
+    g.yaw_rad = (float)(sp->rpy_deg[2] * CFS_DEG_TO_RAD);
+    crtp_hl_go_to_encode(&cmd, &g);
+  } else {
+    /* the legacy packet's yaw is a rate in the firmware's default mode: the heading is held */
+    crtp_rpyt rpyt;
+    int changed =
+        crtp_rpyt_make(&o->limits, sp->rpy_deg[0], sp->rpy_deg[1], 0.0, sp->thrust_pwm, &rpyt);
+    if (changed) {
+      o->n.clamped_steps++;
+      o->n.clamped_fields += (uint64_t)changed;
+    }
+    if (fabs(sp->rpy_deg[2]) > 0.1) o->n.yaw_ignored++;
+    crtp_rpyt_encode(&cmd, &rpyt);
   }
-  if (fabs(sp->rpy_deg[2]) > 0.1) o->n.yaw_ignored++;
   /* wall time of the Setpoint's stamp: for the age of what is sent (s per base tick from the
    * task's own period; unknown at tick 0) */
   double tick_s = ctx->tick > 0 ? ctx->dt_s * (double)ctx->index / (double)ctx->tick : 0;
@@ -271,7 +303,7 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
   o->cmd = cmd;
   o->cmd_wall = now;
   o->flying = 1;
-  if (!same_rpyt(&cmd, &o->last_sent)) { /* a new setpoint: on the link now, not at the stream */
+  if (!same_packet(&cmd, &o->last_sent)) { /* a new setpoint: on the link now, not at the stream */
     o->cmd_pending = 1;
     o->cmd_stamp_wall = stamp_of_sp;
     if (!o->ending && now - o->last_send_wall >= o->min_gap_s) o->n.sent_new++;
@@ -308,11 +340,12 @@ static void print_counts(crtp_object *o, const char *name) {
              " fields), yaw set points not sent %" PRIu64 ", watchdog zero-thrust %" PRIu64
              "; log data %" PRIu64 " (bad %" PRIu64 "), other packets %" PRIu64
              ", malformed %lu; steps late %" PRIu64
-             ", behind the wall clock at most %.1f ms (at %.3f s)\n",
+             ", behind the wall clock at most %.1f ms (at %.3f s); high-level answers %" PRIu64
+             " (refused %" PRIu64 ", the last: command %u result %u)\n",
           name, o->link.uri, n.steps, n.sent, n.sent_new, n.sent_deferred, 1e3 * o->min_gap_s,
           n.clamped_steps, n.clamped_fields, n.yaw_ignored, n.watchdog_trips, s.pose.packets,
           s.bad_data, s.other_packets, o->link.malformed, n.late_steps, 1e3 * n.behind_max_s,
-          n.behind_max_at_s);
+          n.behind_max_at_s, n.hl_replies, n.hl_refused, n.hl_refused_cmd, n.hl_refused_result);
   /* where the loop's delay is: the Crazyflie's log period, the task's grid, the link */
   fprintf(stderr,
           ME
@@ -359,6 +392,18 @@ int main(int argc, char **argv) {
              "crtp.stream_hz must be positive and at most crtp.max_send_hz (got %g and %g)",
              o->p.stream_hz, o->p.max_send_hz);
     goto fail;
+  }
+  if (o->p.high_level != 0 && o->p.high_level != 1) {
+    snprintf(err, sizeof err, "crtp.high_level must be 0 (legacy RPYT) or 1 (go_to), got %g",
+             o->p.high_level);
+    goto fail;
+  }
+  o->high_level = o->p.high_level == 1;
+  if (o->high_level) {
+    crtp_hl_stop_encode(&o->safe, 0);
+  } else {
+    const crtp_rpyt zero = {0, 0, 0, 0};
+    crtp_rpyt_encode(&o->safe, &zero);
   }
   o->stream_period_s = 1.0 / o->p.stream_hz;
   o->min_gap_s = 1.0 / o->p.max_send_hz;

@@ -34,6 +34,14 @@ static const cfs_param_def defs[] = {
       "zero thrust streamed when the run ends, before the stop setpoint, s"),
     P(data_timeout_s, "crtp.data_timeout_s", 0.5, (0.01, 60),
       "no log data for this long fails the step (lost Crazyflie), s"),
+    /* the Crazyflie's own planner and position controller fly the trajectory's points: the path
+     * a ground station uses with the high-level commander (CRTP.md) */
+    P(high_level, "crtp.high_level", 0, (0, 1),
+      "1: each new Setpoint target (and yaw) is sent as a high-level go_to; 0: legacy RPYT"),
+    /* a few of the trajectory's 48 Hz periods: the planner replans from its current goal at each
+     * new point, with that goal's velocity and acceleration, so the path stays smooth */
+    P(hl_go_to_s, "crtp.hl_go_to_s", 0.1, (0.01, 60),
+      "duration of each high-level go_to (crtp.high_level = 1), s"),
 };
 
 const cfs_param_table crtp_param_table = {"crtp", defs, sizeof defs / sizeof defs[0],

@@ -17,6 +17,8 @@ typedef struct {
   double watchdog_s;        /* no step from the DDS side for this long: zero thrust */
   double zero_thrust_s;     /* zero thrust streamed at the end before the stop setpoint */
   double data_timeout_s;    /* no log data for this long fails the step */
+  double high_level;        /* 1: the Setpoint's target as high-level go_to, not legacy RPYT */
+  double hl_go_to_s;        /* duration of each go_to (the planner's time to reach the target) */
 } crtp_params;
 
 extern const cfs_param_table crtp_param_table;

@@ -95,6 +95,33 @@ static void test_stop(void **state) {
   assert_true(crtp_is_stop(&p));
 }
 
+/* The high-level commands as crtp_commander_high_level.c's packed structs lay them out: go_to_2
+ * is [12, mask, relative, linear, x, y, z, yaw, duration] (1 + 3 + 5 x 4 = 24 bytes), stop
+ * [3, mask]; the answer [cmd, byte 1, byte 2, result]. */
+static void test_high_level(void **state) {
+  (void)state;
+  crtp_packet p;
+  const crtp_hl_go_to g = {0, 0, 1, {1.0f, -2.0f, 0.5f}, 1.5707964f, 0.25f};
+  crtp_hl_go_to_encode(&p, &g);
+  uint8_t buf[CRTP_MAX_PACKET];
+  const uint8_t expect[] = {0x8C, 12,   0,    0,    1,    0x00, 0x00, 0x80, 0x3F,
+                            0x00, 0x00, 0x00, 0xC0, 0x00, 0x00, 0x00, 0x3F, 0xDB,
+                            0x0F, 0xC9, 0x3F, 0x00, 0x00, 0x80, 0x3E};
+  assert_int_equal(crtp_encode(&p, buf, sizeof buf), sizeof expect);
+  assert_memory_equal(buf, expect, sizeof expect);
+  crtp_hl_stop_encode(&p, 5);
+  const uint8_t stop[] = {0x8C, 3, 5};
+  assert_int_equal(crtp_encode(&p, buf, sizeof buf), sizeof stop);
+  assert_memory_equal(buf, stop, sizeof stop);
+  crtp_hl_reply r;
+  const uint8_t ans[] = {12, 0, 0, 1};
+  crtp_packet_init(&p, CRTP_PORT_SETPOINT_HL, 0, ans, 4);
+  assert_int_equal(crtp_hl_reply_parse(&p, &r), 0);
+  assert_true(r.cmd == 12 && r.result == 1);
+  crtp_packet_init(&p, CRTP_PORT_SETPOINT_HL, 0, ans, 3);
+  assert_int_equal(crtp_hl_reply_parse(&p, &r), -1);
+}
+
 static void test_crc32(void **state) {
   (void)state;
   /* the standard CRC-32 check value */
@@ -263,7 +290,7 @@ int main(void) {
       cmocka_unit_test(test_stop),        cmocka_unit_test(test_crc32),
       cmocka_unit_test(test_log_values),  cmocka_unit_test(test_log_data_block),
       cmocka_unit_test(test_toc),         cmocka_unit_test(test_log_control),
-      cmocka_unit_test(test_param_read),
+      cmocka_unit_test(test_param_read),  cmocka_unit_test(test_high_level),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

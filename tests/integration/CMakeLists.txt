@@ -60,6 +60,8 @@ cfsim_integration_test(crtp_realtime test_crtp_realtime.sh 240)
 # 77: every flight ran on a loaded machine, so nothing was judged (the test says so)
 set_tests_properties(crtp_realtime PROPERTIES SKIP_RETURN_CODE 77)
 cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
+# Issue 18: the high-level commander path of object crazyflie, decoded as the firmware reads it.
+cfsim_integration_test(crtp_high_level test_crtp_high_level.sh 120)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
@@ -76,7 +78,7 @@ cfsim_integration_test(secure_dds test_secure.sh 240)
 # so a neighbouring test cannot starve them on a 2-core machine.
 set_tests_properties(runtime_kill9 fault_injection contention_soak signals multihost_namespaces
                      gateway_realtime crtp_realtime
-                     crtp_safety
+                     crtp_safety crtp_high_level
                      PROPERTIES RUN_SERIAL TRUE)
 
 # Issue 7: external DDS clients on Fast DDS (clients/fastdds; built when Fast DDS is found).

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Issue 18: `object: crazyflie` with crtp.high_level = 1 flies the Crazyflie through its
+# high-level commander: every new Setpoint target (and yaw) goes out as a go_to (v2) that the
+# Crazyflie's planner flies with its own position controller. Against cfsim-fakecf (the
+# cf2firmware model), through a relay (tests/crtp/fw_layout_proxy.py) that decodes every packet
+# with the firmware's packed struct layouts, not cfsim's codec:
+#  - the host sent only go_to_2 and stop commands of exactly the firmware's struct sizes, with
+#    group mask 0 (all), absolute, smooth, the configured duration; no legacy setpoint with
+#    thrust (it would outrank the high-level commander); the generic stop at the end;
+#  - every command was answered [cmd, ., ., 0];
+#  - the go_to points are the run's logged Setpoint targets (as f32), and the yaw its yaw;
+#  - the vehicle flew the figure eight: x and y follow the target (correlation > 0.98) within
+#    0.08 m RMS at the best lag in 0..1 s, z within 0.08 m RMS (the firmware's PID position
+#    loop has no velocity feed-forward, so it lags the target; the lag and errors are printed).
+# crtp.watchdog_s = 1: a stalled machine must not turn this into a test of the watchdog (which
+# sends the high-level stop in this mode, motors off as zero thrust is in the legacy one).
+. "$(dirname "$0")/lib.sh"
+
+free_port() {
+  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+dev_port=$(free_port)
+relay_port=$(free_port)
+start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60
+start relay python3 "$SRC/tests/crtp/fw_layout_proxy.py" "$relay_port" "$dev_port" \
+  "$WORK/packets.jsonl" 60
+"$BIN/cfsim-launch" firmware/figure_eight --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
+  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$relay_port" \
+  --set crtp.high_level=1 --set crtp.hl_go_to_s=0.25 --set crtp.watchdog_s=1 \
+  >"$WORK/cf.log" 2>&1 || fail_show "the high-level crazyflie run failed"
+wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
+wait_gone "$PID_relay" 6000 || fail_show "the relay did not end after the stop setpoint"
+grep -F "cfsim-crtp (" "$WORK/cf.log" | grep -v " gain "
+cat "$WORK/fakecf.log"
+expect_in "$WORK/fakecf.log" "cfsim-fakecf: flight over (stop setpoint)"
+expect_in "$WORK/cf.log" "(refused 0,"
+"$BIN/cfsim-export" "$WORK/cf" --topic setpoint --csv "$WORK/sp.csv" >/dev/null ||
+  fail "export setpoint"
+"$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
+python3 - "$WORK/packets.jsonl" "$WORK/sp.csv" "$WORK/st.csv" <<'PY' || fail_show "see above"
+import bisect, csv, json, math, struct, sys
+recs = [json.loads(l) for l in open(sys.argv[1])]
+bad = [r for r in recs if r["kind"] == "bad"]
+up = [r for r in recs if r["dir"] == "up"]
+go = [r for r in up if r["kind"] == "go_to_2"]
+stops = [r for r in up if r["kind"] == "stop"]
+answers = [r for r in recs if r["kind"] == "hl_answer"]
+thrust = [r for r in up if r["kind"] == "rpyt" and r["thrust"] > 0]
+print("host sent %d go_to_2, %d high-level stops, %d legacy with thrust, %d generic stops; "
+      "%d answers" % (len(go), len(stops), len(thrust),
+                      sum(r["kind"] == "stop_setpoint" for r in up), len(answers)))
+problems = ["%s: %s" % (r["dir"], r["why"]) for r in bad]
+if len(go) < 100:
+    problems.append("only %d go_to packets" % len(go))
+for r in go:
+    if (r["group_mask"], r["relative"], r["linear"]) != (0, 0, 0) or abs(r["duration"] - 0.25) > 1e-6:
+        problems.append("go_to with mask/relative/linear/duration %s" % r)
+        break
+if thrust:
+    problems.append("%d legacy setpoints with thrust" % len(thrust))
+if not any(r["kind"] == "stop_setpoint" for r in up):
+    problems.append("no generic stop at the end")
+if any(r["result"] != 0 for r in answers) or len(answers) < len(go):
+    problems.append("answers: %d of %d commands, results %s" % (
+        len(answers), len(go) + len(stops), sorted({r["result"] for r in answers})))
+# every go_to point is a Setpoint target of the run, as f32, with its yaw
+f32 = lambda v: struct.unpack("<f", struct.pack("<f", float(v)))[0]
+sp = list(csv.DictReader(open(sys.argv[2])))
+targets = {(f32(r["target_pos_x_m"]), f32(r["target_pos_y_m"]), f32(r["target_pos_z_m"]),
+            f32(math.radians(float(r["yaw_deg"])))) for r in sp}
+missing = [r for r in go if (r["x"], r["y"], r["z"], r["yaw"]) not in targets]
+if missing:
+    problems.append("%d go_to points are no Setpoint target of the run, e.g. %s" % (
+        len(missing), missing[0]))
+# the flight follows the target, with the lag of the firmware's position loop: the best lag in
+# 0..1 s for each axis, and the error at it
+st = list(csv.DictReader(open(sys.argv[3])))
+spt = [float(r["time_s"]) for r in sp]
+def target(t, k):
+    return float(sp[max(bisect.bisect_right(spt, t) - 1, 0)]["target_pos_%s_m" % "xyz"[k]])
+def fit(k, lag):
+    a, b = [], []
+    for r in st:
+        t = float(r["time_s"])
+        if t >= 1.5:
+            a.append(float(r["pos_%s_m" % "xyz"[k]]))
+            b.append(target(t - lag, k))
+    ma, mb = sum(a) / len(a), sum(b) / len(b)
+    cov = sum((x - ma) * (y - mb) for x, y in zip(a, b))
+    va = sum((x - ma) ** 2 for x in a); vb = sum((y - mb) ** 2 for y in b)
+    rms = math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)) / len(a))
+    return (cov / math.sqrt(va * vb) if va > 0 and vb > 0 else 0.0), rms
+for k in range(3):
+    best = max((fit(k, 0.05 * i) + (0.05 * i,) for i in range(21)), key=lambda f: f[0])
+    print("%s: correlation %.3f, RMS %.3f m with the target %.2f s earlier (at no lag: %.3f, "
+          "%.3f m)" % (("xyz"[k],) + best[:1] + best[1:2] + best[2:] + fit(k, 0.0)))
+    if k < 2 and (best[0] < 0.98 or best[1] > 0.08):
+        problems.append("%s does not follow the target" % "xyz"[k])
+    if k == 2 and best[1] > 0.08:
+        problems.append("z strays from the target")
+for p in problems:
+    print("PROBLEM:", p)
+sys.exit(1 if problems else 0)
+PY
+echo "PASS: the high-level path as the firmware reads it"
