@@ -46,6 +46,8 @@ class CfsimEnv(_EnvBase):
     def reset(self, *, seed=None, options=None):
         """Seeds the environment's generator when seed is given; every reset draws the
         episode's run.seed and start from it."""
+        if _EnvBase is not object:  # gymnasium.Env: seeds its np_random, as its API asks
+            super().reset(seed=seed)
         obs, seeds = self._b.reset(seed)
         self._over = False
         return obs[0], {"episode_seed": seeds[0], "time": 0.0}

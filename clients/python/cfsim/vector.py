@@ -19,9 +19,12 @@ from . import spaces, tasks
 try:  # pragma: no cover - depends on the machine
     import gymnasium as _gym
     _VectorBase = _gym.vector.VectorEnv
+    # gymnasium >= 1.1 names the mode with an enum, and its wrappers refuse anything else
+    _NEXT_STEP = getattr(getattr(_gym.vector, "AutoresetMode", None), "NEXT_STEP", "NextStep")
 except ImportError:
     _gym = None
     _VectorBase = object
+    _NEXT_STEP = "NextStep"
 
 DEFAULT_RATE_HZ = 100
 DEFAULT_SCENARIO = "policy/hover"
@@ -235,7 +238,7 @@ class CfsimVecEnv(_VectorBase):
     (or seed=[s0, s1, ...]); each environment then draws its episodes' seeds and starts from its
     own generator, so a run is reproducible bit for bit."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25, "autoreset_mode": "NextStep"}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25, "autoreset_mode": _NEXT_STEP}
 
     def __init__(self, task="hover", num_envs=1, action_level="attitude",
                  scenario=DEFAULT_SCENARIO, sets=(), rate_hz=DEFAULT_RATE_HZ, threads=0,
@@ -257,6 +260,8 @@ class CfsimVecEnv(_VectorBase):
         self.closed = False
 
     def reset(self, *, seed=None, options=None):
+        if _gym is not None:  # gymnasium.vector.VectorEnv seeds its np_random from one int seed
+            super().reset(seed=seed if seed is None or np.ndim(seed) == 0 else None)
         obs, seeds = self._b.reset(seed)
         self._needs_reset[:] = False
         self._started = True
