@@ -42,7 +42,8 @@ static int write_episode(cfs_log_writer *log, const cfs_episode *e, char *err, s
  * complete, so a tick cut short by a reset or an abort never reaches the log. Returns 0 when
  * the run stopped after the last tick, CFS_NODE_RESET, or -1. */
 static int record_episode(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
-                          const int *readers, const cfs_type_info *const *types, int n_topics,
+                          const int *readers, const cfs_type_info *const *types,
+                          const int *streams, int n_topics,
                           int n_vehicles, size_t slot, char *tick_buf, cfs_log_writer *log,
                           int64_t *last_complete, char *err, size_t errlen) {
   int64_t flush_every = st->base_rate_hz / 10, last_flush = 0;
@@ -66,15 +67,12 @@ static int record_episode(cfs_node *node, const cfs_start_info *st, const cfs_to
     }
     for (int k = 0; k < n_topics; k++) {
       if (tick % topics[k].period_ticks) continue;
-      for (int v = 0; v < n_vehicles; v++) {
-        cfs_log_sample s;
-        cfs_runlog_sample(types[k], tick_buf + ((size_t)k * (size_t)n_vehicles + (size_t)v) * slot,
-                          topics[k].topic, topics[k].writer, &s);
-        if (cfs_log_write_sample(log, &s) != 0) {
+      for (int v = 0; v < n_vehicles; v++)
+        if (cfs_runlog_write(log, streams[k], types[k],
+                             tick_buf + ((size_t)k * (size_t)n_vehicles + (size_t)v) * slot) != 0) {
           snprintf(err, errlen, "%s", cfs_log_writer_error(log));
           return -1;
         }
-      }
     }
     if (tick - last_flush >= flush_every) {
       cfs_log_flush(log);
@@ -102,9 +100,15 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
                   int64_t *last_complete, char *err, size_t errlen) {
   const cfs_type_info *types[CFS_MAX_TOPICS];
   size_t slot = 0;
+  int streams[CFS_MAX_TOPICS];
   for (int k = 0; k < n_topics; k++) {
     types[k] = cfs_type_find(topics[k].type_name);
     if (types[k]->size > slot) slot = types[k]->size;
+    streams[k] = cfs_runlog_stream(log, types[k], topics[k].topic, topics[k].writer);
+    if (streams[k] < 0) {
+      snprintf(err, errlen, "%s", cfs_log_writer_error(log));
+      return -1;
+    }
   }
   char *tick_buf = calloc((size_t)(n_topics ? n_topics : 1) * (size_t)n_vehicles, slot);
   if (!tick_buf) {
@@ -113,8 +117,8 @@ static int record(cfs_node *node, const cfs_start_info *st, const cfs_topic_info
   }
   int rc;
   for (;;) {
-    rc = record_episode(node, st, topics, readers, types, n_topics, n_vehicles, slot, tick_buf, log,
-                        last_complete, err, errlen);
+    rc = record_episode(node, st, topics, readers, types, streams, n_topics, n_vehicles, slot,
+                        tick_buf, log, last_complete, err, errlen);
     if (rc != CFS_NODE_RESET) break;
     /* everything through the episode's end tick is in the log */
     const cfs_episode *e = cfs_node_reset_pending(node);

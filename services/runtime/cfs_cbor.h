@@ -23,17 +23,41 @@ static inline void cfs_cbor_advance(cfs_cbor_enc *e, size_t written) {
     e->len += written;
 }
 
+/* The head of an item: major type and its argument in the shortest form (RFC 8949 section 3),
+ * as libcbor's encoders write it; inline because the log writes four per sample. */
+static inline void cfs_cbor_head(cfs_cbor_enc *e, unsigned major, uint64_t v) {
+  if (e->full) return;
+  unsigned char *p = e->buf + e->len;
+  size_t room = e->cap - e->len, n;
+  unsigned char m = (unsigned char)(major << 5);
+  if (v < 24) {
+    n = 1;
+    if (room < n) goto full;
+    p[0] = (unsigned char)(m | v);
+  } else {
+    int bytes = v <= 0xff ? 1 : v <= 0xffff ? 2 : v <= 0xffffffffu ? 4 : 8;
+    n = 1 + (size_t)bytes;
+    if (room < n) goto full;
+    p[0] = (unsigned char)(m | (bytes == 1 ? 24 : bytes == 2 ? 25 : bytes == 4 ? 26 : 27));
+    for (int i = 0; i < bytes; i++)
+      p[1 + i] = (unsigned char)(v >> (8 * (bytes - 1 - i)));
+  }
+  e->len += n;
+  return;
+full:
+  e->full = true;
+}
+
 static inline void cfs_cbor_uint(cfs_cbor_enc *e, uint64_t v) {
-  if (!e->full) cfs_cbor_advance(e, cbor_encode_uint(v, e->buf + e->len, e->cap - e->len));
+  cfs_cbor_head(e, 0, v);
 }
 
 static inline void cfs_cbor_int(cfs_cbor_enc *e, int64_t v) {
-  if (v >= 0) {
-    cfs_cbor_uint(e, (uint64_t)v);
-  } else if (!e->full) {
-    /* CBOR negative integers store -1 - v; written this way it cannot overflow */
-    cfs_cbor_advance(e, cbor_encode_negint((uint64_t)(-(v + 1)), e->buf + e->len, e->cap - e->len));
-  }
+  /* CBOR negative integers store -1 - v; written this way it cannot overflow */
+  if (v >= 0)
+    cfs_cbor_head(e, 0, (uint64_t)v);
+  else
+    cfs_cbor_head(e, 1, (uint64_t)(-(v + 1)));
 }
 
 /* A float64 written directly (0xfb, big-endian bits), as cbor_encode_double does: the recorder
@@ -61,11 +85,20 @@ static inline void cfs_cbor_null(cfs_cbor_enc *e) {
 }
 
 static inline void cfs_cbor_map(cfs_cbor_enc *e, size_t n) {
-  if (!e->full) cfs_cbor_advance(e, cbor_encode_map_start(n, e->buf + e->len, e->cap - e->len));
+  cfs_cbor_head(e, 5, n);
 }
 
 static inline void cfs_cbor_array(cfs_cbor_enc *e, size_t n) {
-  if (!e->full) cfs_cbor_advance(e, cbor_encode_array_start(n, e->buf + e->len, e->cap - e->len));
+  cfs_cbor_head(e, 4, n);
+}
+
+static inline void cfs_cbor_tag(cfs_cbor_enc *e, uint64_t tag) {
+  cfs_cbor_head(e, 6, tag);
+}
+
+/* A byte string's head; the caller writes its n bytes next. */
+static inline void cfs_cbor_bytes_start(cfs_cbor_enc *e, size_t n) {
+  cfs_cbor_head(e, 2, n);
 }
 
 static inline void cfs_cbor_text(cfs_cbor_enc *e, const char *s) {
@@ -80,7 +113,7 @@ static inline void cfs_cbor_text(cfs_cbor_enc *e, const char *s) {
     e->len += n;
     return;
   }
-  if (!e->full) cfs_cbor_advance(e, cbor_encode_string_start(n, e->buf + e->len, e->cap - e->len));
+  cfs_cbor_head(e, 3, n);
   if (e->full) return;
   if (e->cap - e->len < n) {
     e->full = true;

@@ -212,20 +212,17 @@ static int step_task(fused *f, ftask *ft, int64_t tick, char *err, size_t errlen
   return 0;
 }
 
-static int log_tick(fused *f, const int *sorted, cfs_log_writer *log, int64_t tick, char *err,
-                    size_t errlen) {
+static int log_tick(fused *f, const int *sorted, const int *streams, cfs_log_writer *log,
+                    int64_t tick, char *err, size_t errlen) {
   for (int k = 0; k < f->n_topics; k++) {
     const ftopic *t = &f->topics[sorted[k]];
     if (tick % t->info.period_ticks) continue;
     const char *s = lookup(f, sorted[k], tick);
-    for (int v = 0; v < f->n_vehicles; v++) {
-      cfs_log_sample ls;
-      cfs_runlog_sample(t->type, s + (size_t)v * t->type->size, t->info.topic, t->info.writer, &ls);
-      if (cfs_log_write_sample(log, &ls) != 0) {
+    for (int v = 0; v < f->n_vehicles; v++)
+      if (cfs_runlog_write(log, streams[k], t->type, s + (size_t)v * t->type->size) != 0) {
         snprintf(err, errlen, "%s", cfs_log_writer_error(log));
         return -1;
       }
-    }
   }
   return 0;
 }
@@ -264,8 +261,15 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
   for (int k = 0; k < f->n_topics; k++)
     infos[k] = f->topics[k].info;
   cfs_runlog_sort_topics(infos, f->n_topics);
-  for (int k = 0; k < f->n_topics; k++)
+  int streams[CFS_MAX_TOPICS];
+  for (int k = 0; k < f->n_topics; k++) {
     sorted[k] = find_topic(f, infos[k].topic);
+    const ftopic *t = &f->topics[sorted[k]];
+    if (log && (streams[k] = cfs_runlog_stream(log, t->type, t->info.topic, t->info.writer)) < 0) {
+      snprintf(err, errlen, "%s", cfs_log_writer_error(log));
+      return -1;
+    }
+  }
   if (initial_outputs(f, err, errlen) != 0) return -1;
   int64_t gcd = tick_step(f);
   for (int64_t tick = 0; tick <= end; tick += gcd) {
@@ -273,7 +277,7 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
       ftask *ft = &f->tasks[f->order[k]];
       if (tick % ft->period == 0 && step_task(f, ft, tick, err, errlen) != 0) return -1;
     }
-    if (log && log_tick(f, sorted, log, tick, err, errlen) != 0) return -1;
+    if (log && log_tick(f, sorted, streams, log, tick, err, errlen) != 0) return -1;
   }
   return 0;
 }

@@ -1,7 +1,9 @@
 /* cfs_log: CBOR run log writer and reader (see cfs_log.h for the format).
  *
- * Writing encodes each item with libcbor's cbor_encode_* functions into one reusable buffer and
- * hands it to stdio with a single fwrite: no allocation per sample.
+ * Writing encodes each item with libcbor's cbor_encode_* functions straight into a 1 MB buffer
+ * that is written to the file whole items at a time: no allocation and no copy per sample. A
+ * sample's values go out as one little-endian float64 array, the layout (field names and
+ * counts) once per stream.
  *
  * Reading loads the file and walks it with libcbor's streaming decoder (cbor_stream_decode), one
  * token at a time, so nothing is allocated per item and every error knows its byte offset. Each
@@ -14,6 +16,7 @@
 #include <cbor.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -23,7 +26,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define LOG_INITIAL_BUFFER 4096
 #define LOG_IO_BUFFER (1u << 20)
 #define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
 #define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
@@ -153,32 +155,6 @@ static void encode_header(cfs_cbor_enc *e, const void *item) {
   }
 }
 
-static void encode_sample(cfs_cbor_enc *e, const void *item) {
-  const cfs_log_sample *s = item;
-  cfs_cbor_map(e, 5);
-  cfs_cbor_text(e, "topic");
-  cfs_cbor_text(e, s->topic);
-  cfs_cbor_text(e, "vehicle");
-  cfs_cbor_uint(e, s->vehicle);
-  cfs_cbor_text(e, "tick");
-  cfs_cbor_int(e, s->tick);
-  cfs_cbor_text(e, "writer");
-  cfs_cbor_text(e, s->writer);
-  cfs_cbor_text(e, "fields");
-  cfs_cbor_map(e, (size_t)s->n_fields);
-  for (int i = 0; i < s->n_fields; i++) {
-    const cfs_log_field *f = &s->fields[i];
-    cfs_cbor_text(e, f->name);
-    if (f->count == 1) {
-      cfs_cbor_double(e, f->v[0]);
-    } else {
-      cfs_cbor_array(e, (size_t)f->count);
-      for (int k = 0; k < f->count; k++)
-        cfs_cbor_double(e, f->v[k]);
-    }
-  }
-}
-
 static void encode_episode(cfs_cbor_enc *e, const void *item) {
   const cfs_log_episode *ep = item;
   cfs_cbor_map(e, 4);
@@ -213,17 +189,113 @@ static void encode_trailer(cfs_cbor_enc *e, const void *item) {
   }
 }
 
+/* ---- streams: one topic as one writer writes it, with one field layout ---- */
+
+typedef struct {
+  char topic[CFS_LOG_NAME_LEN];
+  char writer[CFS_LOG_WRITER_LEN];
+  int n_fields;
+  char names[CFS_LOG_MAX_FIELDS][CFS_LOG_NAME_LEN];
+  int counts[CFS_LOG_MAX_FIELDS];
+  int n_values;    /* sum of counts: doubles per sample */
+  int count_index; /* the trailer count of its topic */
+  int64_t number;  /* in the log; -1 until its stream item is written */
+} log_stream;
+
+static bool stream_is(const log_stream *st, const char *topic, const char *writer, int n_fields,
+                      const char *const *names, const int *counts) {
+  if (st->n_fields != n_fields || strcmp(st->topic, topic) != 0 || strcmp(st->writer, writer) != 0)
+    return false;
+  for (int i = 0; i < n_fields; i++)
+    if (st->counts[i] != counts[i] || strcmp(st->names[i], names[i]) != 0) return false;
+  return true;
+}
+
+/* The float64 values of a sample, little endian whatever the host (RFC 8746 tag 86). */
+#define LOG_TAG_FLOAT64_LE 86
+
+static void put_le_doubles(unsigned char *p, const double *v, int n) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  memcpy(p, v, (size_t)n * sizeof v[0]);
+#else
+  for (int i = 0; i < n; i++) {
+    uint64_t bits;
+    memcpy(&bits, &v[i], sizeof bits);
+    for (int b = 0; b < 8; b++)
+      p[8 * i + b] = (unsigned char)(bits >> (8 * b));
+  }
+#endif
+}
+
+static void get_le_doubles(double *v, const unsigned char *p, int n) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  memcpy(v, p, (size_t)n * sizeof v[0]);
+#else
+  for (int i = 0; i < n; i++) {
+    uint64_t bits = 0;
+    for (int b = 0; b < 8; b++)
+      bits |= (uint64_t)p[8 * i + b] << (8 * b);
+    memcpy(&v[i], &bits, sizeof bits);
+  }
+#endif
+}
+
+static void encode_stream(cfs_cbor_enc *e, const void *item) {
+  const log_stream *st = item;
+  cfs_cbor_map(e, 4);
+  cfs_cbor_text(e, "stream");
+  cfs_cbor_uint(e, (uint64_t)st->number);
+  cfs_cbor_text(e, "topic");
+  cfs_cbor_text(e, st->topic);
+  cfs_cbor_text(e, "writer");
+  cfs_cbor_text(e, st->writer);
+  cfs_cbor_text(e, "fields");
+  cfs_cbor_array(e, (size_t)st->n_fields);
+  for (int i = 0; i < st->n_fields; i++) {
+    cfs_cbor_array(e, 2);
+    cfs_cbor_text(e, st->names[i]);
+    cfs_cbor_uint(e, (uint64_t)st->counts[i]);
+  }
+}
+
+typedef struct {
+  uint64_t stream;
+  uint32_t vehicle;
+  int64_t tick_step;
+  const double *values;
+  int n_values;
+} log_values;
+
+static void encode_values(cfs_cbor_enc *e, const void *item) {
+  const log_values *lv = item;
+  size_t n_bytes = (size_t)lv->n_values * sizeof(double);
+  cfs_cbor_array(e, 4);
+  cfs_cbor_uint(e, lv->stream);
+  cfs_cbor_uint(e, lv->vehicle);
+  cfs_cbor_int(e, lv->tick_step);
+  cfs_cbor_tag(e, LOG_TAG_FLOAT64_LE);
+  cfs_cbor_bytes_start(e, n_bytes);
+  if (e->full || e->cap - e->len < n_bytes) {
+    e->full = true;
+    return;
+  }
+  put_le_doubles(e->buf + e->len, lv->values, lv->n_values);
+  e->len += n_bytes;
+}
+
 /* ---- writer ---- */
 
 struct cfs_log_writer {
-  FILE *file;
-  char *iobuf; /* stdio's buffer, freed after fclose */
+  int fd;
   char *path;
-  cfs_cbor_enc enc;
-  uint64_t bytes;
+  cfs_cbor_enc out;  /* items not yet written to the file, whole items only */
+  uint64_t written;  /* bytes written to the file */
   uint64_t samples;
+  int64_t last_tick; /* of the previous sample in this episode (0 before the first) */
   int n_counts;
   cfs_log_count counts[CFS_LOG_MAX_TOPICS];
+  int n_streams, n_declared;
+  log_stream streams[CFS_LOG_MAX_STREAMS];
   bool failed;
   char err[LOG_MSG_LEN];
 };
@@ -241,26 +313,45 @@ static int writer_fail(cfs_log_writer *w, const char *fmt, ...) {
   return -1;
 }
 
-/* Encodes one item (growing the buffer until it fits) and writes it with one fwrite. */
+/* Writes the buffered items to the file (write(2) may take them in parts). */
+static int writer_drain(cfs_log_writer *w) {
+  size_t done = 0;
+  while (done < w->out.len) {
+    ssize_t n = write(w->fd, w->out.buf + done, w->out.len - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      return writer_fail(w, "write failed at byte %llu: %s",
+                         (unsigned long long)(w->written + done),
+                         n < 0 ? strerror(errno) : "nothing written");
+    done += (size_t)n;
+  }
+  w->written += done;
+  w->out.len = 0;
+  return 0;
+}
+
+/* Encodes one item after the buffered ones: when it does not fit, the buffer is written out
+ * first, and grown if the item alone is larger than it. No allocation per item. */
 static int writer_emit(cfs_log_writer *w, void (*encode)(cfs_cbor_enc *, const void *),
                        const void *item) {
   for (;;) {
-    w->enc.len = 0;
-    w->enc.full = false;
-    encode(&w->enc, item);
-    if (!w->enc.full) break;
-    size_t cap = w->enc.cap * 2;
-    unsigned char *buf = realloc(w->enc.buf, cap);
+    size_t start = w->out.len;
+    w->out.full = false;
+    encode(&w->out, item);
+    if (!w->out.full) return 0;
+    w->out.len = start;
+    w->out.full = false;
+    if (start > 0) {
+      if (writer_drain(w) != 0) return -1;
+      continue;
+    }
+    size_t cap = w->out.cap * 2;
+    unsigned char *buf = realloc(w->out.buf, cap);
     if (buf == NULL)
       return writer_fail(w, "out of memory encoding an item of over %zu bytes", cap / 2);
-    w->enc.buf = buf;
-    w->enc.cap = cap;
+    w->out.buf = buf;
+    w->out.cap = cap;
   }
-  if (fwrite(w->enc.buf, 1, w->enc.len, w->file) != w->enc.len)
-    return writer_fail(w, "write failed at byte %llu: %s", (unsigned long long)w->bytes,
-                       strerror(errno));
-  w->bytes += w->enc.len;
-  return 0;
 }
 
 static int count_index(cfs_log_writer *w, const char *topic) {
@@ -326,35 +417,33 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     return NULL;
   }
   w->path = strdup(path);
-  w->enc.cap = LOG_INITIAL_BUFFER;
-  w->enc.buf = malloc(w->enc.cap);
-  if (w->path == NULL || w->enc.buf == NULL) {
+  /* one write(2) per megabyte: on a VM a system call costs as much as encoding dozens of
+   * samples, and encoding straight into this buffer saves stdio's copy */
+  w->out.cap = LOG_IO_BUFFER;
+  w->out.buf = malloc(w->out.cap);
+  if (w->path == NULL || w->out.buf == NULL) {
     format_message(err, errlen, "%s: out of memory", path);
-    free(w->enc.buf);
+    free(w->out.buf);
     free(w->path);
     free(w);
     return NULL;
   }
-  w->file = fopen(path, "wb");
-  if (w->file == NULL) {
+  w->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (w->fd < 0) {
     format_message(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-    free(w->enc.buf);
+    free(w->out.buf);
     free(w->path);
     free(w);
     return NULL;
   }
-  /* one write(2) per megabyte instead of per 4 kB: on a VM a system call costs as much as
-   * encoding dozens of samples (fused swarm/16 recorded at about twice the speed) */
-  w->iobuf = malloc(LOG_IO_BUFFER);
-  if (w->iobuf != NULL) setvbuf(w->file, w->iobuf, _IOFBF, LOG_IO_BUFFER);
   /* header topics come first in the trailer counts, zero counts included */
   for (size_t i = 0; i < h->n_topics; i++)
     if (count_index(w, h->topics[i].topic) < 0) break;
-  if (writer_emit(w, encode_header, h) != 0) {
+  /* the header reaches the file at once: a run cut before its first flush still names itself */
+  if (writer_emit(w, encode_header, h) != 0 || writer_drain(w) != 0) {
     copy_message(err, errlen, w->err);
-    fclose(w->file);
-    free(w->iobuf);
-    free(w->enc.buf);
+    close(w->fd);
+    free(w->out.buf);
     free(w->path);
     free(w);
     return NULL;
@@ -367,7 +456,73 @@ int cfs_log_write_episode(cfs_log_writer *w, const cfs_log_episode *e) {
   if (e->n_settings < 0 || e->n_settings > CFS_LOG_MAX_SETTINGS)
     return writer_fail(w, "episode %u: %d settings (at most %d)", e->episode, e->n_settings,
                        CFS_LOG_MAX_SETTINGS);
-  return writer_emit(w, encode_episode, e);
+  if (writer_emit(w, encode_episode, e) != 0) return -1;
+  w->last_tick = 0; /* the episode's ticks start again */
+  return 0;
+}
+
+int cfs_log_writer_stream(cfs_log_writer *w, const char *topic, const char *writer, int n_fields,
+                          const char *const *names, const int *counts) {
+  if (w->failed) return -1;
+  for (int i = 0; i < w->n_streams; i++)
+    if (stream_is(&w->streams[i], topic, writer, n_fields, names, counts)) return i;
+  if (bounded_length(topic, CFS_LOG_NAME_LEN) <= 0)
+    return writer_fail(w, "sample topic is empty or longer than %d bytes", CFS_LOG_NAME_LEN - 1);
+  if (bounded_length(writer, CFS_LOG_WRITER_LEN) < 0)
+    return writer_fail(w, "topic %s: writer name longer than %d bytes", topic,
+                       CFS_LOG_WRITER_LEN - 1);
+  if (n_fields < 0 || n_fields > CFS_LOG_MAX_FIELDS)
+    return writer_fail(w, "sample %s has %d fields (0..%d allowed)", topic, n_fields,
+                       CFS_LOG_MAX_FIELDS);
+  if (w->n_streams == CFS_LOG_MAX_STREAMS)
+    return writer_fail(w, "topic %s from %s would be stream number %d; at most %d are supported",
+                       topic, writer, CFS_LOG_MAX_STREAMS + 1, CFS_LOG_MAX_STREAMS);
+  log_stream *st = &w->streams[w->n_streams];
+  memset(st, 0, sizeof *st);
+  for (int i = 0; i < n_fields; i++) {
+    if (bounded_length(names[i], CFS_LOG_NAME_LEN) <= 0)
+      return writer_fail(w, "sample %s field %d has an empty or too long name", topic, i);
+    if (counts[i] < 0 || counts[i] > CFS_LOG_MAX_VALUES)
+      return writer_fail(w, "sample %s field %s has %d values (0..%d allowed)", topic, names[i],
+                         counts[i], CFS_LOG_MAX_VALUES);
+    snprintf(st->names[i], sizeof st->names[i], "%s", names[i]);
+    st->counts[i] = counts[i];
+    st->n_values += counts[i];
+  }
+  st->count_index = count_index(w, topic);
+  if (st->count_index < 0)
+    return writer_fail(w, "topic %s would be topic number %d; at most %d are supported", topic,
+                       CFS_LOG_MAX_TOPICS + 1, CFS_LOG_MAX_TOPICS);
+  snprintf(st->topic, sizeof st->topic, "%s", topic);
+  snprintf(st->writer, sizeof st->writer, "%s", writer);
+  st->n_fields = n_fields;
+  st->number = -1;
+  return w->n_streams++;
+}
+
+int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_t tick,
+                         const double *values) {
+  if (w->failed) return -1;
+  if (stream < 0 || stream >= w->n_streams)
+    return writer_fail(w, "no stream %d (%d declared)", stream, w->n_streams);
+  log_stream *st = &w->streams[stream];
+  if (st->number < 0) { /* numbered in the order of first use: the log does not depend on the
+                         * order the writer's caller declared its streams in */
+    st->number = w->n_declared;
+    if (writer_emit(w, encode_stream, st) != 0) return -1;
+    w->n_declared++;
+  }
+  /* a tick far from the last one (only a hand-made log has those) cannot overflow the step */
+  int64_t step;
+  if (__builtin_sub_overflow(tick, w->last_tick, &step))
+    return writer_fail(w, "sample %s at tick %lld: too far from tick %lld", st->topic,
+                       (long long)tick, (long long)w->last_tick);
+  log_values lv = {(uint64_t)st->number, vehicle, step, values, st->n_values};
+  if (writer_emit(w, encode_values, &lv) != 0) return -1;
+  w->last_tick = tick;
+  w->counts[st->count_index].count++;
+  w->samples++;
+  return 0;
 }
 
 int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
@@ -379,6 +534,10 @@ int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
   if (s->n_fields < 0 || s->n_fields > CFS_LOG_MAX_FIELDS)
     return writer_fail(w, "sample %s has %d fields (0..%d allowed)", s->topic, s->n_fields,
                        CFS_LOG_MAX_FIELDS);
+  const char *names[CFS_LOG_MAX_FIELDS];
+  int counts[CFS_LOG_MAX_FIELDS];
+  double values[CFS_LOG_MAX_FIELDS * CFS_LOG_MAX_VALUES];
+  int n_values = 0;
   for (int i = 0; i < s->n_fields; i++) {
     const cfs_log_field *f = &s->fields[i];
     if (bounded_length(f->name, sizeof f->name) <= 0)
@@ -386,25 +545,23 @@ int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
     if (f->count < 0 || f->count > CFS_LOG_MAX_VALUES)
       return writer_fail(w, "sample %s field %s has %d values (0..%d allowed)", s->topic, f->name,
                          f->count, CFS_LOG_MAX_VALUES);
+    names[i] = f->name;
+    counts[i] = f->count;
+    memcpy(values + n_values, f->v, (size_t)f->count * sizeof f->v[0]);
+    n_values += f->count;
   }
-  int c = count_index(w, s->topic);
-  if (c < 0)
-    return writer_fail(w, "topic %s would be topic number %d; at most %d are supported", s->topic,
-                       CFS_LOG_MAX_TOPICS + 1, CFS_LOG_MAX_TOPICS);
-  if (writer_emit(w, encode_sample, s) != 0) return -1;
-  w->counts[c].count++;
-  w->samples++;
-  return 0;
+  int stream = cfs_log_writer_stream(w, s->topic, s->writer, s->n_fields, names, counts);
+  if (stream < 0) return -1;
+  return cfs_log_write_values(w, stream, s->vehicle, s->tick, values);
 }
 
 int cfs_log_flush(cfs_log_writer *w) {
   if (w->failed) return -1;
-  if (fflush(w->file) != 0) return writer_fail(w, "flush failed: %s", strerror(errno));
-  return 0;
+  return writer_drain(w);
 }
 
 uint64_t cfs_log_writer_bytes(const cfs_log_writer *w) {
-  return w->bytes;
+  return w->written + w->out.len;
 }
 
 const char *cfs_log_writer_error(const cfs_log_writer *w) {
@@ -425,14 +582,13 @@ int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err,
     memcpy(out.counts, w->counts, sizeof out.counts);
     rc = writer_emit(w, encode_trailer, &out);
   }
-  if (rc == 0 && fflush(w->file) != 0) rc = writer_fail(w, "flush failed: %s", strerror(errno));
+  if (rc == 0) rc = writer_drain(w);
   /* fsync is refused (EINVAL) by pipes and character devices, which have nothing to sync */
-  if (rc == 0 && fsync(fileno(w->file)) != 0 && errno != EINVAL)
+  if (rc == 0 && fsync(w->fd) != 0 && errno != EINVAL)
     rc = writer_fail(w, "fsync failed: %s", strerror(errno));
-  if (fclose(w->file) != 0 && rc == 0) rc = writer_fail(w, "close failed: %s", strerror(errno));
+  if (close(w->fd) != 0 && rc == 0) rc = writer_fail(w, "close failed: %s", strerror(errno));
   if (rc != 0) copy_message(err, errlen, w->err);
-  free(w->iobuf);
-  free(w->enc.buf);
+  free(w->out.buf);
   free(w->path);
   free(w);
   return rc;
@@ -644,6 +800,10 @@ struct cfs_log_reader {
   cfs_log_trailer trailer;
   cfs_log_episode episode; /* of the samples being read */
   int64_t episode_start;   /* run tick of the episode's tick 0 */
+  uint64_t version;
+  int64_t tick; /* of the last sample in this episode (version 3: samples hold steps) */
+  int n_streams;
+  log_stream streams[CFS_LOG_MAX_STREAMS];
   /* header storage */
   char *arena;
   size_t arena_used, arena_cap;
@@ -883,6 +1043,7 @@ static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h
   if (version < 1 || version > CFS_LOG_VERSION)
     return shape_fail(it, it->start, "log version %llu is not supported (this build reads 1 to %d)",
                       (unsigned long long)version, CFS_LOG_VERSION);
+  r->version = version;
 
   memset(h, 0, sizeof *h);
   /* every string plus its NUL fits in the item's length; a number parameter (1 to 9 bytes)
@@ -1066,13 +1227,106 @@ static int parse_trailer(const log_item *it, const log_map *m, cfs_log_trailer *
   return 0;
 }
 
-/* Finds the extent of the item at r->pos; a failure says whether the file was cut short inside
- * it or holds bytes that are not CBOR. */
-static int next_item(cfs_log_reader *r, const char *what, log_item *it) {
-  size_t pos = r->pos, bad = r->pos;
+/* A stream item (version 3): its number must be the next one. */
+static int parse_stream(const log_item *it, const log_map *m, log_stream *st, int expected) {
+  uint64_t number, n;
+  size_t pos;
+  memset(st, 0, sizeof *st);
+  if (map_uint(it, m, "stream", UINT64_MAX, &number) != 0 ||
+      map_text(it, m, "topic", st->topic, sizeof st->topic) != 0 ||
+      map_text(it, m, "writer", st->writer, sizeof st->writer) != 0 ||
+      map_array(it, m, "fields", &pos, &n) != 0)
+    return -1;
+  if (number != (uint64_t)expected)
+    return shape_fail(it, it->start, "stream %llu declared where stream %d is next",
+                      (unsigned long long)number, expected);
+  if (st->topic[0] == '\0') return shape_fail(it, it->start, "the topic is empty");
+  if (n > CFS_LOG_MAX_FIELDS)
+    return shape_fail(it, it->start, "%llu fields, at most %d fit", (unsigned long long)n,
+                      CFS_LOG_MAX_FIELDS);
+  st->n_fields = (int)n;
+  for (int i = 0; i < st->n_fields; i++) {
+    log_token t;
+    size_t at = pos;
+    if (item_token(it, &pos, &t) != 0) return -1;
+    if (t.kind != TOK_ARRAY || t.u != 2)
+      return shape_fail(it, at, "field %d is not a [name, count] pair", i);
+    at = pos;
+    if (item_token(it, &pos, &t) != 0 ||
+        token_text(it, at, &t, "field name", st->names[i], sizeof st->names[i]) != 0)
+      return -1;
+    if (st->names[i][0] == '\0') return shape_fail(it, at, "field %d has an empty name", i);
+    at = pos;
+    if (item_token(it, &pos, &t) != 0) return -1;
+    if (t.kind != TOK_UINT || t.u > CFS_LOG_MAX_VALUES)
+      return shape_fail(it, at, "field \"%s\": the count is not 0..%d", st->names[i],
+                        CFS_LOG_MAX_VALUES);
+    st->counts[i] = (int)t.u;
+    st->n_values += (int)t.u;
+  }
+  st->number = expected;
+  return 0;
+}
+
+/* A sample item (version 3): [stream, vehicle, tick step, 86(bytes)]. */
+static int parse_values(const log_item *it, cfs_log_sample *s) {
+  cfs_log_reader *r = it->r;
+  size_t pos = it->start, at = pos;
+  log_token t;
+  memset(s, 0, sizeof *s);
+  if (item_token(it, &pos, &t) != 0) return -1;
+  if (t.kind != TOK_ARRAY || t.u != 4)
+    return shape_fail(it, at, "not a [stream, vehicle, tick step, values] array");
+  at = pos;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  if (t.kind != TOK_UINT || t.u >= (uint64_t)r->n_streams)
+    return shape_fail(it, at, "the stream is not one declared before (%d are)", r->n_streams);
+  const log_stream *st = &r->streams[t.u];
+  at = pos;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  if (t.kind != TOK_UINT || t.u > UINT32_MAX)
+    return shape_fail(it, at, "the vehicle is not a 32-bit unsigned integer");
+  s->vehicle = (uint32_t)t.u;
+  at = pos;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  int64_t step;
+  if ((t.kind != TOK_UINT && t.kind != TOK_NEGINT) || t.u > (uint64_t)INT64_MAX)
+    return shape_fail(it, at, "the tick step is not a 64-bit signed integer");
+  step = t.kind == TOK_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
+  if (__builtin_add_overflow(r->tick, step, &s->tick))
+    return shape_fail(it, at, "the tick step overflows the tick");
+  at = pos;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  if (t.kind != TOK_TAG || t.u != LOG_TAG_FLOAT64_LE)
+    return shape_fail(it, at, "the values are not tagged %d (float64 little endian)",
+                      LOG_TAG_FLOAT64_LE);
+  at = pos;
+  if (item_token(it, &pos, &t) != 0) return -1;
+  if (t.kind != TOK_BYTES || t.len != (size_t)st->n_values * sizeof(double))
+    return shape_fail(it, at, "stream %lld (%s) takes %d float64 values, not these",
+                      (long long)st->number, st->topic, st->n_values);
+  snprintf(s->topic, sizeof s->topic, "%s", st->topic);
+  snprintf(s->writer, sizeof s->writer, "%s", st->writer);
+  s->n_fields = st->n_fields;
+  const unsigned char *p = t.str;
+  for (int i = 0; i < st->n_fields; i++) {
+    cfs_log_field *f = &s->fields[i];
+    memcpy(f->name, st->names[i], sizeof f->name);
+    f->count = st->counts[i];
+    get_le_doubles(f->v, p, f->count);
+    p += (size_t)f->count * sizeof(double);
+  }
+  return 0;
+}
+
+/* Finds the extent of the item at `at`, part of the unit that starts at r->pos (a sample with
+ * the stream items before it); a failure says whether the file was cut short inside it or holds
+ * bytes that are not CBOR, and names the unit's start. */
+static int next_item(cfs_log_reader *r, size_t at, const char *what, log_item *it) {
+  size_t pos = at, bad = at;
   switch (skip_item(r->data, r->size, &pos, 0, &bad)) {
   case DEC_OK:
-    *it = (log_item){r, "header", r->pos, pos};
+    *it = (log_item){r, "header", at, pos};
     return 0;
   case DEC_TRUNCATED:
     return reader_fail(r, CFS_LOG_CUT_SHORT,
@@ -1141,7 +1395,7 @@ static cfs_log_reader *reader_start(const char *path, unsigned char *data, size_
   if (r->size == 0)
     rc = reader_fail(r, CFS_LOG_CUT_SHORT, "empty file, no header (run was cut short)");
   else
-    rc = next_item(r, "header item", &it);
+    rc = next_item(r, 0, "header item", &it);
   if (rc == 0) rc = parse_header(r, &it, h_out);
   if (rc != 0) {
     copy_message(err, errlen, r->msg);
@@ -1179,21 +1433,53 @@ int cfs_log_reader_next(cfs_log_reader *r, cfs_log_sample *s_out, char *err, siz
     copy_message(err, errlen, r->msg);
     return -1;
   }
-again: /* after an episode item, the next item */
-  if (r->pos == r->size) {
+  /* r->pos moves past whole units only: an episode item, or a sample with the stream items
+   * before it, so a log cut after a stream item ends where its last sample does */
+  size_t at = r->pos;
+again: /* after a stream or episode item, the next item */
+  if (at == r->size && at == r->pos) {
     reader_fail(r, CFS_LOG_CUT_SHORT,
                 "log ends without trailer after %llu samples (run was cut short) at byte %zu",
                 (unsigned long long)r->samples, r->pos);
     copy_message(err, errlen, r->msg);
     return -1;
   }
+  if (at == r->size) { /* a stream item and no sample of it */
+    reader_fail(r, CFS_LOG_CUT_SHORT,
+                "truncated item at byte %zu: the file ends at byte %zu inside it, after %llu "
+                "samples (run was cut short)",
+                r->pos, r->size, (unsigned long long)r->samples);
+    copy_message(err, errlen, r->msg);
+    return -1;
+  }
   log_item it = {0};
   log_map m;
-  int rc = next_item(r, "item", &it);
+  int rc = next_item(r, at, "item", &it);
   size_t pos = it.start;
   it.what = "sample";
-  if (rc == 0) rc = item_map(&it, &pos, "the item", &m);
-  if (rc == 0 && map_find(&m, "episode") != NULL) {
+  /* version 3: a sample is an array (CBOR major type 4), every other item a map */
+  bool packed = rc == 0 && r->version >= 3 && (r->data[it.start] >> 5) == 4;
+  if (rc == 0 && !packed) rc = item_map(&it, &pos, "the item", &m);
+  if (rc == 0 && packed) {
+    rc = parse_values(&it, s_out);
+    if (rc == 0) r->tick = s_out->tick;
+    s_out->episode = r->episode.episode;
+  } else if (rc == 0 && r->version >= 3 && map_find(&m, "stream") != NULL) {
+    it.what = "stream";
+    if (r->n_streams == CFS_LOG_MAX_STREAMS) {
+      reader_fail(r, CFS_LOG_CORRUPT, "byte %zu: more than %d streams", it.start,
+                  CFS_LOG_MAX_STREAMS);
+      copy_message(err, errlen, r->msg);
+      return -1;
+    }
+    if (parse_stream(&it, &m, &r->streams[r->n_streams], r->n_streams) != 0) {
+      copy_message(err, errlen, r->msg);
+      return -1;
+    }
+    r->n_streams++;
+    at = it.end;
+    goto again;
+  } else if (rc == 0 && map_find(&m, "episode") != NULL) {
     it.what = "episode";
     cfs_log_episode e;
     if (parse_episode(&it, &m, &e) != 0) {
@@ -1208,10 +1494,10 @@ again: /* after an episode item, the next item */
     }
     r->episode_start += e.after_tick + 1;
     r->episode = e;
-    r->pos = it.end;
+    r->tick = 0;
+    r->pos = at = it.end;
     goto again;
-  }
-  if (rc == 0 && map_find(&m, "trailer") != NULL) {
+  } else if (rc == 0 && map_find(&m, "trailer") != NULL) {
     it.what = "trailer";
     if (parse_trailer(&it, &m, &r->trailer) != 0) {
       rc = -1;
@@ -1227,6 +1513,8 @@ again: /* after an episode item, the next item */
       r->status = CFS_LOG_COMPLETE;
       return 0;
     }
+  } else if (rc == 0 && r->version >= 3) {
+    rc = shape_fail(&it, it.start, "a map that is not a stream, episode or trailer item");
   } else if (rc == 0) {
     rc = parse_sample(&it, &m, s_out);
     s_out->episode = r->episode.episode;
@@ -1235,7 +1523,7 @@ again: /* after an episode item, the next item */
     copy_message(err, errlen, r->msg);
     return -1;
   }
-  r->item_start = it.start;
+  r->item_start = r->pos;
   r->pos = it.end;
   r->samples++;
   return 1;

@@ -1,23 +1,28 @@
 /* cfs_log: the run log, a CBOR sequence (RFC 8742) written and read with libcbor.
  *
- * A log is a header item, one item per sample, then a trailer item; items are concatenated with
- * no outer array, so any CBOR tool can read it and a run that is killed leaves a valid prefix
- * followed by at most one truncated item.
+ * A log is a header item, the samples, then a trailer item; items are concatenated with no outer
+ * array, so any CBOR tool can read it and a run that is killed leaves a valid prefix followed by
+ * at most one truncated item. Version 3 (written today):
  *
- *   header  {"format": "cfsim-log", "version": 2, "run_id": text, "scenario": text, "seed": uint,
+ *   header  {"format": "cfsim-log", "version": 3, "run_id": text, "scenario": text, "seed": uint,
  *            "base_rate_hz": uint, "end_tick": int, "params": {key: text | int | float64},
  *            "participants": [{"name", "role"}], "topics": [{"topic", "type", "period_ticks"}]}
- *   sample  {"topic": text, "vehicle": uint, "tick": int, "writer": text,
- *            "fields": {name: float64 | [float64...]}}
+ *   stream  {"stream": n, "topic": text, "writer": text, "fields": [[name, count]...]}
+ *           (before the first sample of stream n = 0, 1, ...: one topic as one writer wrote it)
+ *   sample  [stream, vehicle, tick step, 86(bytes)]: the values of every field in the stream's
+ *           order as float64 little endian (an RFC 8746 typed array); the tick is the previous
+ *           sample's tick in the episode (0 before the first) plus the step
  *   episode {"episode": uint, "seed": uint, "after_tick": int, "settings": ["key=value"...]}
  *           (between samples: the samples that follow belong to that episode, which starts at
  *           tick 0 after the previous one ended after after_tick; episode 0 has no item)
  *   trailer {"trailer": true, "exit": "completed" | "aborted: <reason>",
  *            "last_complete_tick": int, "samples": uint, "counts": {topic: uint}}
  *
- * docs/log-format.md describes it in full (CDDL). This header has no libcbor or DDS types. Every
- * function reports failure with a return code and a one-line message that names the file, the byte
- * offset and what is wrong. */
+ * Versions 1 and 2 (still read) wrote each sample as a map {"topic", "vehicle", "tick", "writer",
+ * "fields": {name: float64 | [float64...]}} and had no stream items; version 1 stored every
+ * parameter value as text. docs/log-format.md describes it in full (CDDL). This header has no
+ * libcbor or DDS types. Every function reports failure with a return code and a one-line message
+ * that names the file, the byte offset and what is wrong. */
 #ifndef CFS_LOG_H
 #define CFS_LOG_H
 
@@ -25,7 +30,9 @@
 #include <stdint.h>
 
 #define CFS_LOG_FORMAT "cfsim-log"
-#define CFS_LOG_VERSION 2 /* 2: number parameters are CBOR numbers; 1 (all text) still reads */
+/* 3: samples as packed float64 arrays of declared streams; 2: number parameters are CBOR numbers;
+ * 1: all text. All three read. */
+#define CFS_LOG_VERSION 3
 
 #define CFS_LOG_NAME_LEN 32   /* field and topic names, including the terminating NUL */
 #define CFS_LOG_WRITER_LEN 64 /* sample writer (participant) name, including the NUL */
@@ -33,6 +40,7 @@
 #define CFS_LOG_MAX_FIELDS 16 /* fields per sample */
 #define CFS_LOG_MAX_TOPICS 32 /* distinct topics per log (trailer counts) */
 #define CFS_LOG_EXIT_LEN 128  /* trailer exit text, including the NUL */
+#define CFS_LOG_MAX_STREAMS 64 /* distinct (topic, writer, field layout) per log */
 
 /* ---- items ---- */
 
@@ -125,15 +133,30 @@ typedef struct cfs_log_writer cfs_log_writer;
 cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, char *err,
                                     size_t errlen);
 
-/* Appends one sample. Each item is encoded into a reusable buffer and handed to stdio with one
- * fwrite. Returns 0, or -1 (message in cfs_log_writer_error); after a failure every later call
- * fails too. */
+/* Appends one sample: to the stream of its topic, writer and field layout (declared in the log
+ * before its first sample). Items are encoded straight into a 1 MB buffer that is written to the
+ * file when full and by cfs_log_flush. Returns 0, or -1 (message in cfs_log_writer_error); after
+ * a failure every later call fails too. */
 int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s);
+
+/* The fast path of writers that know their layouts (cfs_runlog): the number of the stream of
+ * topic as writer writes it, with n_fields fields of counts[i] values called names[i] (each count
+ * 0..CFS_LOG_MAX_VALUES). The same arguments give the same number; its stream item is written
+ * before its first sample. Returns the number >= 0, or -1. */
+int cfs_log_writer_stream(cfs_log_writer *w, const char *topic, const char *writer, int n_fields,
+                          const char *const *names, const int *counts);
+
+/* Appends one sample of stream (from cfs_log_writer_stream): values holds every field's values
+ * in the stream's order. Writes the same bytes as cfs_log_write_sample of the same sample.
+ * Returns 0 or -1. */
+int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_t tick,
+                         const double *values);
 
 /* Marks the start of an episode; the samples written next belong to it. Returns 0 or -1. */
 int cfs_log_write_episode(cfs_log_writer *w, const cfs_log_episode *e);
 
-/* fflush: the items written so far survive the process being killed. Returns 0 or -1. */
+/* Writes the buffer to the file: the items written so far survive the process being killed.
+ * Call it between ticks only, like every other write. Returns 0 or -1. */
 int cfs_log_flush(cfs_log_writer *w);
 
 /* Bytes handed to the file so far (the offset the next item will start at). */
@@ -189,10 +212,12 @@ int64_t cfs_log_reader_episode_start(const cfs_log_reader *r);
 /* Samples returned so far. */
 uint64_t cfs_log_reader_samples(const cfs_log_reader *r);
 
-/* End of the last good item: the length of the valid prefix in bytes. */
+/* End of the last good item (a sample with the stream items just before it, an episode item, the
+ * header or the trailer): the length of the valid prefix in bytes. */
 size_t cfs_log_reader_valid_bytes(const cfs_log_reader *r);
 
-/* Start of the item the last returned sample came from (for messages). */
+/* Start of the item the last returned sample came from, or of the stream items written just
+ * before it (for messages). */
 size_t cfs_log_reader_item_offset(const cfs_log_reader *r);
 
 const char *cfs_log_reader_path(const cfs_log_reader *r);

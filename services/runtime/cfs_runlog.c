@@ -62,18 +62,26 @@ void cfs_runlog_header_free(cfs_runlog_header *rh) {
   rh->values = NULL;
 }
 
-void cfs_runlog_sample(const cfs_type_info *t, const void *s, const char *topic, const char *writer,
-                       cfs_log_sample *out) {
-  /* called for every logged sample: copy the names, skip clearing the 1.6 kB struct */
-  size_t lt = strnlen(topic, sizeof out->topic - 1), lw = strnlen(writer, sizeof out->writer - 1);
-  memcpy(out->topic, topic, lt);
-  out->topic[lt] = '\0';
-  memcpy(out->writer, writer, lw);
-  out->writer[lw] = '\0';
-  out->n_fields = 0;
-  out->vehicle = cfs_sample_vehicle(t, s);
-  out->tick = cfs_sample_tick(t, s);
-  for (int f = 0; f < t->n_fields; f++)
-    cfs_log_sample_add(out, t->fields[f].name,
-                       (const double *)((const char *)s + t->fields[f].offset), t->fields[f].count);
+int cfs_runlog_stream(cfs_log_writer *w, const cfs_type_info *t, const char *topic,
+                      const char *writer) {
+  const char *names[CFS_LOG_MAX_FIELDS];
+  int counts[CFS_LOG_MAX_FIELDS];
+  int n = t->n_fields < CFS_LOG_MAX_FIELDS ? t->n_fields : CFS_LOG_MAX_FIELDS + 1;
+  for (int f = 0; f < n && f < CFS_LOG_MAX_FIELDS; f++) {
+    names[f] = t->fields[f].name;
+    counts[f] = t->fields[f].count;
+  }
+  return cfs_log_writer_stream(w, topic, writer, n, names, counts);
+}
+
+int cfs_runlog_write(cfs_log_writer *w, int stream, const cfs_type_info *t, const void *s) {
+  /* called for every logged sample: the fields' doubles side by side, nothing else copied */
+  double values[CFS_LOG_MAX_FIELDS * CFS_LOG_MAX_VALUES];
+  int n = 0;
+  for (int f = 0; f < t->n_fields && f < CFS_LOG_MAX_FIELDS; f++) {
+    int count = t->fields[f].count < CFS_LOG_MAX_VALUES ? t->fields[f].count : CFS_LOG_MAX_VALUES;
+    memcpy(values + n, (const char *)s + t->fields[f].offset, (size_t)count * sizeof values[0]);
+    n += count;
+  }
+  return cfs_log_write_values(w, stream, cfs_sample_vehicle(t, s), cfs_sample_tick(t, s), values);
 }

@@ -180,19 +180,25 @@ static void test_round_trip(void **state) {
   snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
   write_test_log(path, bounds);
 
-  /* on disk: a one-value field is a bare float64 (0xfb), three values an array(3) of float64 */
+  /* on disk (version 3): each writer's layout once, as [name, count] pairs in a stream item;
+   * sample 0 as [stream 0, vehicle 0, tick step 0, 86(16 float64 = 128 bytes)] */
   size_t size;
   unsigned char *data = read_all(path, &size);
-  find_bytes(data, 0, size,
-             "\x68"
-             "thrust_n"
-             "\xfb",
-             10);
-  find_bytes(data, 0, size,
-             "\x65"
-             "pos_m"
-             "\x83\xfb",
+  find_bytes(data, bounds[0], bounds[1],
+             "\x66"
+             "stream\x00",
              8);
+  find_bytes(data, bounds[0], bounds[1],
+             "\x82\x68"
+             "thrust_n\x01",
+             11);
+  size_t at = find_bytes(data, bounds[0], bounds[1], "\x84\x00\x00\x00\xd8\x56\x58\x80", 8);
+  assert_int_equal(at + 8 + 128, bounds[1]);
+  double first; /* pos_m[0] of sample 0, little endian */
+  memcpy(&first, data + at + 8, sizeof first);
+  assert_true(first == 0.0);
+  /* sample 2 (tick 10) after sample 1 (tick 5): a tick step of 5 */
+  find_bytes(data, bounds[2], bounds[3], "\x84\x02\x02\x05\xd8\x56", 6);
   free(data);
 
   cfs_log_header h;
@@ -479,6 +485,7 @@ static void expect_corrupt(log_fixture *f, size_t offset_in_item, int from_key, 
   unsigned char *data = read_all(full, &size);
   size_t at = bounds[2] + offset_in_item;
   if (from_key) at = find_bytes(data, bounds[2], bounds[3], key, strlen(key)) + offset_in_item;
+  unsigned char *data0 = read_all(full, &size);
   data[at] = byte;
   write_all(bad_path, data, size);
   free(data);
@@ -489,15 +496,20 @@ static void expect_corrupt(log_fixture *f, size_t offset_in_item, int from_key, 
   expect_prefix(r, 2);
   cfs_log_sample s;
   assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
-  if (want_kind == 0)
+  if (want_kind == 0) {
     snprintf(want, sizeof want, want_fmt, bad_path, at, bounds[2]);
-  else
+  } else if (want_kind == 1) {
     snprintf(want, sizeof want, want_fmt, bad_path, bounds[2], bounds[2]);
+  } else { /* the sample item after its stream item: the tag's byte, the item's start */
+    size_t item = find_bytes(data0, bounds[2], bounds[3], key, strlen(key));
+    snprintf(want, sizeof want, want_fmt, bad_path, item + 4, item);
+  }
   assert_string_equal(err, want);
   assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
   assert_int_equal(cfs_log_reader_samples(r), 2);
   assert_int_equal(cfs_log_reader_valid_bytes(r), bounds[2]);
   cfs_log_reader_close(r);
+  free(data0);
 }
 
 static void test_corrupt_byte_not_cbor(void **state) {
@@ -520,11 +532,19 @@ static void test_corrupt_byte_indefinite(void **state) {
 }
 
 static void test_corrupt_byte_wrong_shape(void **state) {
-  /* still CBOR, but the key "tick" reads "tock" */
-  expect_corrupt(*state, 2, 1,
-                 "\x64"
-                 "tick",
-                 'o', "%s: byte %zu: sample item at byte %zu: missing key \"tick\"", 1);
+  /* still CBOR, but the stream item's key "topic" reads "topoc" */
+  expect_corrupt(*state, 4, 1,
+                 "\x65"
+                 "topic",
+                 'o', "%s: byte %zu: stream item at byte %zu: missing key \"topic\"", 1);
+}
+
+static void test_corrupt_sample_tag(void **state) {
+  /* still CBOR, but the values are tagged 85 (float32 little endian), not 86 */
+  expect_corrupt(*state, 5, 1, "\x84\x02\x02\x05\xd8\x56", 0x55,
+                 "%s: byte %zu: sample item at byte %zu: the values are not tagged 86 (float64 "
+                 "little endian)",
+                 2);
 }
 
 static void test_trailer_count_mismatch(void **state) {
@@ -535,21 +555,24 @@ static void test_trailer_count_mismatch(void **state) {
   snprintf(bad_path, sizeof bad_path, "%s", fixture_path(f, "bad.cbor"));
   write_test_log(full, bounds);
   unsigned char *data = read_all(full, &size);
-  /* drop sample 1: well-formed items, but one fewer than the trailer counts */
-  size_t gap = bounds[2] - bounds[1];
-  memmove(data + bounds[1], data + bounds[2], size - bounds[2]);
-  write_all(bad_path, data, size - gap);
+  /* the trailer says 7 samples: well-formed items, but one more than the log holds */
+  size_t n = find_bytes(data, bounds[N_SAMPLES], size,
+                        "\x67"
+                        "samples\x06",
+                        9);
+  data[n + 8] = 0x07;
+  write_all(bad_path, data, size);
   free(data);
 
   cfs_log_header h;
   cfs_log_reader *r = cfs_log_reader_open(bad_path, &h, err, sizeof err);
   assert_non_null(r);
   cfs_log_sample s;
-  for (int i = 0; i < N_SAMPLES - 1; i++)
+  for (int i = 0; i < N_SAMPLES; i++)
     assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), 1);
   assert_int_equal(cfs_log_reader_next(r, &s, err, sizeof err), -1);
-  snprintf(want, sizeof want, "%s: byte %zu: the trailer counts 6 samples but the log holds 5",
-           bad_path, bounds[N_SAMPLES] - gap);
+  snprintf(want, sizeof want, "%s: byte %zu: the trailer counts 7 samples but the log holds 6",
+           bad_path, bounds[N_SAMPLES]);
   assert_string_equal(err, want);
   assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
   assert_null(cfs_log_reader_trailer(r));
@@ -589,17 +612,17 @@ static void test_header_checks(void **state) {
   unsigned char *data = read_all(path, &size);
   cfs_log_header h;
 
-  /* "version": 2 patched to 3 (newer than this build) and to 0 */
+  /* "version": 3 patched to 4 (newer than this build) and to 0 */
   size_t v = find_bytes(data, 0, bounds[0],
                         "\x67"
-                        "version\x02",
+                        "version\x03",
                         9);
-  data[v + 8] = 0x03;
+  data[v + 8] = 0x04;
   write_all(path, data, size);
   assert_null(cfs_log_reader_open(path, &h, err, sizeof err));
   snprintf(want, sizeof want,
-           "%s: byte 0: header item at byte 0: log version 3 is not supported (this build "
-           "reads 1 to 2)",
+           "%s: byte 0: header item at byte 0: log version 4 is not supported (this build "
+           "reads 1 to 3)",
            path);
   assert_string_equal(err, want);
   data[v + 8] = 0x00;
@@ -619,7 +642,7 @@ static void test_header_checks(void **state) {
   snprintf(want, sizeof want, "%s: byte %zu: header item at byte 0: a parameter value is not text",
            path, p + 13);
   assert_string_equal(err, want);
-  data[v + 8] = 0x02;
+  data[v + 8] = 0x03;
 
   /* a valid CBOR map from something else */
   const unsigned char other[] = {0xa1, 0x66, 'f', 'o', 'r', 'm', 'a', 't', 0x63, 'x', 'y', 'z'};
@@ -680,6 +703,101 @@ static void test_writer_rejects_bad_samples(void **state) {
   assert_non_null(strstr(err, "header topic 0 needs a name shorter than 32"));
 }
 
+/* Version 3 streams: a topic's layout is written once and reused; the fast path
+ * (cfs_log_writer_stream + cfs_log_write_values) writes exactly what cfs_log_write_sample
+ * writes; a sample of a stream never declared is refused by the reader. */
+static void count_streams(const unsigned char *data, size_t size, int want) {
+  int n = 0;
+  for (size_t i = 0; i + 7 <= size; i++)
+    if (memcmp(data + i, "\x66stream", 7) == 0) n++;
+  assert_int_equal(n, want);
+}
+
+static void test_streams(void **state) {
+  log_fixture *f = *state;
+  char a[128], b[128], err[256];
+  snprintf(a, sizeof a, "%s", fixture_path(f, "generic.cbor"));
+  snprintf(b, sizeof b, "%s", fixture_path(f, "fast.cbor"));
+  cfs_log_header h = test_header();
+  cfs_log_writer *wa = cfs_log_writer_open(a, &h, err, sizeof err);
+  cfs_log_writer *wb = cfs_log_writer_open(b, &h, err, sizeof err);
+  assert_non_null(wa);
+  assert_non_null(wb);
+  const char *names[4] = {"pos_m", "thrust_n", "pwm", "eight"};
+  const int counts[4] = {3, 1, 4, 8};
+  /* declared in the other order than first used: numbers follow first use */
+  int sb = cfs_log_writer_stream(wb, "setpoint", "writer-1", 4, names, counts);
+  int sa = cfs_log_writer_stream(wb, "state", "writer-0", 4, names, counts);
+  assert_true(sa >= 0 && sb >= 0 && sa != sb);
+  assert_int_equal(cfs_log_writer_stream(wb, "state", "writer-0", 4, names, counts), sa);
+  for (int k = 0; k < 6; k++) {
+    cfs_log_sample s = make_sample(k % 2);
+    s.tick = 5 * k;
+    assert_int_equal(cfs_log_write_sample(wa, &s), 0);
+    double v[16];
+    int n = 0;
+    for (int i = 0; i < s.n_fields; i++)
+      for (int j = 0; j < s.fields[i].count; j++)
+        v[n++] = s.fields[i].v[j];
+    assert_int_equal(cfs_log_write_values(wb, k % 2 ? sb : sa, s.vehicle, s.tick, v), 0);
+  }
+  assert_int_equal(cfs_log_write_values(wb, 99, 0, 0, NULL), -1);
+  assert_non_null(strstr(cfs_log_writer_error(wb), "no stream 99"));
+  cfs_log_trailer t = {.exit = "completed", .last_complete_tick = 25};
+  assert_int_equal(cfs_log_writer_close(wa, &t, err, sizeof err), 0);
+  assert_int_equal(cfs_log_writer_close(wb, &t, err, sizeof err), -1); /* after its failure */
+
+  size_t size;
+  unsigned char *data = read_all(a, &size);
+  count_streams(data, size, 2);
+  cfs_log_reader *r = cfs_log_reader_open(a, &h, err, sizeof err);
+  assert_non_null(r);
+  cfs_log_sample got;
+  for (int k = 0; k < 6; k++) {
+    assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 1);
+    cfs_log_sample want = make_sample(k % 2);
+    want.tick = 5 * k;
+    assert_sample_equal(&got, &want);
+  }
+  assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 0);
+  cfs_log_reader_close(r);
+
+  /* the same log from the fast path, before its failed call */
+  h = test_header(); /* the reader's header pointed into its own storage */
+  cfs_log_writer *wc = cfs_log_writer_open(b, &h, err, sizeof err);
+  assert_non_null(wc);
+  sb = cfs_log_writer_stream(wc, "setpoint", "writer-1", 4, names, counts);
+  sa = cfs_log_writer_stream(wc, "state", "writer-0", 4, names, counts);
+  for (int k = 0; k < 6; k++) {
+    cfs_log_sample s = make_sample(k % 2);
+    double v[16];
+    int n = 0;
+    for (int i = 0; i < s.n_fields; i++)
+      for (int j = 0; j < s.fields[i].count; j++)
+        v[n++] = s.fields[i].v[j];
+    assert_int_equal(cfs_log_write_values(wc, k % 2 ? sb : sa, s.vehicle, 5 * k, v), 0);
+  }
+  assert_int_equal(cfs_log_writer_close(wc, &t, err, sizeof err), 0);
+  size_t size_b;
+  unsigned char *fast = read_all(b, &size_b);
+  assert_int_equal(size_b, size);
+  assert_memory_equal(fast, data, size);
+
+  /* the first sample's stream item removed: its sample names stream 0, which is not declared */
+  size_t s0 = find_bytes(data, 0, size, "\xa4\x66stream\x00", 9);
+  size_t x0 = find_bytes(data, s0, size, "\x84\x00", 2);
+  memmove(data + s0, data + x0, size - x0);
+  write_all(a, data, size - (x0 - s0));
+  r = cfs_log_reader_open(a, &h, err, sizeof err);
+  assert_non_null(r);
+  assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), -1);
+  assert_non_null(strstr(err, "the stream is not one declared before (0 are)"));
+  assert_int_equal(cfs_log_reader_status(r), CFS_LOG_CORRUPT);
+  cfs_log_reader_close(r);
+  free(fast);
+  free(data);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_round_trip, fixture_setup, fixture_teardown),
@@ -693,6 +811,8 @@ int main(void) {
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_corrupt_byte_wrong_shape, fixture_setup,
                                       fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_corrupt_sample_tag, fixture_setup, fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_streams, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_trailer_count_mismatch, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_data_after_trailer, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_episodes, fixture_setup, fixture_teardown),

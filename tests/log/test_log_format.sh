@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # docs/log-format.md's Python reader (run as written in the doc, with Debian's python3-cbor2)
-# reads a version-1 log (the example's golden log) and a new version-2 log, and every sample it
-# prints equals `./cfsim export --topic` of the same run; the topic export of a multi-vehicle
+# reads a version-1 log (the example's golden log), a version-2 log (an episode log the version-2
+# writer wrote, a fuzz seed) and a new version-3 log, and every sample it prints equals
+# `./cfsim export --topic` of the same log; the topic export of a multi-vehicle
 # run warns when it exports one vehicle, --all-vehicles and --json hold every sample, and a log
 # cut inside a tick is exported up to its last complete tick with a warning.
 set -euo pipefail
@@ -51,16 +52,32 @@ golden="$SRC/clients/example-controller/golden/lemniscate-1s.cbor"
   "$golden" || fail "$golden is no longer a version-1 log; pick another old log for this test"
 check_log golden "$golden"
 
-# a new log: version 2, numbers as numbers
+# a version-2 log with episodes (numbers as numbers, samples as maps)
+v2="$SRC/tests/fuzz/log/seeds/policy-episodes-v2.cbor"
+"$PY" -c 'import cbor2,sys; h = cbor2.load(open(sys.argv[1], "rb")); assert h["version"] == 2' \
+  "$v2" || fail "$v2 is not a version-2 log"
+check_log v2 "$v2"
+
+# a new log: version 3, numbers as numbers, each topic's layout once, samples as float64 arrays
 "$BIN/cfsim-launch" paper/line --fused --set trajectory.rows=480 --out "$WORK/line" >/dev/null \
   || fail "fused paper/line"
-"$PY" - "$WORK/line/run.cbor" <<'EOF' || fail "new log header: parameters are not numbers"
+"$PY" - "$WORK/line/run.cbor" <<'EOF' || fail "new log: not the version-3 shape"
 import cbor2, sys
-h = cbor2.load(open(sys.argv[1], "rb"))
-assert h["version"] == 2, h["version"]
+with open(sys.argv[1], "rb") as f:
+    end = f.seek(0, 2); f.seek(0); items = []
+    while f.tell() < end:
+        items.append(cbor2.load(f))
+h = items[0]
+assert h["version"] == 3, h["version"]
 p = h["params"]
 assert isinstance(p["physics.mass"], float) and isinstance(p["run.vehicles"], int), p
 assert p["object"] == "whitebox"
+streams = [i for i in items if isinstance(i, dict) and "stream" in i]
+assert sorted(s["topic"] for s in streams) == sorted(t["topic"] for t in h["topics"]), streams
+state = next(s for s in streams if s["topic"] == "state")
+assert state["fields"][0] == ["pos_m", 3] and state["writer"] == "physics", state
+samples = [i for i in items if isinstance(i, list)]
+assert len(samples) == items[-1]["samples"] and all(x[3].tag == 86 for x in samples)
 EOF
 check_log line "$WORK/line/run.cbor"
 
@@ -81,7 +98,7 @@ grep -q "this run has 4 vehicles; the paper layout holds vehicle 0 only" "$WORK/
   || fail "export --json"
 "$PY" - "$WORK/m0.csv" "$WORK/mall.csv" "$WORK/mall.json" "$WORK/swarm/run.cbor" <<'EOF' \
   || fail "swarm export rows"
-import csv, json, sys, cbor2
+import csv, json, struct, sys, cbor2
 one = list(csv.DictReader(open(sys.argv[1])))
 every = list(csv.DictReader(open(sys.argv[2])))
 rows = json.load(open(sys.argv[3]))
@@ -89,7 +106,16 @@ with open(sys.argv[4], "rb") as f:
     end = f.seek(0, 2); f.seek(0); items = []
     while f.tell() < end:
         items.append(cbor2.load(f))
-samples = [i for i in items[1:] if i.get("topic") == "motors"]
+# version 3: stream items declare the layouts, samples are [stream, vehicle, tick step, values]
+streams, samples, tick = [], [], 0
+for i in items[1:]:
+    if isinstance(i, list):
+        tick += i[2]
+        if streams[i[0]]["topic"] == "motors":
+            pwm = struct.unpack("<4d", i[3].value)
+            samples.append({"tick": tick, "vehicle": i[1], "fields": {"pwm": list(pwm)}})
+    elif "stream" in i:
+        streams.append(i)
 assert len(every) == len(samples) == len(rows) == 4 * len(one), (len(every), len(samples), len(rows), len(one))
 assert sorted({r["vehicle"] for r in every}) == ["0", "1", "2", "3"]
 assert list(rows[0].keys()) == ["episode", "tick", "time_s", "vehicle", "m1_pwm", "m2_pwm", "m3_pwm", "m4_pwm"]
