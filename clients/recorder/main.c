@@ -42,10 +42,9 @@ static int write_episode(cfs_log_writer *log, const cfs_episode *e, char *err, s
  * complete, so a tick cut short by a reset or an abort never reaches the log. Returns 0 when
  * the run stopped after the last tick, CFS_NODE_RESET, or -1. */
 static int record_episode(cfs_node *node, const cfs_start_info *st, const cfs_topic_info *topics,
-                          const int *readers, const cfs_type_info *const *types,
-                          const int *streams, int n_topics,
-                          int n_vehicles, size_t slot, char *tick_buf, cfs_log_writer *log,
-                          int64_t *last_complete, char *err, size_t errlen) {
+                          const int *readers, const cfs_type_info *const *types, const int *streams,
+                          int n_topics, int n_vehicles, size_t slot, char *tick_buf,
+                          cfs_log_writer *log, int64_t *last_complete, char *err, size_t errlen) {
   int64_t flush_every = st->base_rate_hz / 10, last_flush = 0;
   int64_t tick = 0;
   while (tick <= st->end_tick) {

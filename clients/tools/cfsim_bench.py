@@ -7,8 +7,8 @@ Measures the real-time factor (simulated seconds per wall second, stepping only)
 paper/lemniscate distributed with window 1 and with the default window, fused in one process,
 the DDS floor (ddsperf ping-pong on the same loopback configuration) and how many one-way
 latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, swarm/16
-fused with and without the log, what recording costs (wall time with the log over the time
-without it) and the log's bytes per simulated second, per service the peak RSS and the CPU time
+and swarm/64 fused with and without the log, what recording costs (wall time with the log over
+the time without it, the two measured interleaved) and the log's bytes per simulated second, per service the peak RSS and the CPU time
 per simulated second, and the vector environment's environment steps per second
 (cfsim.make_vec at 1, 64 and 1024 environments, both profiles; --vec-only measures only that).
 Writes JSON (default
@@ -185,41 +185,55 @@ def main():
         print(f"load average {os.getloadavg()[0]:.1f} at the end; written: {a.out}")
         return
 
-    def record(label, scenario, *args):
-        # the median of a few runs: single runs on a shared machine scatter widely
-        runs = []
+    def record_interleaved(configs):
+        """Runs every configuration once per repeat, in turn, and keeps each one's median: a run
+        with the log and its twin without it see the same machine, minute by minute (single
+        runs on a shared machine scatter widely)."""
+        runs = {label: [] for label, _, _ in configs}
         for k in range(a.repeat):
-            out = os.path.join(work, label.replace("/", "-").replace(" ", "_") + f".{k}")
-            summary, procs = run(a.bin, out, scenario, *args)
-            log = os.path.join(out, "run.cbor")
-            runs.append((summary, procs, os.path.getsize(log) if os.path.exists(log) else None))
-        runs.sort(key=lambda r: r[0]["real_time_factor"])
-        summary, procs, log_bytes = runs[len(runs) // 2]
-        result["runs"][label] = {
-            "scenario": scenario, "args": list(args), "mode": summary["mode"], "repeats": a.repeat,
-            "rtf_all": [r[0]["real_time_factor"] for r in runs],
-            "window_ticks": summary["window_ticks"], "sim_time_s": summary["sim_time_s"],
-            "wall_time_s": summary["wall_time_s"], "real_time_factor": summary["real_time_factor"],
-            "log_bytes": log_bytes,
-            "log_bytes_per_sim_s": log_bytes / summary["sim_time_s"] if log_bytes else None,
-            "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
-                                      "cpu_s_per_sim_s": (p["user_s"] + p["sys_s"]) /
-                                      summary["sim_time_s"]} for p in procs},
-        }
-        return summary
+            for label, scenario, args in configs:
+                out = os.path.join(work, label.replace("/", "-").replace(" ", "_") + f".{k}")
+                summary, procs = run(a.bin, out, scenario, *args)
+                log = os.path.join(out, "run.cbor")
+                size = os.path.getsize(log) if os.path.exists(log) else None
+                runs[label].append((summary, procs, size))
+        for label, scenario, args in configs:
+            rs = sorted(runs[label], key=lambda r: r[0]["real_time_factor"])
+            summary, procs, log_bytes = rs[len(rs) // 2]
+            result["runs"][label] = {
+                "scenario": scenario, "args": list(args), "mode": summary["mode"],
+                "repeats": a.repeat, "rtf_all": [r[0]["real_time_factor"] for r in rs],
+                "window_ticks": summary["window_ticks"], "sim_time_s": summary["sim_time_s"],
+                "ticks": summary["ticks"], "base_rate_hz": summary["base_rate_hz"],
+                "wall_time_s": summary["wall_time_s"],
+                "real_time_factor": summary["real_time_factor"], "log_bytes": log_bytes,
+                "log_bytes_per_sim_s": log_bytes / summary["sim_time_s"] if log_bytes else None,
+                "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
+                                          "cpu_s_per_sim_s": (p["user_s"] + p["sys_s"]) /
+                                          summary["sim_time_s"]} for p in procs},
+            }
 
+    def record(label, scenario, *args):
+        record_interleaved([(label, scenario, args)])
+        return result["runs"][label]
+
+    no_log = ("--set", "run.record=0")
     record("lemniscate distributed window 1", "paper/lemniscate", "--window", "1")
-    dflt = record("lemniscate distributed default window", "paper/lemniscate")
-    record("lemniscate fused", "paper/lemniscate", "--fused")
-    record("lemniscate fused no log", "paper/lemniscate", "--fused", "--set", "run.record=0")
-    record("lemniscate distributed no log", "paper/lemniscate", "--set", "run.record=0")
+    record_interleaved([
+        ("lemniscate distributed default window", "paper/lemniscate", ()),
+        ("lemniscate distributed no log", "paper/lemniscate", no_log)])
+    dflt = result["runs"]["lemniscate distributed default window"]
+    record_interleaved([("lemniscate fused", "paper/lemniscate", ("--fused",)),
+                        ("lemniscate fused no log", "paper/lemniscate", ("--fused",) + no_log)])
     for n in (4, 16) + (() if a.quick else (64,)):
         record(f"swarm/{n} distributed", f"swarm/{n}")
-    record("swarm/16 fused", "swarm/16", "--fused")
-    record("swarm/16 fused no log", "swarm/16", "--fused", "--set", "run.record=0")
+    record_interleaved([("swarm/16 fused", "swarm/16", ("--fused",)),
+                        ("swarm/16 fused no log", "swarm/16", ("--fused",) + no_log)])
+    record_interleaved([("swarm/64 fused", "swarm/64", ("--fused",)),
+                        ("swarm/64 fused no log", "swarm/64", ("--fused",) + no_log)])
     # what recording costs: the stepping wall time with the log over the time without it
     result["recording_cost"] = {}
-    for base in ("lemniscate fused", "swarm/16 fused", "lemniscate distributed"):
+    for base in ("lemniscate fused", "swarm/16 fused", "swarm/64 fused", "lemniscate distributed"):
         with_log = result["runs"].get(base if base != "lemniscate distributed"
                                       else "lemniscate distributed default window")
         without = result["runs"].get(base + " no log")
@@ -257,8 +271,8 @@ def main():
         print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f} {per_s}")
     for base, c in result["recording_cost"].items():
         print(f"recording, {base}: RTF {c['rtf_with_log']:.1f} with the log, "
-              f"{c['rtf_without_log']:.1f} without: +{c['extra_wall_time_pct']:.0f} % wall time, "
-              f"{c['log_bytes_per_sim_s'] / 1e6:.2f} MB per simulated second")
+              f"{c['rtf_without_log']:.1f} without: {c['extra_wall_time_pct']:+.0f} % wall time, "
+              f"{c['log_bytes_per_sim_s'] / 1e3:.1f} kB per simulated second")
     fl = result["dds_floor"]
     if rtt_us:
         print(f"DDS floor: ping-pong round trip {rtt_us:.1f} us (median); one physics step costs "
