@@ -4,7 +4,8 @@
 add_library(cfsim_gateway_wire STATIC gw_wire.c gw_udp.c)
 target_include_directories(cfsim_gateway_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${CMAKE_SOURCE_DIR}/services/runtime)
-target_link_libraries(cfsim_gateway_wire PUBLIC PkgConfig::CBOR m)
+# cfsim_core for cfs_cbor's decoder, the one the run log uses
+target_link_libraries(cfsim_gateway_wire PUBLIC cfsim_core PkgConfig::CBOR m)
 
 # What gateway and device share about a participant: port shapes, samples, hello contents.
 add_library(cfsim_gateway_task STATIC gw_task.c)

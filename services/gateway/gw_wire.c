@@ -1,6 +1,6 @@
-/* gw_wire: encoding with libcbor's cbor_encode_* into the caller's buffer; decoding token by
- * token with cbor_stream_decode, so a datagram is never loaded into an item tree: a garbage
- * count cannot make us allocate, and every element must fit in the bytes that are there. */
+/* gw_wire: encoding with cfs_cbor's encoders into the caller's buffer; decoding token by token
+ * with cfs_cbor's decoder (the run log's), so a datagram is never loaded into an item tree: a
+ * garbage count cannot make us allocate, and every element must fit in the bytes that are there. */
 #include "gw_wire.h"
 
 #include "cfs_cbor.h"
@@ -248,123 +248,8 @@ gw_wire_status gw_wire_encode(const gw_wire_msg *m, uint8_t *buf, size_t cap, si
   return GW_WIRE_OK;
 }
 
-/* ---- decoder: one token per cbor_stream_decode call ----------------------------------------- */
-
-typedef enum {
-  TK_UINT,
-  TK_NEGINT, /* value is -1 - u */
-  TK_FLOAT,
-  TK_TEXT,
-  TK_BYTES,
-  TK_ARRAY,
-  TK_MAP,
-  TK_TAG,
-  TK_BOOL,
-  TK_NULL,
-  TK_UNDEFINED,
-  TK_INDEFINITE, /* start of an indefinite-length item: not used on this wire */
-  TK_BREAK
-} token_kind;
-
-typedef struct {
-  token_kind kind;
-  uint64_t u; /* integer, collection size or tag */
-  double d;
-  bool b;
-  const uint8_t *str;
-  size_t len;
-} token;
-
-static token *tk(void *c) {
-  return c;
-}
-static void on_uint(void *c, uint64_t v) {
-  *tk(c) = (token){.kind = TK_UINT, .u = v};
-}
-static void on_uint8(void *c, uint8_t v) {
-  on_uint(c, v);
-}
-static void on_uint16(void *c, uint16_t v) {
-  on_uint(c, v);
-}
-static void on_uint32(void *c, uint32_t v) {
-  on_uint(c, v);
-}
-static void on_negint(void *c, uint64_t v) {
-  *tk(c) = (token){.kind = TK_NEGINT, .u = v};
-}
-static void on_negint8(void *c, uint8_t v) {
-  on_negint(c, v);
-}
-static void on_negint16(void *c, uint16_t v) {
-  on_negint(c, v);
-}
-static void on_negint32(void *c, uint32_t v) {
-  on_negint(c, v);
-}
-static void on_text(void *c, cbor_data s, size_t n) {
-  *tk(c) = (token){.kind = TK_TEXT, .str = s, .len = n};
-}
-static void on_bytes(void *c, cbor_data s, size_t n) {
-  *tk(c) = (token){.kind = TK_BYTES, .str = s, .len = n};
-}
-static void on_array(void *c, size_t n) {
-  *tk(c) = (token){.kind = TK_ARRAY, .u = n};
-}
-static void on_map(void *c, size_t n) {
-  *tk(c) = (token){.kind = TK_MAP, .u = n};
-}
-static void on_tag(void *c, uint64_t v) {
-  *tk(c) = (token){.kind = TK_TAG, .u = v};
-}
-static void on_double(void *c, double v) {
-  *tk(c) = (token){.kind = TK_FLOAT, .d = v};
-}
-static void on_float(void *c, float v) {
-  on_double(c, v);
-}
-static void on_bool(void *c, bool v) {
-  *tk(c) = (token){.kind = TK_BOOL, .b = v};
-}
-static void on_null(void *c) {
-  *tk(c) = (token){.kind = TK_NULL};
-}
-static void on_undefined(void *c) {
-  *tk(c) = (token){.kind = TK_UNDEFINED};
-}
-static void on_indefinite(void *c) {
-  *tk(c) = (token){.kind = TK_INDEFINITE};
-}
-static void on_break(void *c) {
-  *tk(c) = (token){.kind = TK_BREAK};
-}
-
-static const struct cbor_callbacks token_callbacks = {
-    .uint8 = on_uint8,
-    .uint16 = on_uint16,
-    .uint32 = on_uint32,
-    .uint64 = on_uint,
-    .negint64 = on_negint,
-    .negint32 = on_negint32,
-    .negint16 = on_negint16,
-    .negint8 = on_negint8,
-    .byte_string_start = on_indefinite,
-    .byte_string = on_bytes,
-    .string = on_text,
-    .string_start = on_indefinite,
-    .indef_array_start = on_indefinite,
-    .array_start = on_array,
-    .indef_map_start = on_indefinite,
-    .map_start = on_map,
-    .tag = on_tag,
-    .float2 = on_float,
-    .float4 = on_float,
-    .float8 = on_double,
-    .undefined = on_undefined,
-    .null = on_null,
-    .boolean = on_bool,
-    .indef_break = on_break,
-};
+/* ---- decoder: one cfs_cbor_token per cbor_stream_decode call
+ * ----------------------------------------- */
 
 #define MAX_DEPTH 8
 
@@ -375,29 +260,27 @@ typedef struct {
   size_t whylen;
 } reader;
 
-static int next(reader *r, token *t) {
+static int next(reader *r, cfs_cbor_token *t) {
   size_t at = r->pos;
   if (at >= r->len) {
     say(r->why, r->whylen, "truncated: %zu bytes end inside the message", r->len);
     return -1;
   }
-  t->kind = TK_UNDEFINED;
-  struct cbor_decoder_result res =
-      cbor_stream_decode(r->data + at, r->len - at, &token_callbacks, t);
-  if (res.status == CBOR_DECODER_NEDATA) {
+  cfs_cbor_status st = cfs_cbor_next(r->data, r->len, &r->pos, t);
+  if (st == CFS_CBOR_TRUNCATED) {
     say(r->why, r->whylen, "truncated: %zu bytes end inside the item at byte %zu", r->len, at);
     return -1;
   }
-  if (res.status != CBOR_DECODER_FINISHED || res.read == 0) {
+  if (st != CFS_CBOR_OK) {
     say(r->why, r->whylen, "invalid CBOR at byte %zu", at);
     return -1;
   }
-  if (t->kind == TK_INDEFINITE || t->kind == TK_BREAK) {
+  if (t->kind == CFS_CBOR_INDEFINITE || t->kind == CFS_CBOR_BREAK) {
+    r->pos = at;
     say(r->why, r->whylen, "indefinite-length item at byte %zu (the wire uses definite lengths)",
         at);
     return -1;
   }
-  r->pos += res.read;
   return 0;
 }
 
@@ -414,48 +297,54 @@ static int fits(reader *r, uint64_t n, uint64_t bytes_each, const char *what) {
 }
 
 static int skip(reader *r, int depth) {
-  token t;
-  if (next(r, &t) != 0) return -1;
-  if (depth >= MAX_DEPTH) {
+  size_t at = r->pos, bad = at;
+  cfs_cbor_status st = cfs_cbor_skip(r->data, r->len, &r->pos, depth, MAX_DEPTH, &bad);
+  cfs_cbor_token t;
+  switch (st) {
+  case CFS_CBOR_OK:
+    return 0;
+  case CFS_CBOR_TRUNCATED:
+    if (bad >= r->len)
+      say(r->why, r->whylen, "truncated: %zu bytes end inside the message", r->len);
+    else
+      say(r->why, r->whylen, "truncated: %zu bytes end inside the item at byte %zu", r->len, bad);
+    break;
+  case CFS_CBOR_MALFORMED:
+    say(r->why, r->whylen, "invalid CBOR at byte %zu", bad);
+    break;
+  case CFS_CBOR_INDEFINITE_ITEM:
+    say(r->why, r->whylen, "indefinite-length item at byte %zu (the wire uses definite lengths)",
+        bad);
+    break;
+  case CFS_CBOR_TOO_DEEP:
     say(r->why, r->whylen, "nested deeper than %d levels", MAX_DEPTH);
-    return -1;
+    break;
+  case CFS_CBOR_FALSE_COUNT: /* the head at bad decoded before: decode it again for its count */
+    r->pos = bad;
+    if (cfs_cbor_next(r->data, r->len, &r->pos, &t) != CFS_CBOR_OK) t.u = 0;
+    say(r->why, r->whylen,
+        "truncated or false count: an item claims %llu elements, only %zu bytes follow",
+        (unsigned long long)t.u, r->len - r->pos);
+    break;
   }
-  if ((t.kind == TK_ARRAY || t.kind == TK_MAP) &&
-      fits(r, t.u, t.kind == TK_MAP ? 2 : 1, "an item") != 0)
-    return -1;
-  uint64_t children = t.kind == TK_ARRAY ? t.u : t.kind == TK_MAP ? 2 * t.u : t.kind == TK_TAG;
-  for (uint64_t i = 0; i < children; i++)
-    if (skip(r, depth + 1) != 0) return -1;
-  return 0;
+  r->pos = at;
+  return -1;
 }
 
-static int expect(reader *r, token *t, token_kind kind, const char *what) {
-  static const char *const kinds[] = {"unsigned integer",
-                                      "negative integer",
-                                      "float",
-                                      "text",
-                                      "byte string",
-                                      "array",
-                                      "map",
-                                      "tag",
-                                      "bool",
-                                      "null",
-                                      "undefined",
-                                      "indefinite item",
-                                      "break"};
+static int expect(reader *r, cfs_cbor_token *t, cfs_cbor_kind kind, const char *what) {
   size_t at = r->pos;
   if (next(r, t) != 0) return -1;
   if (t->kind != kind) {
-    say(r->why, r->whylen, "%s: expected %s, found %s at byte %zu", what, kinds[kind],
-        kinds[t->kind], at);
+    say(r->why, r->whylen, "%s: expected %s, found %s at byte %zu", what, cfs_cbor_kind_name(kind),
+        cfs_cbor_kind_name(t->kind), at);
     return -1;
   }
   return 0;
 }
 
 static int read_uint(reader *r, uint64_t max, uint64_t *out, const char *what) {
-  token t;
-  if (expect(r, &t, TK_UINT, what) != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_UINT, what) != 0) return -1;
   if (t.u > max) {
     say(r->why, r->whylen, "%s = %llu: out of range (max %llu)", what, (unsigned long long)t.u,
         (unsigned long long)max);
@@ -468,13 +357,13 @@ static int read_uint(reader *r, uint64_t max, uint64_t *out, const char *what) {
 /* Any CBOR number: float of any width or integer (other encoders may shorten floats). */
 static int read_number(reader *r, double *out, const char *what) {
   size_t at = r->pos;
-  token t;
+  cfs_cbor_token t;
   if (next(r, &t) != 0) return -1;
-  if (t.kind == TK_FLOAT)
+  if (t.kind == CFS_CBOR_FLOAT)
     *out = t.d;
-  else if (t.kind == TK_UINT)
+  else if (t.kind == CFS_CBOR_UINT)
     *out = (double)t.u;
-  else if (t.kind == TK_NEGINT)
+  else if (t.kind == CFS_CBOR_NEGINT)
     *out = -1.0 - (double)t.u;
   else {
     say(r->why, r->whylen, "%s: expected a number at byte %zu", what, at);
@@ -484,8 +373,8 @@ static int read_number(reader *r, double *out, const char *what) {
 }
 
 static int read_text(reader *r, char *out, size_t cap, const char *what) {
-  token t;
-  if (expect(r, &t, TK_TEXT, what) != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_TEXT, what) != 0) return -1;
   if (t.len >= cap || memchr(t.str, '\0', t.len)) {
     say(r->why, r->whylen, "%s: text of %zu bytes (at most %zu, no NUL)", what, t.len, cap - 1);
     return -1;
@@ -496,8 +385,8 @@ static int read_text(reader *r, char *out, size_t cap, const char *what) {
 }
 
 static int read_type_list(reader *r, int *n, char (*types)[GW_WIRE_NAME_LEN], const char *what) {
-  token t;
-  if (expect(r, &t, TK_ARRAY, what) != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_ARRAY, what) != 0) return -1;
   if (t.u > GW_WIRE_MAX_PORTS) {
     say(r->why, r->whylen, "%s: %llu ports (limit %d)", what, (unsigned long long)t.u,
         GW_WIRE_MAX_PORTS);
@@ -510,8 +399,8 @@ static int read_type_list(reader *r, int *n, char (*types)[GW_WIRE_NAME_LEN], co
 }
 
 static int read_tasks(reader *r, gw_wire_msg *m) {
-  token t;
-  if (expect(r, &t, TK_ARRAY, "tasks") != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_ARRAY, "tasks") != 0) return -1;
   if (t.u > GW_WIRE_MAX_TASKS) {
     say(r->why, r->whylen, "tasks: %llu tasks (limit %d)", (unsigned long long)t.u,
         GW_WIRE_MAX_TASKS);
@@ -520,8 +409,8 @@ static int read_tasks(reader *r, gw_wire_msg *m) {
   m->n_tasks = (int)t.u;
   for (int k = 0; k < m->n_tasks; k++) {
     gw_wire_task *task = &m->tasks[k];
-    token mt;
-    if (expect(r, &mt, TK_MAP, "task") != 0 || fits(r, mt.u, 2, "task") != 0) return -1;
+    cfs_cbor_token mt;
+    if (expect(r, &mt, CFS_CBOR_MAP, "task") != 0 || fits(r, mt.u, 2, "task") != 0) return -1;
     unsigned seen = 0;
     for (uint64_t i = 0; i < mt.u; i++) {
       char key[16];
@@ -561,8 +450,8 @@ static int read_tasks(reader *r, gw_wire_msg *m) {
 }
 
 static int read_params(reader *r, gw_wire_msg *m) {
-  token t;
-  if (expect(r, &t, TK_MAP, "params") != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_MAP, "params") != 0) return -1;
   if (t.u > GW_WIRE_MAX_PARAMS) {
     say(r->why, r->whylen, "params: %llu parameters (limit %d)", (unsigned long long)t.u,
         GW_WIRE_MAX_PARAMS);
@@ -577,8 +466,8 @@ static int read_params(reader *r, gw_wire_msg *m) {
 }
 
 static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_cap) {
-  token t;
-  if (expect(r, &t, TK_ARRAY, "ports") != 0) return -1;
+  cfs_cbor_token t;
+  if (expect(r, &t, CFS_CBOR_ARRAY, "ports") != 0) return -1;
   if (t.u > GW_WIRE_MAX_PORTS) {
     say(r->why, r->whylen, "ports: %llu ports (limit %d)", (unsigned long long)t.u,
         GW_WIRE_MAX_PORTS);
@@ -588,10 +477,10 @@ static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_c
   p->n_vehicles = -1; /* set by the first present port; every other must agree */
   size_t used = 0;
   for (int k = 0; k < p->n; k++) {
-    token pt;
+    cfs_cbor_token pt;
     if (next(r, &pt) != 0) return -1;
-    if (pt.kind == TK_NULL) continue;
-    if (pt.kind != TK_ARRAY) {
+    if (pt.kind == CFS_CBOR_NULL) continue;
+    if (pt.kind != CFS_CBOR_ARRAY) {
       say(r->why, r->whylen, "port %d: expected an array of samples or null", k);
       return -1;
     }
@@ -605,8 +494,8 @@ static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_c
     p->n_values[k] = -1;
     p->values[k] = store ? store + used : NULL;
     for (int v = 0; v < p->n_vehicles; v++) {
-      token st;
-      if (expect(r, &st, TK_ARRAY, "sample") != 0) return -1;
+      cfs_cbor_token st;
+      if (expect(r, &st, CFS_CBOR_ARRAY, "sample") != 0) return -1;
       if (st.u > GW_WIRE_MAX_VALUES || (p->n_values[k] >= 0 && st.u != (uint64_t)p->n_values[k])) {
         say(r->why, r->whylen, "port %d vehicle %d: %llu values (limit %d, same for every sample)",
             k, v, (unsigned long long)st.u, GW_WIRE_MAX_VALUES);
@@ -626,7 +515,7 @@ static int read_ports(reader *r, gw_wire_ports *p, double *store, size_t store_c
   return 0;
 }
 
-static int find_field(const token *key) {
+static int find_field(const cfs_cbor_token *key) {
   for (int f = 0; f < F_N_FIELDS; f++)
     if (strlen(field_keys[f]) == key->len && memcmp(field_keys[f], key->str, key->len) == 0)
       return f;
@@ -636,7 +525,7 @@ static int find_field(const token *key) {
 static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t store_cap) {
   uint64_t u = 0;
   int rc = 0;
-  token t;
+  cfs_cbor_token t;
   switch (f) {
   case F_TYPE: {
     char name[16];
@@ -672,7 +561,7 @@ static int read_field(reader *r, gw_wire_msg *m, int f, double *store, size_t st
     m->index = (int64_t)u;
     break;
   case F_INITIAL:
-    rc = expect(r, &t, TK_BOOL, "initial");
+    rc = expect(r, &t, CFS_CBOR_BOOL, "initial");
     m->initial = rc == 0 && t.b;
     break;
   case F_TIME_US:
@@ -720,12 +609,12 @@ gw_wire_status gw_wire_decode(gw_wire_msg *m, const uint8_t *data, size_t len, d
   memset(m, 0, sizeof *m);
   m->type = GW_MSG_N_TYPES;
   reader r = {data, len, 0, why, whylen};
-  token t;
+  cfs_cbor_token t;
   if (len == 0) {
     say(why, whylen, "empty datagram");
     return GW_WIRE_MALFORMED;
   }
-  if (expect(&r, &t, TK_MAP, "message") != 0) return GW_WIRE_MALFORMED;
+  if (expect(&r, &t, CFS_CBOR_MAP, "message") != 0) return GW_WIRE_MALFORMED;
   uint64_t n_pairs = t.u;
   if (n_pairs == 0 || fits(&r, n_pairs, 2, "message") != 0) {
     if (n_pairs == 0) say(why, whylen, "empty map: no version field");
@@ -733,8 +622,8 @@ gw_wire_status gw_wire_decode(gw_wire_msg *m, const uint8_t *data, size_t len, d
   }
   unsigned seen = 0;
   for (uint64_t i = 0; i < n_pairs; i++) {
-    token key;
-    if (expect(&r, &key, TK_TEXT, "message key") != 0) return GW_WIRE_MALFORMED;
+    cfs_cbor_token key;
+    if (expect(&r, &key, CFS_CBOR_TEXT, "message key") != 0) return GW_WIRE_MALFORMED;
     int f = find_field(&key);
     if (i == 0) {
       /* the version comes first, so a message of another version is named as such however
@@ -748,12 +637,13 @@ gw_wire_status gw_wire_decode(gw_wire_msg *m, const uint8_t *data, size_t len, d
       m->version = (uint32_t)v;
       if (v != GW_WIRE_VERSION) {
         /* best effort: the type, if it follows as in this version */
-        token k2;
+        cfs_cbor_token k2;
         reader peek = r;
         char ignore[8];
         peek.why = ignore;
         peek.whylen = sizeof ignore;
-        if (n_pairs > 1 && next(&peek, &k2) == 0 && k2.kind == TK_TEXT && find_field(&k2) == F_TYPE)
+        if (n_pairs > 1 && next(&peek, &k2) == 0 && k2.kind == CFS_CBOR_TEXT &&
+            find_field(&k2) == F_TYPE)
           (void)read_field(&peek, m, F_TYPE, store, store_cap);
         say(why, whylen, "wire version %llu, this end speaks version %d", (unsigned long long)v,
             GW_WIRE_VERSION);

@@ -5,7 +5,8 @@
 add_library(cfsim_param STATIC cfs_param.c)
 target_include_directories(cfsim_param PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(CORE_SOURCES cfs_scenario.c cfs_sched.c cfs_plan.c cfs_run.c cfs_episode.c cfs_cli.c cfs_version.c)
+set(CORE_SOURCES cfs_scenario.c cfs_sched.c cfs_plan.c cfs_run.c cfs_episode.c cfs_cli.c cfs_version.c
+  cfs_cbor.c)
 foreach(src cfs_log.c cfs_export.c cfs_topic_export.c)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT CFSIM_SKIP_${src})
     list(APPEND CORE_SOURCES ${src})

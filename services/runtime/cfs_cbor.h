@@ -1,7 +1,7 @@
-/* cfs_cbor: writing CBOR items into a caller's buffer (libcbor's encoders, plus the two the hot
- * paths need inline). Shared by the run log and the gateway's wire format. `full` is set, and
- * nothing more is written, once an item does not fit: the caller grows the buffer and retries,
- * or reports the message too large. */
+/* cfs_cbor: the CBOR encoder and decoder shared by the run log and the gateway's wire format.
+ * Writing goes into a caller's buffer (inline heads, float64 and text; libcbor for the rest).
+ * `full` is set, and nothing more is written, once an item does not fit: the caller grows the
+ * buffer and retries, or reports the message too large. */
 #ifndef CFS_CBOR_H
 #define CFS_CBOR_H
 
@@ -122,5 +122,54 @@ static inline void cfs_cbor_text(cfs_cbor_enc *e, const char *s) {
   memcpy(e->buf + e->len, s, n);
   e->len += n;
 }
+
+/* ---- decoding: one token at a time, pointing into the caller's data (cfs_cbor.c) ---- */
+
+typedef enum {
+  CFS_CBOR_UINT,
+  CFS_CBOR_NEGINT, /* value is -1 - u */
+  CFS_CBOR_FLOAT,
+  CFS_CBOR_TEXT,
+  CFS_CBOR_BYTES,
+  CFS_CBOR_ARRAY,
+  CFS_CBOR_MAP,
+  CFS_CBOR_TAG,
+  CFS_CBOR_BOOL,
+  CFS_CBOR_NULL,
+  CFS_CBOR_UNDEFINED,
+  CFS_CBOR_INDEFINITE, /* start of an indefinite-length item: cfsim never writes these */
+  CFS_CBOR_BREAK
+} cfs_cbor_kind;
+
+typedef struct {
+  cfs_cbor_kind kind;
+  uint64_t u; /* integer value, collection size or tag */
+  double d;   /* a float of any width */
+  bool b;
+  const unsigned char *str; /* text and byte strings: into the data, not NUL-terminated */
+  size_t len;
+} cfs_cbor_token;
+
+typedef enum {
+  CFS_CBOR_OK,
+  CFS_CBOR_TRUNCATED,       /* the data ends inside the item */
+  CFS_CBOR_MALFORMED,       /* bytes that are not CBOR */
+  CFS_CBOR_INDEFINITE_ITEM, /* an indefinite length or a break */
+  CFS_CBOR_TOO_DEEP,        /* nested deeper than allowed */
+  CFS_CBOR_FALSE_COUNT      /* an array or map claims more elements than the bytes left hold */
+} cfs_cbor_status;
+
+/* "unsigned integer", "text", ... for messages. */
+const char *cfs_cbor_kind_name(cfs_cbor_kind kind);
+
+/* Decodes the token at data[*pos] (the data ends at end) and moves *pos past it. */
+cfs_cbor_status cfs_cbor_next(const unsigned char *data, size_t end, size_t *pos,
+                              cfs_cbor_token *t);
+
+/* Moves *pos past one whole data item (depth: its nesting level, max_depth: the deepest
+ * allowed). On failure *bad is the offset of the offending token. Never loops on a false count
+ * and never allocates. */
+cfs_cbor_status cfs_cbor_skip(const unsigned char *data, size_t end, size_t *pos, int depth,
+                              int max_depth, size_t *bad);
 
 #endif

@@ -1,11 +1,11 @@
 /* cfs_log: CBOR run log writer and reader (see cfs_log.h for the format).
  *
- * Writing encodes each item with libcbor's cbor_encode_* functions straight into a 1 MB buffer
+ * Writing encodes each item with cfs_cbor's encoders straight into a 1 MB buffer
  * that is written to the file whole items at a time: no allocation and no copy per sample. A
  * sample's values go out as one little-endian float64 array, the layout (field names and
  * counts) once per stream.
  *
- * Reading loads the file and walks it with libcbor's streaming decoder (cbor_stream_decode), one
+ * Reading loads the file and walks it with cfs_cbor's decoder (libcbor's streaming decoder), one
  * token at a time, so nothing is allocated per item and every error knows its byte offset. Each
  * item is first skipped as generic CBOR, which tells a truncated item (the file ends inside it)
  * from bytes that are not CBOR; only a well-formed item is then checked for its expected shape. */
@@ -288,8 +288,8 @@ static void encode_values(cfs_cbor_enc *e, const void *item) {
 struct cfs_log_writer {
   int fd;
   char *path;
-  cfs_cbor_enc out;  /* items not yet written to the file, whole items only */
-  uint64_t written;  /* bytes written to the file */
+  cfs_cbor_enc out; /* items not yet written to the file, whole items only */
+  uint64_t written; /* bytes written to the file */
   uint64_t samples;
   int64_t last_tick; /* of the previous sample in this episode (0 before the first) */
   int n_counts;
@@ -594,198 +594,6 @@ int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err,
   return rc;
 }
 
-/* ---- decoder: one token per cbor_stream_decode call ---- */
-
-typedef enum {
-  TOK_UINT,
-  TOK_NEGINT, /* value is -1 - u */
-  TOK_BYTES,
-  TOK_TEXT,
-  TOK_ARRAY,
-  TOK_MAP,
-  TOK_TAG,
-  TOK_FLOAT,
-  TOK_BOOL,
-  TOK_NULL,
-  TOK_UNDEFINED,
-  TOK_INDEFINITE, /* start of an indefinite-length item: cfsim never writes these */
-  TOK_BREAK
-} log_token_kind;
-
-typedef struct {
-  log_token_kind kind;
-  uint64_t u; /* integer value, collection size or tag */
-  double d;
-  bool b;
-  const unsigned char *str; /* TOK_TEXT and TOK_BYTES: points into the file data */
-  size_t len;
-} log_token;
-
-static void tok_uint(void *c, uint64_t v) {
-  log_token *t = c;
-  t->kind = TOK_UINT;
-  t->u = v;
-}
-static void tok_negint(void *c, uint64_t v) {
-  log_token *t = c;
-  t->kind = TOK_NEGINT;
-  t->u = v;
-}
-static void tok_uint8(void *c, uint8_t v) {
-  tok_uint(c, v);
-}
-static void tok_uint16(void *c, uint16_t v) {
-  tok_uint(c, v);
-}
-static void tok_uint32(void *c, uint32_t v) {
-  tok_uint(c, v);
-}
-static void tok_uint64(void *c, uint64_t v) {
-  tok_uint(c, v);
-}
-static void tok_negint8(void *c, uint8_t v) {
-  tok_negint(c, v);
-}
-static void tok_negint16(void *c, uint16_t v) {
-  tok_negint(c, v);
-}
-static void tok_negint32(void *c, uint32_t v) {
-  tok_negint(c, v);
-}
-static void tok_negint64(void *c, uint64_t v) {
-  tok_negint(c, v);
-}
-static void tok_string(void *c, cbor_data data, size_t len, log_token_kind kind) {
-  log_token *t = c;
-  t->kind = kind;
-  t->str = data;
-  t->len = len;
-}
-static void tok_text(void *c, cbor_data data, size_t len) {
-  tok_string(c, data, len, TOK_TEXT);
-}
-static void tok_bytes(void *c, cbor_data data, size_t len) {
-  tok_string(c, data, len, TOK_BYTES);
-}
-static void tok_collection(void *c, size_t n, log_token_kind kind) {
-  log_token *t = c;
-  t->kind = kind;
-  t->u = n;
-}
-static void tok_array(void *c, size_t n) {
-  tok_collection(c, n, TOK_ARRAY);
-}
-static void tok_map(void *c, size_t n) {
-  tok_collection(c, n, TOK_MAP);
-}
-static void tok_tag(void *c, uint64_t v) {
-  log_token *t = c;
-  t->kind = TOK_TAG;
-  t->u = v;
-}
-static void tok_double(void *c, double v) {
-  log_token *t = c;
-  t->kind = TOK_FLOAT;
-  t->d = v;
-}
-static void tok_float(void *c, float v) {
-  tok_double(c, v);
-}
-static void tok_bool(void *c, bool v) {
-  log_token *t = c;
-  t->kind = TOK_BOOL;
-  t->b = v;
-}
-static void tok_simple(void *c, log_token_kind kind) {
-  log_token *t = c;
-  t->kind = kind;
-}
-static void tok_null(void *c) {
-  tok_simple(c, TOK_NULL);
-}
-static void tok_undefined(void *c) {
-  tok_simple(c, TOK_UNDEFINED);
-}
-static void tok_indefinite(void *c) {
-  tok_simple(c, TOK_INDEFINITE);
-}
-static void tok_break(void *c) {
-  tok_simple(c, TOK_BREAK);
-}
-
-static const struct cbor_callbacks log_token_callbacks = {
-    .uint8 = tok_uint8,
-    .uint16 = tok_uint16,
-    .uint32 = tok_uint32,
-    .uint64 = tok_uint64,
-    .negint8 = tok_negint8,
-    .negint16 = tok_negint16,
-    .negint32 = tok_negint32,
-    .negint64 = tok_negint64,
-    .byte_string_start = tok_indefinite,
-    .byte_string = tok_bytes,
-    .string = tok_text,
-    .string_start = tok_indefinite,
-    .indef_array_start = tok_indefinite,
-    .array_start = tok_array,
-    .indef_map_start = tok_indefinite,
-    .map_start = tok_map,
-    .tag = tok_tag,
-    .float2 = tok_float,
-    .float4 = tok_float,
-    .float8 = tok_double,
-    .undefined = tok_undefined,
-    .null = tok_null,
-    .boolean = tok_bool,
-    .indef_break = tok_break,
-};
-
-typedef enum { DEC_OK, DEC_TRUNCATED, DEC_MALFORMED, DEC_UNSUPPORTED } log_decode;
-
-/* Decodes the token at *pos (data ends at end) and advances *pos past it. */
-static log_decode next_token(const unsigned char *data, size_t end, size_t *pos, log_token *t) {
-  if (*pos >= end) return DEC_TRUNCATED;
-  struct cbor_decoder_result r =
-      cbor_stream_decode(data + *pos, end - *pos, &log_token_callbacks, t);
-  switch (r.status) {
-  case CBOR_DECODER_FINISHED:
-    *pos += r.read;
-    return DEC_OK;
-  case CBOR_DECODER_NEDATA:
-    return DEC_TRUNCATED;
-  default:
-    return DEC_MALFORMED;
-  }
-}
-
-/* Skips one complete data item at *pos. On failure *bad is the offset of the offending token.
- * Every element takes at least one byte, so a garbage count runs out of data instead of
- * looping or allocating. */
-static log_decode skip_item(const unsigned char *data, size_t end, size_t *pos, int depth,
-                            size_t *bad) {
-  size_t at = *pos;
-  log_token t;
-  log_decode d = next_token(data, end, pos, &t);
-  if (d != DEC_OK) {
-    *bad = at;
-    return d;
-  }
-  if (t.kind == TOK_INDEFINITE || t.kind == TOK_BREAK || depth >= LOG_MAX_DEPTH) {
-    *bad = at;
-    return DEC_UNSUPPORTED;
-  }
-  uint64_t children = 0;
-  if (t.kind == TOK_ARRAY) children = t.u;
-  if (t.kind == TOK_MAP) children = t.u; /* twice: key and value */
-  if (t.kind == TOK_TAG) children = 1;
-  for (uint64_t i = 0; i < children; i++) {
-    d = skip_item(data, end, pos, depth + 1, bad);
-    if (d == DEC_OK && t.kind == TOK_MAP) d = skip_item(data, end, pos, depth + 1, bad);
-    if (d != DEC_OK) return d;
-  }
-  return DEC_OK;
-}
-
 /* ---- reader ---- */
 
 struct cfs_log_reader {
@@ -856,16 +664,16 @@ static int shape_fail(const log_item *it, size_t at, const char *fmt, ...) {
 }
 
 /* Decodes one token inside an item already known to be well formed. */
-static int item_token(const log_item *it, size_t *pos, log_token *t) {
+static int item_token(const log_item *it, size_t *pos, cfs_cbor_token *t) {
   size_t at = *pos;
-  if (next_token(it->r->data, it->end, pos, t) != DEC_OK)
+  if (cfs_cbor_next(it->r->data, it->end, pos, t) != CFS_CBOR_OK)
     return shape_fail(it, at, "undecodable token");
   return 0;
 }
 
 static int item_skip(const log_item *it, size_t *pos) {
   size_t bad = *pos;
-  if (skip_item(it->r->data, it->end, pos, 0, &bad) != DEC_OK)
+  if (cfs_cbor_skip(it->r->data, it->end, pos, 0, LOG_MAX_DEPTH, &bad) != CFS_CBOR_OK)
     return shape_fail(it, bad, "undecodable item");
   return 0;
 }
@@ -873,15 +681,15 @@ static int item_skip(const log_item *it, size_t *pos) {
 /* Indexes the map at *pos (keys must be text) and moves *pos past it. */
 static int item_map(const log_item *it, size_t *pos, const char *name, log_map *m) {
   size_t at = *pos;
-  log_token t;
+  cfs_cbor_token t;
   if (item_token(it, pos, &t) != 0) return -1;
-  if (t.kind != TOK_MAP) return shape_fail(it, at, "%s is not a map", name);
+  if (t.kind != CFS_CBOR_MAP) return shape_fail(it, at, "%s is not a map", name);
   m->n = 0;
   for (uint64_t i = 0; i < t.u; i++) {
     size_t key_at = *pos;
-    log_token key;
+    cfs_cbor_token key;
     if (item_token(it, pos, &key) != 0) return -1;
-    if (key.kind != TOK_TEXT) return shape_fail(it, key_at, "a key of %s is not text", name);
+    if (key.kind != CFS_CBOR_TEXT) return shape_fail(it, key_at, "a key of %s is not text", name);
     if (m->n < LOG_MAX_KEYS) m->e[m->n++] = (log_entry){key.str, key.len, *pos};
     if (item_skip(it, pos) != 0) return -1;
   }
@@ -897,7 +705,7 @@ static const log_entry *map_find(const log_map *m, const char *key) {
 
 /* Finds key in m and decodes the token of its value. */
 static int map_token(const log_item *it, const log_map *m, const char *key, size_t *at,
-                     log_token *t) {
+                     cfs_cbor_token *t) {
   const log_entry *e = map_find(m, key);
   *at = it->start;
   if (e == NULL) return shape_fail(it, it->start, "missing key \"%s\"", key);
@@ -906,9 +714,9 @@ static int map_token(const log_item *it, const log_map *m, const char *key, size
   return item_token(it, &pos, t);
 }
 
-static int token_text(const log_item *it, size_t at, const log_token *t, const char *name,
+static int token_text(const log_item *it, size_t at, const cfs_cbor_token *t, const char *name,
                       char *buf, size_t cap) {
-  if (t->kind != TOK_TEXT) return shape_fail(it, at, "\"%s\" is not text", name);
+  if (t->kind != CFS_CBOR_TEXT) return shape_fail(it, at, "\"%s\" is not text", name);
   if (t->len >= cap)
     return shape_fail(it, at, "\"%s\" is %zu bytes long, at most %zu fit", name, t->len, cap - 1);
   if (memchr(t->str, '\0', t->len) != NULL)
@@ -920,7 +728,7 @@ static int token_text(const log_item *it, size_t at, const log_token *t, const c
 
 static int map_text(const log_item *it, const log_map *m, const char *key, char *buf, size_t cap) {
   size_t at;
-  log_token t;
+  cfs_cbor_token t;
   if (map_token(it, m, key, &at, &t) != 0) return -1;
   return token_text(it, at, &t, key, buf, cap);
 }
@@ -928,9 +736,9 @@ static int map_text(const log_item *it, const log_map *m, const char *key, char 
 static int map_uint(const log_item *it, const log_map *m, const char *key, uint64_t max,
                     uint64_t *out) {
   size_t at;
-  log_token t;
+  cfs_cbor_token t;
   if (map_token(it, m, key, &at, &t) != 0) return -1;
-  if (t.kind != TOK_UINT) return shape_fail(it, at, "\"%s\" is not an unsigned integer", key);
+  if (t.kind != CFS_CBOR_UINT) return shape_fail(it, at, "\"%s\" is not an unsigned integer", key);
   if (t.u > max)
     return shape_fail(it, at, "\"%s\" = %llu exceeds %llu", key, (unsigned long long)t.u,
                       (unsigned long long)max);
@@ -940,23 +748,23 @@ static int map_uint(const log_item *it, const log_map *m, const char *key, uint6
 
 static int map_int(const log_item *it, const log_map *m, const char *key, int64_t *out) {
   size_t at;
-  log_token t;
+  cfs_cbor_token t;
   if (map_token(it, m, key, &at, &t) != 0) return -1;
-  if ((t.kind != TOK_UINT && t.kind != TOK_NEGINT) || t.u > (uint64_t)INT64_MAX)
+  if ((t.kind != CFS_CBOR_UINT && t.kind != CFS_CBOR_NEGINT) || t.u > (uint64_t)INT64_MAX)
     return shape_fail(it, at, "\"%s\" is not a 64-bit signed integer", key);
-  *out = t.kind == TOK_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
+  *out = t.kind == CFS_CBOR_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
   return 0;
 }
 
-static bool token_number(const log_token *t, double *out) {
+static bool token_number(const cfs_cbor_token *t, double *out) {
   switch (t->kind) {
-  case TOK_FLOAT:
+  case CFS_CBOR_FLOAT:
     *out = t->d;
     return true;
-  case TOK_UINT:
+  case CFS_CBOR_UINT:
     *out = (double)t->u;
     return true;
-  case TOK_NEGINT:
+  case CFS_CBOR_NEGINT:
     *out = -1.0 - (double)t->u;
     return true;
   default:
@@ -966,10 +774,10 @@ static bool token_number(const log_token *t, double *out) {
 
 /* Copies a string of the header item into the reader's arena (sized to the item, which holds
  * every string plus at least one header byte each, so it cannot run out). */
-static int arena_text(const log_item *it, size_t at, const log_token *t, const char *name,
+static int arena_text(const log_item *it, size_t at, const cfs_cbor_token *t, const char *name,
                       const char **out) {
   cfs_log_reader *r = it->r;
-  if (t->kind != TOK_TEXT) return shape_fail(it, at, "%s is not text", name);
+  if (t->kind != CFS_CBOR_TEXT) return shape_fail(it, at, "%s is not text", name);
   if (r->arena_cap - r->arena_used < t->len + 1)
     return shape_fail(it, at, "%s does not fit the header storage", name);
   if (memchr(t->str, '\0', t->len) != NULL)
@@ -983,14 +791,14 @@ static int arena_text(const log_item *it, size_t at, const log_token *t, const c
 }
 
 /* A number parameter value (version 2) as text in the arena, formatted as the writer checked. */
-static int arena_number(const log_item *it, size_t at, const log_token *t, const char **out) {
+static int arena_number(const log_item *it, size_t at, const cfs_cbor_token *t, const char **out) {
   cfs_log_reader *r = it->r;
   char text[40];
-  if (t->kind == TOK_UINT && t->u <= (uint64_t)INT64_MAX)
+  if (t->kind == CFS_CBOR_UINT && t->u <= (uint64_t)INT64_MAX)
     format_param_number(text, sizeof text, true, (int64_t)t->u, 0);
-  else if (t->kind == TOK_NEGINT && t->u <= (uint64_t)INT64_MAX)
+  else if (t->kind == CFS_CBOR_NEGINT && t->u <= (uint64_t)INT64_MAX)
     format_param_number(text, sizeof text, true, -1 - (int64_t)t->u, 0);
-  else if (t->kind == TOK_FLOAT)
+  else if (t->kind == CFS_CBOR_FLOAT)
     format_param_number(text, sizeof text, false, 0, t->d);
   else
     return shape_fail(it, at, "a parameter value is not text or a number");
@@ -1006,7 +814,7 @@ static int arena_number(const log_item *it, size_t at, const log_token *t, const
 
 static int map_arena_text(const log_item *it, const log_map *m, const char *key, const char **out) {
   size_t at;
-  log_token t;
+  cfs_cbor_token t;
   if (map_token(it, m, key, &at, &t) != 0) return -1;
   char name[64];
   snprintf(name, sizeof name, "\"%s\"", key);
@@ -1016,10 +824,10 @@ static int map_arena_text(const log_item *it, const log_map *m, const char *key,
 /* Decodes the array header at the value of key; *pos is left at its first element. */
 static int map_array(const log_item *it, const log_map *m, const char *key, size_t *pos,
                      uint64_t *n) {
-  log_token t;
+  cfs_cbor_token t;
   size_t at;
   if (map_token(it, m, key, &at, &t) != 0) return -1;
-  if (t.kind != TOK_ARRAY) return shape_fail(it, at, "\"%s\" is not an array", key);
+  if (t.kind != CFS_CBOR_ARRAY) return shape_fail(it, at, "\"%s\" is not an array", key);
   *pos = at;
   if (item_token(it, pos, &t) != 0) return -1;
   *n = t.u;
@@ -1029,13 +837,13 @@ static int map_array(const log_item *it, const log_map *m, const char *key, size
 static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h) {
   size_t pos = it->start;
   log_map m;
-  log_token t;
+  cfs_cbor_token t;
   size_t at;
   if (item_map(it, &pos, "the header", &m) != 0) return -1;
   if (map_find(&m, "format") == NULL)
     return shape_fail(it, it->start, "not a cfsim log (no \"format\" key)");
   if (map_token(it, &m, "format", &at, &t) != 0) return -1;
-  if (t.kind != TOK_TEXT || t.len != strlen(CFS_LOG_FORMAT) ||
+  if (t.kind != CFS_CBOR_TEXT || t.len != strlen(CFS_LOG_FORMAT) ||
       memcmp(t.str, CFS_LOG_FORMAT, t.len) != 0)
     return shape_fail(it, at, "not a cfsim log (\"format\" is not \"%s\")", CFS_LOG_FORMAT);
   uint64_t version, seed, rate;
@@ -1063,23 +871,23 @@ static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h
 
   /* params: a map text -> text; its size is bounded by the item length, so calloc is safe */
   if (map_token(it, &m, "params", &at, &t) != 0) return -1;
-  if (t.kind != TOK_MAP) return shape_fail(it, at, "\"params\" is not a map");
+  if (t.kind != CFS_CBOR_MAP) return shape_fail(it, at, "\"params\" is not a map");
   pos = at;
   if (item_token(it, &pos, &t) != 0) return -1;
   r->params = calloc(t.u > 0 ? t.u : 1, sizeof *r->params);
   if (r->params == NULL) return reader_fail(r, CFS_LOG_CORRUPT, "out of memory for the header");
   for (uint64_t i = 0; i < t.u; i++) {
-    log_token key, value;
+    cfs_cbor_token key, value;
     size_t key_at = pos;
     if (item_token(it, &pos, &key) != 0 ||
         arena_text(it, key_at, &key, "a parameter key", &r->params[i].key) != 0)
       return -1;
     size_t value_at = pos;
     if (item_token(it, &pos, &value) != 0) return -1;
-    if (version >= 2 && value.kind != TOK_TEXT &&
+    if (version >= 2 && value.kind != CFS_CBOR_TEXT &&
         arena_number(it, value_at, &value, &r->params[i].value) != 0)
       return -1;
-    if ((version < 2 || value.kind == TOK_TEXT) &&
+    if ((version < 2 || value.kind == CFS_CBOR_TEXT) &&
         arena_text(it, value_at, &value, "a parameter value", &r->params[i].value) != 0)
       return -1;
   }
@@ -1119,9 +927,9 @@ static int parse_header(cfs_log_reader *r, const log_item *it, cfs_log_header *h
 
 static int parse_fields(const log_item *it, const log_map *m, cfs_log_sample *s) {
   size_t pos;
-  log_token t;
+  cfs_cbor_token t;
   if (map_token(it, m, "fields", &pos, &t) != 0) return -1;
-  if (t.kind != TOK_MAP) return shape_fail(it, pos, "\"fields\" is not a map");
+  if (t.kind != CFS_CBOR_MAP) return shape_fail(it, pos, "\"fields\" is not a map");
   if (t.u > CFS_LOG_MAX_FIELDS)
     return shape_fail(it, pos, "%llu fields, at most %d fit", (unsigned long long)t.u,
                       CFS_LOG_MAX_FIELDS);
@@ -1130,7 +938,7 @@ static int parse_fields(const log_item *it, const log_map *m, cfs_log_sample *s)
   for (int i = 0; i < s->n_fields; i++) {
     cfs_log_field *f = &s->fields[i];
     size_t at = pos;
-    log_token key, value;
+    cfs_cbor_token key, value;
     if (item_token(it, &pos, &key) != 0 ||
         token_text(it, at, &key, "field name", f->name, sizeof f->name) != 0)
       return -1;
@@ -1140,7 +948,7 @@ static int parse_fields(const log_item *it, const log_map *m, cfs_log_sample *s)
       f->count = 1;
       continue;
     }
-    if (value.kind != TOK_ARRAY)
+    if (value.kind != CFS_CBOR_ARRAY)
       return shape_fail(it, at, "field \"%s\" is not a number or an array of numbers", f->name);
     if (value.u > CFS_LOG_MAX_VALUES)
       return shape_fail(it, at, "field \"%s\" has %llu values, at most %d fit", f->name,
@@ -1181,7 +989,7 @@ static int parse_episode(const log_item *it, const log_map *m, cfs_log_episode *
     return shape_fail(it, it->start, "episode with %llu settings (at most %d)",
                       (unsigned long long)n, CFS_LOG_MAX_SETTINGS);
   for (uint64_t i = 0; i < n; i++) {
-    log_token t;
+    cfs_cbor_token t;
     size_t at = pos;
     if (item_token(it, &pos, &t) != 0 ||
         token_text(it, at, &t, "an episode setting", e->settings[i], CFS_LOG_SETTING_LEN) != 0)
@@ -1195,17 +1003,17 @@ static int parse_episode(const log_item *it, const log_map *m, cfs_log_episode *
 
 static int parse_trailer(const log_item *it, const log_map *m, cfs_log_trailer *t) {
   size_t at;
-  log_token tok;
+  cfs_cbor_token tok;
   memset(t, 0, sizeof *t);
   if (map_token(it, m, "trailer", &at, &tok) != 0) return -1;
-  if (tok.kind != TOK_BOOL || !tok.b) return shape_fail(it, at, "\"trailer\" is not true");
+  if (tok.kind != CFS_CBOR_BOOL || !tok.b) return shape_fail(it, at, "\"trailer\" is not true");
   if (map_text(it, m, "exit", t->exit, sizeof t->exit) != 0 ||
       map_int(it, m, "last_complete_tick", &t->last_complete_tick) != 0 ||
       map_uint(it, m, "samples", UINT64_MAX, &t->samples) != 0)
     return -1;
   size_t pos;
   if (map_token(it, m, "counts", &pos, &tok) != 0) return -1;
-  if (tok.kind != TOK_MAP) return shape_fail(it, pos, "\"counts\" is not a map");
+  if (tok.kind != CFS_CBOR_MAP) return shape_fail(it, pos, "\"counts\" is not a map");
   if (tok.u > CFS_LOG_MAX_TOPICS)
     return shape_fail(it, pos, "counts for %llu topics, at most %d fit", (unsigned long long)tok.u,
                       CFS_LOG_MAX_TOPICS);
@@ -1213,14 +1021,14 @@ static int parse_trailer(const log_item *it, const log_map *m, cfs_log_trailer *
   t->n_counts = (int)tok.u;
   for (int i = 0; i < t->n_counts; i++) {
     cfs_log_count *c = &t->counts[i];
-    log_token key, value;
+    cfs_cbor_token key, value;
     at = pos;
     if (item_token(it, &pos, &key) != 0 ||
         token_text(it, at, &key, "count topic", c->topic, sizeof c->topic) != 0)
       return -1;
     at = pos;
     if (item_token(it, &pos, &value) != 0) return -1;
-    if (value.kind != TOK_UINT)
+    if (value.kind != CFS_CBOR_UINT)
       return shape_fail(it, at, "count of \"%s\" is not an unsigned integer", c->topic);
     c->count = value.u;
   }
@@ -1246,10 +1054,10 @@ static int parse_stream(const log_item *it, const log_map *m, log_stream *st, in
                       CFS_LOG_MAX_FIELDS);
   st->n_fields = (int)n;
   for (int i = 0; i < st->n_fields; i++) {
-    log_token t;
+    cfs_cbor_token t;
     size_t at = pos;
     if (item_token(it, &pos, &t) != 0) return -1;
-    if (t.kind != TOK_ARRAY || t.u != 2)
+    if (t.kind != CFS_CBOR_ARRAY || t.u != 2)
       return shape_fail(it, at, "field %d is not a [name, count] pair", i);
     at = pos;
     if (item_token(it, &pos, &t) != 0 ||
@@ -1258,7 +1066,7 @@ static int parse_stream(const log_item *it, const log_map *m, log_stream *st, in
     if (st->names[i][0] == '\0') return shape_fail(it, at, "field %d has an empty name", i);
     at = pos;
     if (item_token(it, &pos, &t) != 0) return -1;
-    if (t.kind != TOK_UINT || t.u > CFS_LOG_MAX_VALUES)
+    if (t.kind != CFS_CBOR_UINT || t.u > CFS_LOG_MAX_VALUES)
       return shape_fail(it, at, "field \"%s\": the count is not 0..%d", st->names[i],
                         CFS_LOG_MAX_VALUES);
     st->counts[i] = (int)t.u;
@@ -1272,37 +1080,37 @@ static int parse_stream(const log_item *it, const log_map *m, log_stream *st, in
 static int parse_values(const log_item *it, cfs_log_sample *s) {
   cfs_log_reader *r = it->r;
   size_t pos = it->start, at = pos;
-  log_token t;
+  cfs_cbor_token t;
   memset(s, 0, sizeof *s);
   if (item_token(it, &pos, &t) != 0) return -1;
-  if (t.kind != TOK_ARRAY || t.u != 4)
+  if (t.kind != CFS_CBOR_ARRAY || t.u != 4)
     return shape_fail(it, at, "not a [stream, vehicle, tick step, values] array");
   at = pos;
   if (item_token(it, &pos, &t) != 0) return -1;
-  if (t.kind != TOK_UINT || t.u >= (uint64_t)r->n_streams)
+  if (t.kind != CFS_CBOR_UINT || t.u >= (uint64_t)r->n_streams)
     return shape_fail(it, at, "the stream is not one declared before (%d are)", r->n_streams);
   const log_stream *st = &r->streams[t.u];
   at = pos;
   if (item_token(it, &pos, &t) != 0) return -1;
-  if (t.kind != TOK_UINT || t.u > UINT32_MAX)
+  if (t.kind != CFS_CBOR_UINT || t.u > UINT32_MAX)
     return shape_fail(it, at, "the vehicle is not a 32-bit unsigned integer");
   s->vehicle = (uint32_t)t.u;
   at = pos;
   if (item_token(it, &pos, &t) != 0) return -1;
   int64_t step;
-  if ((t.kind != TOK_UINT && t.kind != TOK_NEGINT) || t.u > (uint64_t)INT64_MAX)
+  if ((t.kind != CFS_CBOR_UINT && t.kind != CFS_CBOR_NEGINT) || t.u > (uint64_t)INT64_MAX)
     return shape_fail(it, at, "the tick step is not a 64-bit signed integer");
-  step = t.kind == TOK_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
+  step = t.kind == CFS_CBOR_UINT ? (int64_t)t.u : -1 - (int64_t)t.u;
   if (__builtin_add_overflow(r->tick, step, &s->tick))
     return shape_fail(it, at, "the tick step overflows the tick");
   at = pos;
   if (item_token(it, &pos, &t) != 0) return -1;
-  if (t.kind != TOK_TAG || t.u != LOG_TAG_FLOAT64_LE)
+  if (t.kind != CFS_CBOR_TAG || t.u != LOG_TAG_FLOAT64_LE)
     return shape_fail(it, at, "the values are not tagged %d (float64 little endian)",
                       LOG_TAG_FLOAT64_LE);
   at = pos;
   if (item_token(it, &pos, &t) != 0) return -1;
-  if (t.kind != TOK_BYTES || t.len != (size_t)st->n_values * sizeof(double))
+  if (t.kind != CFS_CBOR_BYTES || t.len != (size_t)st->n_values * sizeof(double))
     return shape_fail(it, at, "stream %lld (%s) takes %d float64 values, not these",
                       (long long)st->number, st->topic, st->n_values);
   snprintf(s->topic, sizeof s->topic, "%s", st->topic);
@@ -1324,16 +1132,17 @@ static int parse_values(const log_item *it, cfs_log_sample *s) {
  * bytes that are not CBOR, and names the unit's start. */
 static int next_item(cfs_log_reader *r, size_t at, const char *what, log_item *it) {
   size_t pos = at, bad = at;
-  switch (skip_item(r->data, r->size, &pos, 0, &bad)) {
-  case DEC_OK:
+  switch (cfs_cbor_skip(r->data, r->size, &pos, 0, LOG_MAX_DEPTH, &bad)) {
+  case CFS_CBOR_OK:
     *it = (log_item){r, "header", at, pos};
     return 0;
-  case DEC_TRUNCATED:
+  case CFS_CBOR_TRUNCATED:
+  case CFS_CBOR_FALSE_COUNT: /* more elements than bytes: the file may end inside them */
     return reader_fail(r, CFS_LOG_CUT_SHORT,
                        "truncated %s at byte %zu: the file ends at byte %zu inside it, "
                        "after %llu samples (run was cut short)",
                        what, r->pos, r->size, (unsigned long long)r->samples);
-  case DEC_MALFORMED:
+  case CFS_CBOR_MALFORMED:
     return reader_fail(r, CFS_LOG_CORRUPT,
                        "byte %zu: not valid CBOR (in the %s starting at byte %zu, after "
                        "%llu samples)",

@@ -34,12 +34,12 @@
  * 1: all text. All three read. */
 #define CFS_LOG_VERSION 3
 
-#define CFS_LOG_NAME_LEN 32   /* field and topic names, including the terminating NUL */
-#define CFS_LOG_WRITER_LEN 64 /* sample writer (participant) name, including the NUL */
-#define CFS_LOG_MAX_VALUES 8  /* values per field */
-#define CFS_LOG_MAX_FIELDS 16 /* fields per sample */
-#define CFS_LOG_MAX_TOPICS 32 /* distinct topics per log (trailer counts) */
-#define CFS_LOG_EXIT_LEN 128  /* trailer exit text, including the NUL */
+#define CFS_LOG_NAME_LEN 32    /* field and topic names, including the terminating NUL */
+#define CFS_LOG_WRITER_LEN 64  /* sample writer (participant) name, including the NUL */
+#define CFS_LOG_MAX_VALUES 8   /* values per field */
+#define CFS_LOG_MAX_FIELDS 16  /* fields per sample */
+#define CFS_LOG_MAX_TOPICS 32  /* distinct topics per log (trailer counts) */
+#define CFS_LOG_EXIT_LEN 128   /* trailer exit text, including the NUL */
 #define CFS_LOG_MAX_STREAMS 64 /* distinct (topic, writer, field layout) per log */
 
 /* ---- items ---- */
