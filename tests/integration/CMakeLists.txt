@@ -40,6 +40,8 @@ cfsim_integration_test(runtime_kill9 test_kill9.sh 60)
 cfsim_integration_test(fault_injection test_faults.sh 240)
 cfsim_integration_test(contention_soak test_contention.sh 300)
 cfsim_integration_test(runtime_refusals test_refusals.sh 90)
+# Issue 17: the stall watchdog blames the hung participant, not one waiting for it.
+cfsim_integration_test(stall_blame test_stall_blame.sh 90)
 cfsim_integration_test(cli test_cli.sh 120)
 
 # Issue 7: multi-host over network namespaces (unicast LAN configuration), and docker/.
