@@ -195,6 +195,17 @@ static void write_pids(const char *dir) {
   fclose(pf);
 }
 
+/* The time-master died: the run is aborted all the same, and summary.json says so at once, as
+ * the time-master would have (the participants are still being stopped). */
+static void master_died(void *arg, const char *how) {
+  launch *l = arg;
+  launch_run *r = &l->r;
+  cfs_summary ds = {r->sc.name,  r->run_id, "distributed", r->run.seed, 0, 0, 0, 0,
+                    r->lineup.n, 0,         "aborted",     how,         1};
+  if (!l->o.hosts_file && cfs_summary_write(r->summary, &ds) != 0)
+    fprintf(stderr, ME ": cannot write %s\n", r->summary);
+}
+
 /* After supervision: the exit code and the one-line reason of a run that did not complete. */
 static int report_outcome(launch *l, const sup_outcome *outcome) {
   launch_run *r = &l->r;
@@ -203,14 +214,7 @@ static int report_outcome(launch *l, const sup_outcome *outcome) {
   sup_write_processes(procs_path);
   const sup_child *master = &sup_children[0];
   int rc = sup_exit_code(master);
-  if (outcome->master[0]) {
-    /* the time-master died: the run is aborted all the same, and said so where it would */
-    rc = CFS_EXIT_ABORTED;
-    cfs_summary ds = {r->sc.name,  r->run_id, "distributed", r->run.seed,     0, 0, 0, 0,
-                      r->lineup.n, 0,         "aborted",     outcome->master, 1};
-    if (!l->o.hosts_file && cfs_summary_write(r->summary, &ds) != 0)
-      fprintf(stderr, ME ": cannot write %s\n", r->summary);
-  }
+  if (outcome->master[0]) rc = CFS_EXIT_ABORTED; /* summary.json said so (master_died) */
   const sup_child *failed = NULL;
   for (int i = 1; i < sup_n_children && !failed; i++)
     if (sup_exit_code(&sup_children[i]) != 0) failed = &sup_children[i];
@@ -272,7 +276,7 @@ static int run_distributed(launch *l, char *err, size_t errlen) {
   /* supervise: the master decides the outcome; the others follow its Stop or Abort. The
    * launcher reports a participant that exits or freezes (SIGCHLD, waitpid) to the master at
    * once, and ends what is left after the master (supervise.h). */
-  sup_plan plan = {l->report[1], l->r.run.stall_timeout_s + 5.0, &got_signal};
+  sup_plan plan = {l->report[1], l->r.run.stall_timeout_s + 5.0, &got_signal, master_died, l};
   sup_outcome outcome;
   sup_supervise(&plan, &outcome);
   if (got_signal) {

@@ -259,9 +259,11 @@ void sup_supervise(const sup_plan *plan, sup_outcome *out) {
         if (!out->master[0]) /* not frozen first */
           snprintf(out->master, sizeof out->master, "the time-master (pid %d) %s", (int)master->pid,
                    how);
-        /* nobody aborts the run now: stop the participants (they cannot go on without it) */
+        /* nobody aborts the run now: stop the participants (they cannot go on without it),
+         * and say so at once, not after they are gone */
         for (int i = 1; i < sup_n_children; i++)
           if (!sup_children[i].exited) kill(sup_children[i].pid, SIGTERM);
+        if (plan->master_died) plan->master_died(plan->arg, out->master);
       }
     }
     for (int i = 1; i < sup_n_children && !master->exited && plan->report_fd >= 0; i++) {

@@ -66,6 +66,9 @@ typedef struct {
   int report_fd;                            /* to the time-master (-1: nobody to report to) */
   double completed_grace_s;                 /* after the time-master completed the run */
   const volatile sig_atomic_t *interrupted; /* returns early when set */
+  /* called once, at once, when the time-master died or was killed frozen (how: the reason) */
+  void (*master_died)(void *arg, const char *how);
+  void *arg;
 } sup_plan;
 
 typedef struct {

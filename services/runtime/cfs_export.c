@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define EXPORT_MSG_LEN 768
 
@@ -124,10 +125,21 @@ static int fill_rows(cfs_export_rows *out, const export_series *state, const exp
   return 0;
 }
 
-int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows *out, char *err,
-                         size_t errlen) {
+/* allow_none: a log cut before its first row (by a crash at start-up: an empty file, or a header
+ * and no row yet) gives 1 with no rows instead of -1, for the exports (cfs_export.h). */
+static int load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows *out, int allow_none,
+                     char *err, size_t errlen) {
   memset(out, 0, sizeof *out);
   cfs_log_header h;
+  struct stat st;
+  if (allow_none && stat(log_path, &st) == 0 && S_ISREG(st.st_mode) && st.st_size == 0) {
+    /* the recorder had opened the log but not yet written its header */
+    out->cut_short = 1;
+    snprintf(err, errlen,
+             "log %s is empty: the run was cut before the recorder wrote its header (0 rows)",
+             log_path);
+    return 1;
+  }
   cfs_log_reader *r = cfs_log_reader_open(log_path, &h, err, errlen);
   if (r == NULL) return -1;
   if (h.base_rate_hz % CFS_EXPORT_ROW_HZ != 0) {
@@ -146,9 +158,11 @@ int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows
   out->samples_read = cfs_log_reader_samples(r);
   out->valid_bytes = cfs_log_reader_valid_bytes(r);
   int64_t limit = h.end_tick;
+  char run_exit[CFS_LOG_EXIT_LEN] = "";
   if (rc == 0) {
     const cfs_log_trailer *t = cfs_log_reader_trailer(r);
     if (t->last_complete_tick < limit) limit = t->last_complete_tick;
+    snprintf(run_exit, sizeof run_exit, "%s", t->exit);
   }
   cfs_log_status status = cfs_log_reader_status(r);
   out->cut_short = rc != 0 && status == CFS_LOG_CUT_SHORT;
@@ -170,6 +184,18 @@ int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows
   out->rows = limit > 0 ? (size_t)(limit / out->ticks_per_row) : 0;
 
   int result = rc == 0 ? 0 : 1;
+  if (out->rows == 0 && allow_none && (rc == 0 || out->cut_short)) {
+    if (rc == 0) /* closed by the recorder: the run ended (an abort) before the first row */
+      snprintf(err, errlen,
+               "%s: the run ended at tick %lld, before its first %d Hz row (0 rows): %s", log_path,
+               (long long)limit, CFS_EXPORT_ROW_HZ, run_exit);
+    else
+      snprintf(err, errlen, "log truncated before its first %d Hz row (0 rows): %s",
+               CFS_EXPORT_ROW_HZ, reader_msg);
+    free(state.p);
+    free(target.p);
+    return 1;
+  }
   if (out->rows == 0) {
     if (rc == 0)
       snprintf(err, errlen, "%s: no %d Hz rows to export (rows end at tick %lld)", log_path,
@@ -207,6 +233,11 @@ int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows
   return result;
 }
 
+int cfs_export_load_rows(const char *log_path, uint32_t vehicle, cfs_export_rows *out, char *err,
+                         size_t errlen) {
+  return load_rows(log_path, vehicle, out, 0, err, errlen);
+}
+
 void cfs_export_rows_free(cfs_export_rows *rows) {
   free(rows->storage);
   memset(rows, 0, sizeof *rows);
@@ -214,7 +245,7 @@ void cfs_export_rows_free(cfs_export_rows *rows) {
 
 int cfs_export_paper_csv(const char *log_path, const char *csv_path, char *err, size_t errlen) {
   cfs_export_rows rows;
-  int rc = cfs_export_load_rows(log_path, 0, &rows, err, errlen);
+  int rc = load_rows(log_path, 0, &rows, 1, err, errlen);
   if (rc < 0) return -1;
   FILE *f = fopen(csv_path, "w");
   if (f == NULL) {
@@ -232,12 +263,12 @@ int cfs_export_paper_csv(const char *log_path, const char *csv_path, char *err, 
     failed = 1;
     write_errno = errno;
   }
-  int cut_short = rows.cut_short;
+  int cut_short = rows.cut_short, no_rows = rows.rows == 0;
   cfs_export_rows_free(&rows);
   if (failed) {
     snprintf(err, errlen, "%s: write failed: %s", csv_path, strerror(write_errno));
     remove(csv_path);
     return -1;
   }
-  return rc == 1 && !cut_short ? 2 : rc;
+  return rc == 1 && !cut_short && !no_rows ? 2 : rc;
 }

@@ -43,7 +43,10 @@ void cfs_export_rows_free(cfs_export_rows *rows);
 /* Writes vehicle 0 as CSV: header "time_s,x,y,z,roll_deg,pitch_deg,yaw_deg", values "%.17g"
  * (round-trips every double). Same return codes as cfs_export_load_rows, except that a log
  * without trailer gives 1 only when it is cut short (a crash: the rows up to its last complete
- * tick are all there is) and 2 when it is damaged; on -1 no file is left behind. */
+ * tick are all there is) and 2 when it is damaged; on -1 no file is left behind. A run that
+ * ended before its first row, by a crash at start-up (an empty file: the recorder had not
+ * written its header yet; or a header and no row) or by an abort the recorder logged, gives the
+ * header line alone and 1, with err saying where and why the log ends. */
 int cfs_export_paper_csv(const char *log_path, const char *csv_path, char *err, size_t errlen);
 
 #endif

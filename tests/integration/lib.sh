@@ -101,6 +101,13 @@ wait_gone() {
   done
 }
 
+# mtime_ms FILE: when FILE was last written, in the milliseconds of now_ms.
+mtime_ms() {
+  local t
+  t=$(stat -c %.3Y "$1")
+  echo "${t/./}"
+}
+
 # exit_of PID: prints the exit status of a background child of this shell that has ended.
 exit_of() {
   local rc=0

@@ -8,12 +8,14 @@
 #  - its one-line reason names the victim and its PID, with the signal, or "unresponsive
 #    (frozen, not gone)" for SIGSTOP;
 #  - no process of the run is left (by PID);
-#  - the log exports (./cfsim export, exit 0; a log cut by the crash with a warning), unless
-#    the fault came before the run had one 240 Hz row (export then says so, named).
+#  - the log exports (./cfsim export, exit 0; a log cut by the crash with a warning naming the
+#    cut; ended before its first 240 Hz row, even before the recorder wrote its header: the
+#    CSV header line alone, with a warning saying so), unless the recorder had not created it.
 # First, a participant that exits before it registers (a replacement program that fails):
 # exit 3 within 5 s of the launcher's start, naming it, its status and its last stderr line.
-# Prints per trial the time from the signal to the abort in summary.json (detection) and to
-# the launcher's exit, and their median and maximum.
+# Prints per trial the time from the signal to the abort (when summary.json was written with
+# it: its modification time, so the test's own polling does not count) and to the launcher's
+# end (processes.json, the last thing it writes), and their median and maximum.
 . "$(dirname "$0")/lib.sh"
 
 SEED="${CFSIM_FAULT_SEED:-$(($(date +%s) % 100000))}"
@@ -44,20 +46,22 @@ trial() {
   [ -n "$pid" ] || fail_show "trial $k: $victim is not in $run/pids"
   t0=$(now_ms)
   kill -"$sig" "$pid" 2>/dev/null || fail_show "trial $k: $victim (pid $pid) was gone before SIG$sig"
-  local detect=""
   while kill -0 "$launcher_pid" 2>/dev/null; do
-    if [ -z "$detect" ] && grep -qF '"exit": "aborted"' "$run/summary.json" 2>/dev/null; then
-      detect=$(($(now_ms) - t0))
-    fi
     [ $(($(now_ms) - t0)) -lt 10000 ] || fail_show "trial $k: launcher still running 10 s after SIG$sig to $victim"
     sleep 0.01
   done
-  local took=$(($(now_ms) - t0))
-  [ -n "$detect" ] || detect=$took
+  local took=$(($(now_ms) - t0)) detect ended
   rc=$(exit_of "$launcher_pid")
+  grep -qF '"exit": "aborted"' "$run/summary.json" 2>/dev/null ||
+    fail_show "trial $k: summary.json does not say aborted"
+  # file times have the kernel's tick granularity (a few ms): never before the signal
+  detect=$(($(mtime_ms "$run/summary.json") - t0))
+  ended=$(($(mtime_ms "$run/processes.json") - t0))
+  [ "$detect" -ge 0 ] || detect=0
+  [ "$ended" -ge "$detect" ] || ended=$detect
   local log="$WORK/launcher_$k.log" reason
   reason="$(tail -n 1 "$log")"
-  echo "trial $k: $scn, SIG$sig to $victim (pid $pid) ${delay_ms} ms into the run: abort after ${detect} ms, launcher exit $rc after ${took} ms"
+  echo "trial $k: $scn, SIG$sig to $victim (pid $pid) ${delay_ms} ms into the run: abort after ${detect} ms, launcher exit $rc after ${ended} ms (seen after ${took} ms)"
   echo "  $reason"
   [ "$rc" -eq 3 ] || fail_show "trial $k: launcher exit $rc, expected 3"
   [ "$took" -le "$EXIT_LIMIT_MS" ] || fail_show "trial $k: launcher exited ${took} ms after the signal (limit $EXIT_LIMIT_MS ms)"
@@ -75,16 +79,28 @@ trial() {
   none_alive "$run/pids"
   local erc=0
   "$BIN/cfsim-export" "$run" --csv "$run/run.csv" 2>"$run/export.err" || erc=$?
+  local rows
   if [ "$erc" -ne 0 ]; then
-    grep -qE "no 240 Hz rows to export|no header \(run was cut short\)|cannot open|no such file" \
-      "$run/export.err" ||
+    # no log at all: the recorder had not created it (a fault in the first milliseconds)
+    [ ! -e "$run/run.cbor" ] ||
       fail_show "trial $k: the log does not export (exit $erc): $(cat "$run/export.err")"
-    echo "  log: no 240 Hz row yet (the fault came at start-up): $(head -c 200 "$run/export.err")"
+    echo "  log: none yet (the fault came before the recorder created it)"
   else
-    echo "  log: exported $(($(wc -l <"$run/run.csv") - 1)) rows$(grep -q warning "$run/export.err" && echo ", cut by the crash (warning)")"
+    rows=$(($(wc -l <"$run/run.csv") - 1))
+    [ "$(head -n 1 "$run/run.csv")" = "time_s,x,y,z,roll_deg,pitch_deg,yaw_deg" ] ||
+      fail_show "trial $k: the CSV has no header line"
+    # the recorder closes the log on the Abort (a trailer with the reason); killed itself, or
+    # stopped, its log is cut, and the warning names the cut; no row at all always warns
+    if grep -qE "warning: (log (truncated|.* is empty: the run was cut)|.*: the run ended at tick)" \
+      "$run/export.err"; then
+      echo "  log: exported $rows rows, warning: $(head -c 160 "$run/export.err")"
+    else
+      [ "$rows" -gt 0 ] || fail_show "trial $k: no rows and no warning naming the cut: $(cat "$run/export.err")"
+      echo "  log: exported $rows rows"
+    fi
   fi
   detect_all+=("$detect")
-  exit_all+=("$took")
+  exit_all+=("$ended")
 }
 
 # A participant that dies before it registers: the launcher names it with its exit status and

@@ -297,6 +297,70 @@ static void test_aborted_run_stops_at_last_complete_tick(void **state) {
   cfs_export_rows_free(&rows);
 }
 
+/* A crash at start-up: the paper CSV of a log cut before its first row is the header line alone,
+ * and says where the log was cut (result 1: cut short, a warning and exit 0 for the tool);
+ * cfs_export_load_rows, for the statistics and plots, still has nothing to give (-1). */
+static void assert_header_only(const char *csv) {
+  size_t size;
+  unsigned char *text = read_all(csv, &size);
+  const char header[] = "time_s,x,y,z,roll_deg,pitch_deg,yaw_deg\n";
+  assert_int_equal(size, strlen(header));
+  assert_memory_equal(text, header, size);
+  free(text);
+}
+
+static void test_log_cut_before_first_row(void **state) {
+  log_fixture *f = *state;
+  char path[128], csv[128], err[512], want[512];
+  snprintf(path, sizeof path, "%s", fixture_path(f, "run.cbor"));
+  snprintf(csv, sizeof csv, "%s", fixture_path(f, "run.csv"));
+  cfs_export_rows rows;
+
+  /* the recorder had opened the log but not written its header: an empty file */
+  FILE *fp = fopen(path, "w");
+  assert_non_null(fp);
+  assert_int_equal(fclose(fp), 0);
+  assert_int_equal(cfs_export_paper_csv(path, csv, err, sizeof err), 1);
+  snprintf(want, sizeof want,
+           "log %s is empty: the run was cut before the recorder wrote its header (0 rows)", path);
+  assert_string_equal(err, want);
+  assert_header_only(csv);
+  assert_int_equal(cfs_export_load_rows(path, 0, &rows, err, sizeof err), -1);
+
+  /* a header and the first state, cut before the state that would complete row 1 */
+  synthetic_log L = paper_50hz();
+  write_synthetic(path, &L);
+  assert_int_equal(truncate(path, (off_t)L.state_end[0]), 0);
+  assert_int_equal(cfs_export_paper_csv(path, csv, err, sizeof err), 1);
+  assert_non_null(strstr(err, "log truncated before its first 240 Hz row (0 rows): "));
+  assert_header_only(csv);
+  assert_int_equal(cfs_export_load_rows(path, 0, &rows, err, sizeof err), -1);
+
+  /* aborted before the first row, the log closed with its trailer */
+  L.last_complete_tick = -1;
+  write_synthetic(path, &L);
+  assert_int_equal(cfs_export_paper_csv(path, csv, err, sizeof err), 1);
+  snprintf(want, sizeof want,
+           "%s: the run ended at tick -1, before its first 240 Hz row (0 rows): aborted: physics "
+           "stopped",
+           path);
+  assert_string_equal(err, want);
+  assert_header_only(csv);
+  assert_int_equal(cfs_export_load_rows(path, 0, &rows, err, sizeof err), -1);
+  L = paper_50hz();
+
+  /* damage before the first row is not a cut: refused, no file left */
+  write_synthetic(path, &L);
+  assert_int_equal(truncate(path, (off_t)L.state_end[0]), 0);
+  fp = fopen(path, "a");
+  assert_non_null(fp);
+  assert_int_equal(fputc(0xff, fp), 0xff); /* a CBOR "break" where an item must start */
+  assert_int_equal(fclose(fp), 0);
+  remove(csv);
+  assert_int_equal(cfs_export_paper_csv(path, csv, err, sizeof err), -1);
+  assert_int_equal(access(csv, F_OK), -1);
+}
+
 static void test_export_errors(void **state) {
   log_fixture *f = *state;
   char path[128], csv[128], err[512], want[512];
@@ -337,6 +401,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_missing_trailer_exports_prefix, fixture_setup,
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_aborted_run_stops_at_last_complete_tick, fixture_setup,
+                                      fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_log_cut_before_first_row, fixture_setup,
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_export_errors, fixture_setup, fixture_teardown),
   };
