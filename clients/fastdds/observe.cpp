@@ -206,25 +206,24 @@ int main(int argc, char **argv) {
   double deadline = fdds::now_s() + timeout_s;
   bool grant_seen = false, start_seen = false;
   std::set<std::string> registered, writers;
-  double start_at = 0;
   long count = 0;
   int ended = 0;
   const eprosima::fastrtps::Duration_t poll(0, 50000000);
   while (!ended && fdds::now_s() < deadline) {
     (r.state ? r.state : r.grant)->wait_for_unread_message(poll);
     print_registrations(r.registration, &registered);
-    if (print_start(r.start, &writers) && !start_seen) {
-      start_seen = true;
-      start_at = fdds::now_s();
-    }
+    if (print_start(r.start, &writers)) start_seen = true;
     print_grant(r.grant, &grant_seen);
     // The state reader appears only once the run is granted, i.e. after every participant
     // matched the readers Start told it to expect: an observer is never counted as one of
-    // them. It also waits (up to a second) for the registration of every topic's writer, so
-    // the run's lineup is printed before its samples.
-    bool lineup_known = start_seen && (std::includes(registered.begin(), registered.end(),
-                                                     writers.begin(), writers.end()) ||
-                                       fdds::now_s() - start_at > 1.0);
+    // them. It also waits for the registration of every topic's writer, so the run's lineup
+    // is printed before its samples. No time limit there but the observer's own: the
+    // time-master publishes Start only once every participant registered, and each keeps its
+    // registration (transient-local) while it runs, so they all arrive; a participant that
+    // dies first ends the run (Abort). A limit of a second let a registration slow to arrive
+    // under load come after the first state.
+    bool lineup_known = start_seen && std::includes(registered.begin(), registered.end(),
+                                                    writers.begin(), writers.end());
     if (grant_seen && lineup_known && !r.state &&
         !(r.state = sub->create_datareader(t_state, fdds::data_reader_qos(false)))) {
       std::fprintf(stderr, "%s: cannot create the state reader\n", kMe);

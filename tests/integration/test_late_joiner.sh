@@ -9,7 +9,13 @@ OBS="$BIN/cfsim-fastdds-observe"
 # paper/line paced to wall clock: 1701 rows at 240 Hz, about 7 s
 start launch "$BIN/cfsim-launch" paper/line --open --realtime 1 --out "$WORK/run"
 wait_lines "$WORK/run/pids" 7 10000 || fail_show "the run did not start"
-sleep 2.5 # well into the run
+# well into the run, whatever the load made of its start-up: the time-master's plain progress
+# line for 20 % simulated (stderr is a file here), not a guess in seconds
+deadline=$(($(now_ms) + 30000))
+until grep -qE "cfsim-timemaster: +[2-9]0%" "$WORK/launch.log"; do
+  [ "$(now_ms)" -lt "$deadline" ] || fail_show "no 20 % progress line within 30 s"
+  sleep 0.05
+done
 start observe "$OBS" --timeout 60
 wait_gone "$PID_launch" 60000 || fail_show "the run did not end"
 [ "$(exit_of "$PID_launch")" -eq 0 ] || fail_show "the run failed"
@@ -38,7 +44,9 @@ done
 horizon=$(sed -n 's/^grant horizon=\([0-9]*\)$/\1/p' "$out" | head -1)
 first_tick=$(grep -m1 '^state ' "$out" | sed 's/.* tick=\([0-9]*\) .*/\1/')
 window=$(sed -n 's/.*window_ticks=\([0-9]*\) .*/\1/p' "$out" | head -1)
-[ "$horizon" -gt 1200 ] || fail "grant horizon $horizon at join: the observer was not late"
+end_tick=$(sed -n 's/^start .* end_tick=\([0-9]*\) .*/\1/p' "$out" | head -1)
+[ "$horizon" -ge $((end_tick / 5)) ] ||
+  fail "grant horizon $horizon at join, below 20 % of $end_tick ticks: the observer was not late"
 # its state reader exists from that grant on: samples older than the window never reach it
 [ "$first_tick" -ge $((horizon - 2 * window)) ] \
   || fail "first state tick $first_tick is older than the join (horizon $horizon)"
