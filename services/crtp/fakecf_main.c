@@ -220,6 +220,17 @@ static int wants_thrust(const fakecf *f) {
  * the device's tick running as the firmware's would. */
 static void wait_on_pad(fakecf *f) {
   const double zero[3] = {0, 0, 0};
+  /* what the estimate says of a vehicle standing at its start: there, still, level (not the
+   * last flight's end) */
+  double *v = f->dev.vars;
+  for (int k = 0; k < 3; k++) {
+    v[CDV_EST_X + k] = f->start_pos_m[k];
+    v[CDV_EST_VX + k] = v[CDV_EST_ROLL + k] = v[CDV_STAB_ROLL + k] = 0.0;
+  }
+  v[CDV_EST_QX] = v[CDV_EST_QY] = v[CDV_EST_QZ] = 0.0;
+  v[CDV_EST_QW] = 1.0;
+  for (int k = 0; k < 4; k++)
+    v[CDV_MOTOR_M1 + k] = 0.0;
   while (!f->flying && !f->dev.stop_seen && !got_signal) {
     serve(f, 0.001);
     fw_setpoint sp;
@@ -447,29 +458,61 @@ static int bind_paper_params(fakecf *f, const cfs_scenario *sc, char *err, size_
   return 0;
 }
 
+/* ---- more than one flight ------------------------------------------------------------------ */
+
+/* Between flights: the model's participants built again from the scenario (the vehicle at its
+ * start, at rest), the firmware task's state initialised as at power-on of the stabilizer, and
+ * the adapter's flight flags cleared. The device is not reset: a Crazyflie stays powered between
+ * host connections (params written stay written). */
+static int next_flight(fakecf *f, cfs_participant *parts, int n_model, const char *const *roles,
+                       const cfs_scenario *sc, const cfs_run_params *run, char *err,
+                       size_t errlen) {
+  for (int i = 0; i < n_model; i++) {
+    cfs_participant_destroy(&parts[i]);
+    memset(&parts[i], 0, sizeof parts[i]);
+    snprintf(parts[i].name, sizeof parts[i].name, "%s", roles[i]);
+    snprintf(parts[i].role, sizeof parts[i].role, "%s", roles[i]);
+    if (cfs_service_find(roles[i])->create(&parts[i], sc, run, err, errlen) != 0) return -1;
+  }
+  if (f->profile == CFS_PROFILE_CF2FIRMWARE && fw_stabilizer_init(&f->fw, &f->stab) != 0) {
+    snprintf(err, errlen, "fw_stabilizer: cannot initialise it again");
+    return -1;
+  }
+  f->flying = f->over = f->zero_seen_after_flying = f->was_landing = 0;
+  f->why_over = NULL;
+  f->dev.stop_seen = 0; /* the stop setpoint stopped the motors; it locks nothing */
+  f->dev.flying = 0;
+  f->yaw_sp_deg = 0;
+  event(f, "next_flight");
+  return 0;
+}
+
 /* ---- main --------------------------------------------------------------------------------- */
 
 int main(int argc, char **argv) {
   const char *listen = NULL, *events = NULL, *refuse = NULL, *max_arg = NULL, *period_arg = NULL,
-             *linger_arg = NULL;
+             *linger_arg = NULL, *flights_arg = NULL;
   const cfs_cli_option own[] = {{"listen", 1, &listen},
                                 {"events", 1, &events},
                                 {"refuse-log", 0, &refuse},
                                 {"max-seconds", 1, &max_arg},
                                 {"log-period-ms", 1, &period_arg},
-                                {"linger-s", 1, &linger_arg}};
+                                {"linger-s", 1, &linger_arg},
+                                {"flights", 1, &flights_arg}};
   const cfs_cli cli = {
       ME,
       "--listen udp://A.B.C.D:PORT [--scenario NAME|FILE] [--set key=value]...\n"
       "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
-      "                    [--log-period-ms MS] [--linger-s S]\n"
+      "                    [--log-period-ms MS] [--linger-s S] [--flights N]\n"
       "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
-      "  time (default scenario " DEFAULT_SCENARIO ": the cf2firmware profile); one flight,\n"
-      "  ended by the stop setpoint, a high-level landing or the supervisor; the link is then\n"
-      "  served for --linger-s (0.3). --refuse-log refuses log blocks. --log-period-ms streams\n"
+      "  time (default scenario " DEFAULT_SCENARIO ": the cf2firmware profile, resting on the\n"
+      "  floor); a flight is ended by the stop setpoint, a high-level landing or the\n"
+      "  supervisor; the link is then served for --linger-s (0.3). --flights N: N flights\n"
+      "  (default 1; 0: until a signal), each from the start position, the device staying\n"
+      "  powered between them. --refuse-log refuses log blocks. --log-period-ms streams\n"
       "  every log block at MS whatever the host asked (cflib's START is in 10 ms units): to\n"
       "  measure what the 10 ms log period costs the loop.\n",
-      own, 6, 0};
+      own, 7, 0};
   /* no --scenario: the firmware profile's hover scenario */
   int has_scenario = 0;
   for (int i = 1; i < argc; i++)
@@ -490,8 +533,11 @@ int main(int argc, char **argv) {
   double max_seconds = max_arg ? strtod(max_arg, NULL) : 3600;
   double log_period_ms = period_arg ? strtod(period_arg, NULL) : 0;
   double linger_s = linger_arg ? strtod(linger_arg, NULL) : 0.3;
+  char *flights_end = NULL;
+  long n_flights = flights_arg ? strtol(flights_arg, &flights_end, 10) : 1;
+  if (flights_arg && (*flights_end != '\0' || n_flights < 0)) n_flights = -1;
   if (!listen || !(max_seconds > 0) || !(log_period_ms >= 0 && log_period_ms <= 2550) ||
-      !(linger_s >= 0 && linger_s <= 60)) {
+      !(linger_s >= 0 && linger_s <= 60) || n_flights < 0) {
     cfs_cli_usage(&cli);
     cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
@@ -510,6 +556,19 @@ int main(int argc, char **argv) {
   int n_parts = 0, n_model = 0, rc = CFS_EXIT_USAGE;
   cfs_run_params run;
   if (cfs_run_params_load(&sc, &run, err, sizeof err) != 0) goto out;
+  /* A Crazyflie waits on the floor: with the cf2firmware model the vehicle starts resting on
+   * the ground (fw_motor.floor = 1, run.start_z = the ground height) unless the scenario or a
+   * --set names fw_motor.floor (0: frozen in the air at run.start_z until the host asks for
+   * thrust, as before; 1: dropped from run.start_z onto the floor). */
+  if (run.profile == CFS_PROFILE_CF2FIRMWARE && !cfs_scenario_get(&sc, "fw_motor.floor")) {
+    const char *ground = cfs_scenario_get(&sc, "fw_motor.ground_height");
+    char start_z[96];
+    snprintf(start_z, sizeof start_z, "run.start_z=%s", ground ? ground : "0");
+    if (cfs_scenario_set(&sc, "fw_motor.floor=1", err, sizeof err) != 0 ||
+        cfs_scenario_set(&sc, start_z, err, sizeof err) != 0 ||
+        cfs_run_params_load(&sc, &run, err, sizeof err) != 0)
+      goto out;
+  }
   if (run.vehicles != 1) {
     snprintf(err, sizeof err, "a Crazyflie is one vehicle: run.vehicles = %ld", run.vehicles);
     goto out;
@@ -600,45 +659,56 @@ int main(int argc, char **argv) {
   fprintf(stderr, ME ": listening on %s: %s profile (%s), %d log variables, %d params\n",
           f->listen.text, firmware ? "cf2firmware" : "paper2022", sc.name[0] ? sc.name : "scenario",
           CDV_N_VARS, CDP_N_PARAMS);
+  fprintf(stderr, ME ": the vehicle waits at (%g, %g, %g) m, %s\n", f->start_pos_m[0],
+          f->start_pos_m[1], f->start_pos_m[2],
+          firmware && f->fw.plant.floor ? "on the floor (fw_motor.floor)"
+                                        : "frozen in the air until the host asks for thrust");
   cfs_run_params model_run = run;
   model_run.rows = (long)(max_seconds * (double)run.row_rate_hz);
-  cfs_lineup lineup;
-  memset(&lineup, 0, sizeof lineup);
-  cfs_fused_result res;
-  int frc = cfs_exec_fused(parts, n_parts, &sc, &model_run, &lineup, NULL, &res, err, sizeof err);
-  if (frc != 0 && !f->over) goto out;
-  /* the flight is over: the link stays served a little, with the last values */
-  f->over = 1;
-  for (double end = cfs_now_s() + linger_s; cfs_now_s() < end && !got_signal;) {
-    serve(f, 0.001);
-    send_logs(f, cfs_now_s());
+  for (int flight = 1;; flight++) {
+    cfs_lineup lineup;
+    memset(&lineup, 0, sizeof lineup);
+    cfs_fused_result res;
+    int frc = cfs_exec_fused(parts, n_parts, &sc, &model_run, &lineup, NULL, &res, err, sizeof err);
+    if (frc != 0 && !f->over) goto out;
+    /* the flight is over: the link stays served a little, with the last values */
+    f->over = 1;
+    for (double end = cfs_now_s() + linger_s; cfs_now_s() < end && !got_signal;) {
+      serve(f, 0.001);
+      send_logs(f, cfs_now_s());
+    }
+    rc = got_signal ? 128 + got_signal : CFS_EXIT_OK;
+    event(f, "end");
+    const crtp_device_counts *dn = &f->dev.n;
+    fprintf(stderr,
+            ME ": flight over (%s): %" PRIu64 " packets, %" PRIu64 " setpoints, %" PRIu64
+               " log data sent, malformed %" PRIu64 ", not answered by the firmware %" PRIu64
+               ", thrust resumed after zero %" PRIu64
+               ", setpoints with thrust after the stop %" PRIu64 " (flight %d)\n",
+            f->why_over ? f->why_over : (got_signal ? "signal" : "time limit"), dn->packets,
+            dn->setpoints, dn->log_sent, dn->malformed + f->n.malformed, dn->ignored,
+            f->n.resumed_after_zero, f->n.after_stop_thrust, flight);
+    if (f->n.unflyable)
+      fprintf(stderr,
+              ME ": %" PRIu64 " steps had a setpoint the paper2022 model cannot fly "
+                 "(position or velocity control): motors off\n",
+              f->n.unflyable);
+    if (dn->controller_writes)
+      fprintf(stderr,
+              ME ": stabilizer.controller was set to a controller other than PID %" PRIu64
+                 " times: the model flies PID\n",
+              dn->controller_writes);
+    fprintf(stderr,
+            ME ": pacing: a model step ran %.3f ms after its wall-clock time (mean; max %.2f); "
+               "log data sent %.3f ms after the model step it is of (mean; max %.2f)\n",
+            age_mean_ms(&f->behind), 1e3 * f->behind.max_s, age_mean_ms(&f->log_age),
+            1e3 * f->log_age.max_s);
+    if (got_signal || (n_flights > 0 && flight >= n_flights)) break;
+    /* powered on still: the vehicle is put back at its start, the model built afresh, and the
+     * device (its params, clock, log blocks, commander) carries on; the next flight begins when
+     * the host asks for thrust again */
+    if (next_flight(f, parts, n_model, roles, &sc, &run, err, sizeof err) != 0) goto out;
   }
-  rc = got_signal ? 128 + got_signal : CFS_EXIT_OK;
-  event(f, "end");
-  const crtp_device_counts *dn = &f->dev.n;
-  fprintf(stderr,
-          ME ": flight over (%s): %" PRIu64 " packets, %" PRIu64 " setpoints, %" PRIu64
-             " log data sent, malformed %" PRIu64 ", not answered by the firmware %" PRIu64
-             ", thrust resumed after zero %" PRIu64
-             ", setpoints with thrust after the stop %" PRIu64 "\n",
-          f->why_over ? f->why_over : (got_signal ? "signal" : "time limit"), dn->packets,
-          dn->setpoints, dn->log_sent, dn->malformed + f->n.malformed, dn->ignored,
-          f->n.resumed_after_zero, f->n.after_stop_thrust);
-  if (f->n.unflyable)
-    fprintf(stderr,
-            ME ": %" PRIu64 " steps had a setpoint the paper2022 model cannot fly "
-               "(position or velocity control): motors off\n",
-            f->n.unflyable);
-  if (dn->controller_writes)
-    fprintf(stderr,
-            ME ": stabilizer.controller was set to a controller other than PID %" PRIu64
-               " times: the model flies PID\n",
-            dn->controller_writes);
-  fprintf(stderr,
-          ME ": pacing: a model step ran %.3f ms after its wall-clock time (mean; max %.2f); log "
-             "data sent %.3f ms after the model step it is of (mean; max %.2f)\n",
-          age_mean_ms(&f->behind), 1e3 * f->behind.max_s, age_mean_ms(&f->log_age),
-          1e3 * f->log_age.max_s);
   err[0] = '\0';
 out:
   if (err[0]) fprintf(stderr, ME ": %s\n", err);

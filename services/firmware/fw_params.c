@@ -150,6 +150,10 @@ static const cfs_param_def motor_defs[] = {
        "cap of the ground-effect thrust ratio 1/(1 - (R/4h)^2), 1; 1 disables it"),
     MD(ground_effect.ground_height_m, "fw_motor.ground_height", 0.0, (-10000, 10000),
        "world z of the ground, m"),
+    /* off for the profile's scenarios (they start in the air and never touch the ground, and
+     * their logs stay as they were); cfsim-fakecf turns it on: a Crazyflie waits on the floor */
+    CFS_PARAM_I(fw_plant_params, floor, "fw_motor.floor", 0, (0, 1),
+                "1: the vehicle cannot sink below fw_motor.ground_height and rests there, level"),
     CFS_PARAM_E(fw_plant_params, airframe, "fw_motor.airframe", FW_AIRFRAME_CF21, airframe_choices,
                 "mass and inertia set of the rigid body: cf21 or cf20"),
     MD(cf21.mass_kg, "fw_motor.cf21_mass", 0.029, (0.001, 10), "CF2.1 mass (firmware CF_MASS), kg"),

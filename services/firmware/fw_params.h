@@ -46,6 +46,7 @@ typedef struct {
   fw_airframe_params cf21, cf20;
   double gravity_ms2; /* along -z */
   double rate_hz;     /* plant step rate (motor lag and rigid body), Hz */
+  long floor;         /* 1: the ground (ground_effect.ground_height_m) holds the vehicle up */
 } fw_plant_params;
 
 typedef struct {

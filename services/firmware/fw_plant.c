@@ -53,7 +53,9 @@ int fw_plant_reset_vehicle(const fw_plant_params *p, fw_plant_data *d, int vehic
   const double half = 0.5 * yaw_deg * CFS_DEG_TO_RAD;
   const double quat[4] = {0.0, 0.0, sin(half), cos(half)}, rest[3] = {0, 0, 0};
   if (bullet_world_set_state(d->world, d->body[vehicle], pos, quat, rest, rest) != 0) return -1;
-  fw_motor_reset(&d->motors[vehicle], af->mass_kg * p->gravity_ms2 / FW_MOTORS);
+  /* on the floor the motors are off; elsewhere at hover thrust, so a run can start in the air */
+  const int on_floor = p->floor && pos[2] <= p->ground_effect.ground_height_m;
+  fw_motor_reset(&d->motors[vehicle], on_floor ? 0.0 : af->mass_kg * p->gravity_ms2 / FW_MOTORS);
   d->specific_force_b[vehicle][0] = d->specific_force_b[vehicle][1] = 0.0;
   d->specific_force_b[vehicle][2] = p->gravity_ms2;
   return 0;
@@ -78,6 +80,26 @@ int fw_plant_truth_get(const fw_plant_data *d, int vehicle, fw_plant_truth *out)
   return 0;
 }
 
+/* The floor: a vehicle that the step took below it is put back on it at rest, level at its yaw
+ * (its legs stand it up; no bounce, no sliding), and its accelerometer's truth is the floor's
+ * push, 1 g up. It lifts off once the rotors' lift exceeds its weight. */
+static int floor_contact(const fw_plant_params *p, fw_plant_data *d) {
+  const double ground = p->ground_effect.ground_height_m;
+  for (int i = 0; i < d->n_vehicles; i++) {
+    double pos[3], quat[4], vel[3], omega[3];
+    if (bullet_world_get_state(d->world, d->body[i], pos, quat, vel, omega) != 0) return -1;
+    if (pos[2] >= ground) continue;
+    const double x = quat[0], y = quat[1], z = quat[2], w = quat[3];
+    const double half = 0.5 * atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+    const double level[4] = {0.0, 0.0, sin(half), cos(half)}, rest[3] = {0, 0, 0};
+    pos[2] = ground;
+    if (bullet_world_set_state(d->world, d->body[i], pos, level, rest, rest) != 0) return -1;
+    d->specific_force_b[i][0] = d->specific_force_b[i][1] = 0.0;
+    d->specific_force_b[i][2] = p->gravity_ms2;
+  }
+  return 0;
+}
+
 int fw_plant_step(const fw_plant_params *p, fw_plant_data *d, const double (*duty)[FW_MOTORS]) {
   const fw_airframe_params *af = fw_plant_airframe(p);
   const double dt = 1.0 / p->rate_hz;
@@ -92,5 +114,6 @@ int fw_plant_step(const fw_plant_params *p, fw_plant_data *d, const double (*dut
       d->specific_force_b[i][k] = force_b[k] / af->mass_kg;
     if (bullet_world_apply_body_wrench(d->world, d->body[i], force_b, torque_b) != 0) return -1;
   }
-  return bullet_world_step(d->world);
+  if (bullet_world_step(d->world) != 0) return -1;
+  return p->floor ? floor_contact(p, d) : 0;
 }

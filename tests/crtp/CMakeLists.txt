@@ -31,3 +31,10 @@ add_test(NAME crtp.step_response
          COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/step_response.py
                  --fakecf $<TARGET_FILE:cfsim-fakecf> --reference $<TARGET_FILE:fw_step_reference>)
 set_tests_properties(crtp.step_response PROPERTIES TIMEOUT 120 LABELS integration)
+
+# Issue 18: more than one flight per cfsim-fakecf process, each by its own host connection, each
+# a high-level take-off from the floor (the device stays powered between them).
+add_test(NAME crtp.fakecf_flights
+         COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/flights.py
+                 --fakecf $<TARGET_FILE:cfsim-fakecf>)
+set_tests_properties(crtp.fakecf_flights PROPERTIES TIMEOUT 120 LABELS integration)

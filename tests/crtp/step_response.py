@@ -46,7 +46,9 @@ def fly(fakecf, mode):
     probe.bind(('127.0.0.1', 0))
     port = probe.getsockname()[1]
     probe.close()
-    proc = subprocess.Popen([fakecf, '--listen', 'udp://127.0.0.1:%d' % port, '--linger-s', '0.2'],
+    # in the air at 0.5 m, as the reference hovers (fakecf's default is resting on the floor)
+    proc = subprocess.Popen([fakecf, '--listen', 'udp://127.0.0.1:%d' % port, '--linger-s', '0.2',
+                             '--set', 'fw_motor.floor=0'],
                             stderr=subprocess.PIPE, text=True)
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     samples = []

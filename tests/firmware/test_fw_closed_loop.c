@@ -267,9 +267,65 @@ static void test_plant_equilibrium_and_ground_effect(void **state) {
   fw_plant_destroy(plant);
 }
 
+/* fw_motor.floor: a vehicle started on the ground rests there with the motors off (level, still,
+ * the accelerometer reading the floor's 1 g), a tilted or falling one is put back on it level at
+ * its yaw, and it lifts off when the rotors give more than its weight. */
+static void test_floor(void **state) {
+  (void)state;
+  fw_params p;
+  fw_params_default(&p);
+  p.plant.floor = 1;
+  const double g = p.plant.gravity_ms2;
+  const fw_airframe_params *af = fw_plant_airframe(&p.plant);
+  const double start[1][3] = {{0.2, 0.1, 0.0}}, yaw = 30.0;
+  fw_plant_data *plant = fw_plant_create(&p.plant, 1, start, &yaw);
+  assert_non_null(plant);
+  const double off[1][4] = {{0, 0, 0, 0}};
+  for (int i = 0; i < 500; i++)
+    assert_int_equal(fw_plant_step(&p.plant, plant, off), 0);
+  fw_plant_truth t;
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  assert_true(t.position_m[2] == 0.0 && t.velocity_ms[2] == 0.0);
+  assert_near(t.position_m[0], 0.2, 1e-12);
+  assert_near(t.rpy_deg[2], 30.0, 1e-9);
+  assert_near(t.imu.specific_force_body_ms2[2], g, 1e-12);
+  assert_true(t.motor_thrust_n[0] == 0.0);
+  /* dropped from 0.2 m with a rolling torque: on the floor, level, at its yaw */
+  const double high[3] = {0, 0, 0.2};
+  assert_int_equal(fw_plant_reset_vehicle(&p.plant, plant, 0, high, 45.0), 0);
+  const double tilt_duty =
+      fw_motor_voltage_for_thrust(&p.plant.motor, 0.01) / p.plant.motor.battery_v;
+  const double tilt[1][4] = {{0, 0, tilt_duty, tilt_duty}};
+  for (int i = 0; i < 1000; i++)
+    assert_int_equal(fw_plant_step(&p.plant, plant, tilt), 0);
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  assert_true(t.position_m[2] == 0.0);
+  assert_near(t.rpy_deg[0], 0.0, 1e-9);
+  assert_near(t.rpy_deg[1], 0.0, 1e-9);
+  /* 1.2 x the weight: off the floor within a few motor time constants, and climbing */
+  const double lift = fw_motor_voltage_for_thrust(&p.plant.motor, 1.2 * af->mass_kg * g / 4.0) /
+                      p.plant.motor.battery_v;
+  const double up[1][4] = {{lift, lift, lift, lift}};
+  for (int i = 0; i < 500; i++)
+    assert_int_equal(fw_plant_step(&p.plant, plant, up), 0);
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  assert_true(t.position_m[2] > 0.1 && t.velocity_ms[2] > 0.5);
+  fw_plant_destroy(plant);
+  /* without the floor (the default) the same start falls through it */
+  p.plant.floor = 0;
+  plant = fw_plant_create(&p.plant, 1, start, &yaw);
+  assert_non_null(plant);
+  for (int i = 0; i < 100; i++)
+    assert_int_equal(fw_plant_step(&p.plant, plant, off), 0);
+  assert_int_equal(fw_plant_truth_get(plant, 0, &t), 0);
+  assert_true(t.position_m[2] < -0.01);
+  fw_plant_destroy(plant);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_plant_equilibrium_and_ground_effect),
+      cmocka_unit_test(test_floor),
       cmocka_unit_test(test_hover_cf21),
       cmocka_unit_test(test_hover_cf20),
       cmocka_unit_test(test_seed_reproducibility),

@@ -188,7 +188,7 @@ def session_trajectory(cf, cflib):
 
 SESSIONS = {
     'connect_log_param': (session_connect_log_param, []),
-    'commander': (session_commander, []),
+    'commander': (session_commander, ['--set', 'fw_motor.floor=0']),  # in the air at 0.5 m
     'high_level': (session_high_level, ['--set', 'run.start_z=0']),
     'trajectory': (session_trajectory, ['--set', 'run.start_z=0']),
 }
