@@ -45,9 +45,12 @@ set(CFSIM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 # A model library: pure C over plain structs, no DDS. Its files meet an #error if they include
 # Cyclone's header or the IDL types, directly or through a runtime header (the guard directory is
 # searched before the system's); the services that link it are unaffected.
+# Every model library is recorded (CFSIM_MODEL_LIBRARIES): the registry links them all (they hold
+# the parameter tables) and the SDK's library holds them all.
 function(cfsim_model_library name)
   add_library(${name} STATIC ${ARGN})
   target_include_directories(${name} BEFORE PRIVATE ${CMAKE_SOURCE_DIR}/services/runtime/model_guard)
+  set_property(GLOBAL APPEND PROPERTY CFSIM_MODEL_LIBRARIES ${name})
 endfunction()
 
 # Debian's python3 (with the python3-* packages ./cfsim installs) for the tests and tools, before
@@ -83,6 +86,20 @@ foreach(dir
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Every service of the registry needs its adapter library and its program.
+get_property(CFSIM_SERVICE_ROLES GLOBAL PROPERTY CFSIM_SERVICE_ROLES)
+foreach(role IN LISTS CFSIM_SERVICE_ROLES)
+  foreach(target cfsim_${role}_service cfsim-${role})
+    if(NOT TARGET ${target})
+      message(FATAL_ERROR "services/runtime/cfs_service_registry.h names the service '${role}', "
+                          "but no folder's CMakeLists.txt defines ${target}")
+    endif()
+  endforeach()
+endforeach()
+# Every model library is known only now: the registry's tables live in them.
+get_property(CFSIM_MODEL_LIBRARIES GLOBAL PROPERTY CFSIM_MODEL_LIBRARIES)
+target_link_libraries(cfsim_registry PUBLIC ${CFSIM_MODEL_LIBRARIES})
 
 if(CFSIM_TESTS)
   add_subdirectory(tests)

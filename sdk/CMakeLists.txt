@@ -19,12 +19,14 @@ configure_file(cfsim_version.h.in ${CMAKE_BINARY_DIR}/generated/cfsim_version.h 
 
 # The aggregate: the objects of the in-tree static libraries, so the installed library has no
 # dependency on how the tree is split into libraries.
+# Every model library (cfsim_model_library) and every service of the registry
+# (services/runtime/CMakeLists.txt reads cfs_service_registry.h) is a part.
+get_property(model_libraries GLOBAL PROPERTY CFSIM_MODEL_LIBRARIES)
+get_property(service_roles GLOBAL PROPERTY CFSIM_SERVICE_ROLES)
+list(TRANSFORM service_roles REPLACE "(.+)" "cfsim_\\1_service" OUTPUT_VARIABLE service_libraries)
+list(TRANSFORM service_roles PREPEND cfsim- OUTPUT_VARIABLE service_programs)
 set(CFSIM_SDK_PARTS cfsim_param cfsim_core cfsim_runtime cfsim_registry cfsim_services
-  cfsim_attitude_math cfsim_paper_pid cfsim_physics_model cfsim_controller_model
-  cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model
-  cfsim_firmware_model cfsim_firmware_plant cfsim_physics_service cfsim_controller_service
-  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service
-  cfsim_crtp_params)
+  ${model_libraries} ${service_libraries} cfsim_crtp_params)
 set(sdk_objects "")
 foreach(part ${CFSIM_SDK_PARTS})
   list(APPEND sdk_objects $<TARGET_OBJECTS:${part}>)
@@ -49,7 +51,7 @@ install(FILES
   ${rt}/cfs_participant.h ${rt}/cfs_run.h ${rt}/cfs_scenario.h ${rt}/cfs_param.h
   ${rt}/cfs_services.h ${rt}/cfs_types.h ${rt}/cfs_log.h ${rt}/cfs_units.h ${rt}/cfs_sched.h
   ${rt}/cfs_time.h ${rt}/cfs_node.h ${rt}/cfs_registry.h ${rt}/cfs_fused.h ${rt}/cfs_export.h
-  ${rt}/cfs_cli.h
+  ${rt}/cfs_cli.h ${rt}/cfs_service_registry.h
   ${CMAKE_BINARY_DIR}/cfsim.h ${CMAKE_BINARY_DIR}/generated/cfsim_version.h
   ${CMAKE_CURRENT_SOURCE_DIR}/sdk.h
   DESTINATION ${CFSIM_INSTALL_INCLUDEDIR})
@@ -72,9 +74,8 @@ configure_file(cfsim.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cfsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # The programs a run needs (cfsim-launch finds the others beside itself), and the tools.
-foreach(prog cfsim-launch cfsim-timemaster cfsim-recorder cfsim-physics cfsim-controller
-    cfsim-sensors cfsim-estimator cfsim-odemodel cfsim-trajectory cfsim-gateway cfsim-device
-    cfsim-check cfsim-logdump cfsim-export cfsim-compare cfsim-params)
+foreach(prog cfsim-launch cfsim-timemaster cfsim-recorder ${service_programs} cfsim-gateway
+    cfsim-device cfsim-check cfsim-logdump cfsim-export cfsim-compare cfsim-params)
   if(TARGET ${prog})
     install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

@@ -9,4 +9,5 @@ add_library(cfsim_trajectory_service STATIC trajectory_service.c)
 target_link_libraries(cfsim_trajectory_service PUBLIC cfsim_trajectory_model cfsim_firmware_model
                       cfsim_runtime)
 add_executable(cfsim-trajectory main.c)
-target_link_libraries(cfsim-trajectory PRIVATE cfsim_trajectory_service)
+# its cfs_service is defined from its registry line, in cfsim_services
+target_link_libraries(cfsim-trajectory PRIVATE cfsim_services)

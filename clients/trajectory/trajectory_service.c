@@ -134,8 +134,8 @@ static int fw_trajectory_create(cfs_participant *p, const cfs_scenario *sc,
 
 /* ---- service ---------------------------------------------------------------------------- */
 
-static int trajectory_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                     const cfs_run_params *run, char *err, size_t errlen) {
+int trajectory_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                              char *err, size_t errlen) {
   trajectory_params params;
   if (cfs_scenario_apply(sc, &trajectory_param_table, &params, err, errlen) != 0) return -1;
   if (run->profile == CFS_PROFILE_CF2FIRMWARE && params.client == TRAJECTORY_CLIENT_PROFILE)
@@ -166,8 +166,3 @@ static int trajectory_service_create(cfs_participant *p, const cfs_scenario *sc,
                            .step = trajectory_task};
   return 0;
 }
-
-static const cfs_param_table *const trajectory_tables[] = {
-    &trajectory_param_table, &fw_position_param_table, &fw_trajectory_param_table};
-const cfs_service trajectory_service = {"trajectory", trajectory_tables, 3,
-                                        trajectory_service_create};

@@ -217,8 +217,8 @@ static void fw_controller_destroy(void *self) {
   free(s);
 }
 
-static int fw_controller_create(cfs_participant *p, const cfs_scenario *sc,
-                                const cfs_run_params *run, char *err, size_t errlen) {
+int fw_controller_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                         char *err, size_t errlen) {
   fw_controller_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -282,9 +282,8 @@ static int fw_controller_create(cfs_participant *p, const cfs_scenario *sc,
 
 /* ---- service ---------------------------------------------------------------------------- */
 
-static int controller_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                     const cfs_run_params *run, char *err, size_t errlen) {
-  if (run->profile == CFS_PROFILE_CF2FIRMWARE) return fw_controller_create(p, sc, run, err, errlen);
+int controller_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                              char *err, size_t errlen) {
   controller_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -337,9 +336,3 @@ static int controller_service_create(cfs_participant *p, const cfs_scenario *sc,
                            .step = mixer_task};
   return 0;
 }
-
-static const cfs_param_table *const controller_tables[] = {
-    &controller_param_table, &fw_controller_param_table, &fw_position_param_table,
-    &fw_motor_param_table, &fw_sensors_param_table};
-const cfs_service controller_service = {"controller", controller_tables, 5,
-                                        controller_service_create};

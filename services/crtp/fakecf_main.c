@@ -550,7 +550,7 @@ int main(int argc, char **argv) {
   f->log_period_ms = log_period_ms;
   f->start_wall = cfs_now_s();
   crtp_device_init(&f->dev, send_packet, f);
-  enum { MAX_MODEL = 4 };
+  enum { MAX_MODEL = 8 };
   cfs_participant parts[MAX_MODEL + 1];
   memset(parts, 0, sizeof parts);
   int n_parts = 0, n_model = 0, rc = CFS_EXIT_USAGE;
@@ -578,10 +578,18 @@ int main(int argc, char **argv) {
   for (int k = 0; k < 3; k++)
     f->dev.hl_pos[k] = (float)f->start_pos_m[k];
   const int firmware = run.profile == CFS_PROFILE_CF2FIRMWARE;
+  /* the white-box object's services; under cf2firmware the firmware task below stands in for
+   * the estimator and the controller */
   static const char *const fw_roles[] = {"physics", "sensors"};
-  static const char *const paper_roles[] = {"physics", "controller", "sensors", "estimator"};
+  const char *paper_roles[MAX_MODEL];
+  int n_paper = cfs_object_roles(CFS_OBJECT_WHITEBOX, paper_roles, MAX_MODEL);
+  if (n_paper > MAX_MODEL) {
+    snprintf(err, sizeof err, "the white-box object has %d services, at most %d here", n_paper,
+             MAX_MODEL);
+    goto out;
+  }
   const char *const *roles = firmware ? fw_roles : paper_roles;
-  n_model = firmware ? 2 : 4;
+  n_model = firmware ? 2 : n_paper;
   if (firmware) {
     fw_params_default(&f->fw);
     if (cfs_scenario_apply(&sc, &fw_controller_param_table, &f->fw.controller, err, sizeof err) ||

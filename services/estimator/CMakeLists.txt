@@ -8,4 +8,5 @@ target_link_libraries(cfsim_estimator_model PUBLIC cfsim_param m)
 add_library(cfsim_estimator_service STATIC estimator_service.c)
 target_link_libraries(cfsim_estimator_service PUBLIC cfsim_estimator_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-estimator main.c)
-target_link_libraries(cfsim-estimator PRIVATE cfsim_estimator_service)
+# its cfs_service is defined from its registry line, in cfsim_services
+target_link_libraries(cfsim-estimator PRIVATE cfsim_services)

@@ -74,8 +74,8 @@ static void fw_estimator_destroy(void *self) {
   free(s);
 }
 
-static int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc,
-                               const cfs_run_params *run, char *err, size_t errlen) {
+int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                        char *err, size_t errlen) {
   fw_estimator_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -116,9 +116,8 @@ static int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc,
 
 /* ---- service ---------------------------------------------------------------------------- */
 
-static int estimator_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                    const cfs_run_params *run, char *err, size_t errlen) {
-  if (run->profile == CFS_PROFILE_CF2FIRMWARE) return fw_estimator_create(p, sc, run, err, errlen);
+int estimator_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                             char *err, size_t errlen) {
   estimator_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -140,7 +139,3 @@ static int estimator_service_create(cfs_participant *p, const cfs_scenario *sc,
                            .step = estimator_task};
   return 0;
 }
-
-static const cfs_param_table *const estimator_tables[] = {
-    &estimator_param_table, &fw_controller_param_table, &fw_sensors_param_table};
-const cfs_service estimator_service = {"estimator", estimator_tables, 3, estimator_service_create};

@@ -52,8 +52,8 @@ static void odemodel_service_destroy(void *self) {
   free(s);
 }
 
-static int odemodel_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                   const cfs_run_params *run, char *err, size_t errlen) {
+int odemodel_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                            char *err, size_t errlen) {
   odemodel_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -79,6 +79,3 @@ static int odemodel_service_create(cfs_participant *p, const cfs_scenario *sc,
                            .initial = odemodel_initial};
   return 0;
 }
-
-static const cfs_param_table *const odemodel_tables[] = {&kooi_ode_param_table};
-const cfs_service odemodel_service = {"odemodel", odemodel_tables, 1, odemodel_service_create};

@@ -118,8 +118,8 @@ static void fw_physics_destroy(void *self) {
   free(s);
 }
 
-static int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
-                             char *err, size_t errlen) {
+int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                      char *err, size_t errlen) {
   fw_physics_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -157,9 +157,8 @@ static int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const c
 
 /* ---- service ---------------------------------------------------------------------------- */
 
-static int physics_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                  const cfs_run_params *run, char *err, size_t errlen) {
-  if (run->profile == CFS_PROFILE_CF2FIRMWARE) return fw_physics_create(p, sc, run, err, errlen);
+int physics_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                           char *err, size_t errlen) {
   physics_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -194,7 +193,3 @@ static int physics_service_create(cfs_participant *p, const cfs_scenario *sc,
   }
   return 0;
 }
-
-static const cfs_param_table *const physics_tables[] = {&physics_param_table,
-                                                        &fw_motor_param_table};
-const cfs_service physics_service = {"physics", physics_tables, 2, physics_service_create};

@@ -27,13 +27,29 @@ add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c cfs_runlog.c 
 target_include_directories(cfsim_runtime PUBLIC ${CMAKE_SOURCE_DIR}/qos)
 target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_registry cfsim_idl CycloneDDS::ddsc)
 
-# The tables live with their models; linking them here pulls in only the table objects' files.
-add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
-target_link_libraries(cfsim_registry PUBLIC cfsim_core cfsim_physics_model cfsim_controller_model
-  cfsim_sensors_model cfsim_estimator_model cfsim_trajectory_model cfsim_odemodel_model
-  cfsim_firmware_model cfsim_firmware_plant cfsim_crtp_params)
+# The roles of the service registry (cfs_service_registry.h, one `X(role, ...` line each), in
+# its order: CFSIM_SERVICE_ROLES, for the service libraries linked here and the programs the
+# SDK installs. A service's adapter library is cfsim_<role>_service, its program cfsim-<role>.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/cfs_service_registry.h registry)
+string(REGEX MATCHALL "\n  X\\([a-z0-9_]+," registry_lines "${registry}")
+set(roles "")
+foreach(line IN LISTS registry_lines)
+  string(REGEX REPLACE "^\n  X\\(([a-z0-9_]+),$" "\\1" role "${line}")
+  list(APPEND roles ${role})
+endforeach()
+set_property(GLOBAL PROPERTY CFSIM_SERVICE_ROLES ${roles})
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/cfs_service_registry.h)
 
-# Every built-in service in one library, for the fused runner (one process, no DDS).
+# The tables live with their models (every cfsim_model_library, linked at the end of the top
+# CMakeLists.txt) and crtp's; linking them here pulls in only the table objects' files.
+add_library(cfsim_registry STATIC cfs_registry.c cfs_test_params.c)
+find_package(Threads REQUIRED)
+target_link_libraries(cfsim_registry PUBLIC cfsim_core cfsim_crtp_params Threads::Threads)
+
+# Every built-in service in one library (the registry's, cfs_services.c): the service programs,
+# the fused runner (one process, no DDS), the gateway and the device.
 add_library(cfsim_services STATIC cfs_services.c)
-target_link_libraries(cfsim_services PUBLIC cfsim_physics_service cfsim_controller_service
-  cfsim_sensors_service cfsim_estimator_service cfsim_odemodel_service cfsim_trajectory_service)
+list(TRANSFORM roles APPEND _service OUTPUT_VARIABLE service_libraries)
+list(TRANSFORM service_libraries PREPEND cfsim_)
+target_link_libraries(cfsim_services PUBLIC ${service_libraries})

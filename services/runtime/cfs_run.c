@@ -64,21 +64,22 @@ static const cfs_param_def run_defs[] = {
     CFS_PARAM_S(cfs_run_params, crazyflie_uri, "run.crazyflie_uri", "udp://127.0.0.1:19850",
                 "object crazyflie: the Crazyflie's link, udp://A.B.C.D:PORT (CrazySim, "
                 "cfsim-fakecf) or radio://0/80/2M/E7E7E7E7E7"),
-#define REPLACE(i, role)                                                                           \
-  CFS_PARAM_S(cfs_run_params, replace[i], "run.replace." role, "",                                 \
-              "executable run instead of cfsim-" role ", with the same arguments (a path with "    \
-              "'/', else a name beside cfsim-launch; empty: the built-in service)")
-    REPLACE(0, "physics"),
-    REPLACE(1, "controller"),
-    REPLACE(2, "sensors"),
-    REPLACE(3, "estimator"),
-    REPLACE(4, "odemodel"),
-    REPLACE(5, "trajectory"),
+/* run.replace.<role> for every replaceable service of the registry */
+#define REPLACE(role, objects, flag, creates, ...)                                                 \
+  CFS_IF_REPLACEABLE(                                                                              \
+      flag,                                                                                        \
+      CFS_PARAM_S(cfs_run_params, replace[CFS_RUN_REPLACE_##role], "run.replace." #role, "",       \
+                  "executable run instead of cfsim-" #role                                         \
+                  ", with the same arguments (a path with "                                        \
+                  "'/', else a name beside cfsim-launch; empty: the built-in service)"), )
+    CFS_SERVICE_REGISTRY(REPLACE)
 #undef REPLACE
 };
 
+#define REPLACEABLE_ROLE(role, objects, flag, creates, ...) CFS_IF_REPLACEABLE(flag, #role, )
 const char *const cfs_run_replaceable_roles[CFS_RUN_N_REPLACEABLE + 1] = {
-    "physics", "controller", "sensors", "estimator", "odemodel", "trajectory", NULL};
+    CFS_SERVICE_REGISTRY(REPLACEABLE_ROLE) NULL};
+#undef REPLACEABLE_ROLE
 
 const cfs_param_table cfs_run_param_table = {"run", run_defs, sizeof run_defs / sizeof run_defs[0],
                                              sizeof(cfs_run_params)};
@@ -206,15 +207,31 @@ static int action_check(const cfs_lineup *l, const cfs_run_params *run, char *er
   return 0;
 }
 
+int cfs_object_roles(int object, const char **roles, int max) {
+#define IN_OBJECT(role, objects, flag, creates, ...) {#role, objects},
+  static const struct {
+    const char *role;
+    unsigned objects;
+  } services[] = {CFS_SERVICE_REGISTRY(IN_OBJECT)};
+#undef IN_OBJECT
+  unsigned bit = object == CFS_OBJECT_WHITEBOX ? CFS_IN_WHITEBOX
+                 : object == CFS_OBJECT_ODE    ? CFS_IN_ODE
+                                               : 0;
+  int n = 0;
+  for (size_t i = 0; bit && i < sizeof services / sizeof services[0]; i++)
+    if (services[i].objects & bit) {
+      if (n < max) roles[n] = services[i].role;
+      n++;
+    }
+  return n;
+}
+
 int cfs_lineup_build(const cfs_scenario *sc, const cfs_run_params *run, cfs_lineup *out, char *err,
                      size_t errlen) {
-  static const char *const whitebox[] = {"physics", "controller", "sensors", "estimator", NULL};
-  static const char *const ode[] = {"odemodel", NULL};
   memset(out, 0, sizeof *out);
-  const char *const *object = run->object == CFS_OBJECT_WHITEBOX ? whitebox
-                              : run->object == CFS_OBJECT_ODE    ? ode
-                                                                 : NULL;
-  for (int i = 0; object && object[i]; i++)
+  const char *object[CFS_MAX_LINEUP];
+  int n_object = cfs_object_roles(run->object, object, CFS_MAX_LINEUP);
+  for (int i = 0; i < n_object && i < CFS_MAX_LINEUP; i++)
     if (add_role(out, object[i], err, errlen) != 0) return -1;
   if (run->object == CFS_OBJECT_CRAZYFLIE) {
     /* a Crazyflie flies on the wall clock: it cannot wait for a lockstep grant */

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "cfs_param.h"
+#include "cfs_service_registry.h"
 
 /* Exit status of every cfsim program: 0 completed, 1 error, 2 usage or bad input,
  * 3 the run was aborted. */
@@ -43,7 +44,12 @@ typedef enum { CFS_BAD_INPUT_ABORT, CFS_BAD_INPUT_DROP } cfs_bad_input;
 typedef enum { CFS_ACTION_ATTITUDE, CFS_ACTION_RATES, CFS_ACTION_MOTORS } cfs_action_level;
 extern const char *const cfs_action_level_names[];
 
-#define CFS_RUN_N_REPLACEABLE 6
+/* The replaceable services (cfs_service_registry.h), numbered in registry order: the index of
+ * run.replace.<role> in cfs_run_params.replace, and their count. */
+#define CFS_RUN_REPLACE_INDEX(role, objects, flag, creates, ...)                                   \
+  CFS_IF_REPLACEABLE(flag, CFS_RUN_REPLACE_##role, )
+enum { CFS_SERVICE_REGISTRY(CFS_RUN_REPLACE_INDEX) CFS_RUN_N_REPLACEABLE };
+#undef CFS_RUN_REPLACE_INDEX
 
 /* A lapsed liveliness lease (run.lease_s) is a participant (or the time-master) gone only once
  * it stayed lapsed this long, or one more lease if longer: a live process starved by heavy
@@ -79,6 +85,10 @@ typedef struct {
 
 /* Roles run.replace.<role> can name, in the order of cfs_run_params.replace. */
 extern const char *const cfs_run_replaceable_roles[CFS_RUN_N_REPLACEABLE + 1];
+
+/* The roles of the services in an object's lineup (cfs_service_registry.h), in registry order:
+ * the first max of them into roles[], and how many there are (0 for none and crazyflie). */
+int cfs_object_roles(int object, const char **roles, int max);
 
 extern const cfs_param_table cfs_run_param_table;
 

@@ -1,22 +1,53 @@
-/* cfs_services: the services of cfsim and small helpers their adapters share. Each service's
- * adapter lives beside its model (services/<role>/<role>_service.c) and its executable is a
- * one-line main; the fused runner links them all. */
+/* cfs_services: the services of cfsim (cfs_service_registry.h) and small helpers their
+ * adapters share. Each service's adapter lives beside its model (services/<role>/
+ * <role>_service.c, defining the create functions its registry line names) and its executable
+ * is a one-line main; the fused runner links them all. */
 #ifndef CFS_SERVICES_H
 #define CFS_SERVICES_H
 
 #include <stdio.h>
 
 #include "cfs_participant.h"
+#include "cfs_service_registry.h"
 
-extern const cfs_service physics_service;
-extern const cfs_service controller_service;
-extern const cfs_service sensors_service;
-extern const cfs_service estimator_service;
-extern const cfs_service odemodel_service;
-extern const cfs_service trajectory_service;
+/* What builds a service's participant under one profile (cfs_service.create's signature). */
+typedef int cfs_service_create_fn(cfs_participant *p, const cfs_scenario *sc,
+                                  const cfs_run_params *run, char *err, size_t errlen);
+
+/* CFS_SERVICE_DEFINE(a registry line): defines const cfs_service <role>_service from the line:
+ * its role, its tables (counted by the compiler) and a create that calls the run's profile's.
+ * cfs_services.c expands it for every line of the registry; a test can for a line of its own. */
+#define CFS_SERVICE_DEFINE(role, objects, flag, creates, ...)                                      \
+  CFS_EACH(CFS_TABLE_DECLARE, __VA_ARGS__)                                                         \
+  CFS_SERVICE_DECLARE_CREATES_ creates;                                                            \
+  static const cfs_param_table *const role##_tables[] = {                                          \
+      CFS_EACH(CFS_TABLE_ADDRESS, __VA_ARGS__)};                                                   \
+  static cfs_service_create_fn *const role##_creates[] = {CFS_SERVICE_CREATES_ creates};           \
+  static int role##_create_for_profile(cfs_participant *p, const cfs_scenario *sc,                 \
+                                       const cfs_run_params *run, char *err, size_t errlen) {      \
+    if (run->profile < 0 ||                                                                        \
+        (size_t)run->profile >= sizeof role##_creates / sizeof role##_creates[0]) {                \
+      snprintf(err, errlen, "%s: no participant for profile %d", #role, run->profile);             \
+      return -1;                                                                                   \
+    }                                                                                              \
+    return role##_creates[run->profile](p, sc, run, err, errlen);                                  \
+  }                                                                                                \
+  const cfs_service role##_service = {#role, role##_tables,                                        \
+                                      sizeof role##_tables / sizeof role##_tables[0],              \
+                                      role##_create_for_profile};
+#define CFS_SERVICE_DECLARE_CREATES_(paper2022, cf2firmware)                                       \
+  cfs_service_create_fn paper2022, cf2firmware
+#define CFS_SERVICE_CREATES_(paper2022, cf2firmware)                                               \
+  [CFS_PROFILE_PAPER2022] = paper2022, [CFS_PROFILE_CF2FIRMWARE] = cf2firmware
+
+#define CFS_SERVICE_EXTERN_(role, ...) extern const cfs_service role##_service;
+CFS_SERVICE_REGISTRY(CFS_SERVICE_EXTERN_)
+#undef CFS_SERVICE_EXTERN_
 
 /* The service for a role, or NULL. */
 const cfs_service *cfs_service_find(const char *role);
+/* Every service of the registry, in its order; *n their count. */
+const cfs_service *const *cfs_services_all(size_t *n);
 
 static inline int cfs_service_oom(char *err, size_t errlen) {
   snprintf(err, errlen, "out of memory");

@@ -111,8 +111,8 @@ static void fw_sensors_destroy(void *self) {
   free(s);
 }
 
-static int fw_sensors_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
-                             char *err, size_t errlen) {
+int fw_sensors_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                      char *err, size_t errlen) {
   fw_sensors_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -151,9 +151,8 @@ static int fw_sensors_create(cfs_participant *p, const cfs_scenario *sc, const c
 
 /* ---- service ---------------------------------------------------------------------------- */
 
-static int sensors_service_create(cfs_participant *p, const cfs_scenario *sc,
-                                  const cfs_run_params *run, char *err, size_t errlen) {
-  if (run->profile == CFS_PROFILE_CF2FIRMWARE) return fw_sensors_create(p, sc, run, err, errlen);
+int sensors_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
+                           char *err, size_t errlen) {
   sensors_service_data *s = calloc(1, sizeof *s);
   if (!s) return cfs_service_oom(err, errlen);
   p->self = s;
@@ -175,7 +174,3 @@ static int sensors_service_create(cfs_participant *p, const cfs_scenario *sc,
                            .step = sensors_task};
   return 0;
 }
-
-static const cfs_param_table *const sensors_tables[] = {
-    &sensors_param_table, &fw_sensors_param_table, &fw_motor_param_table};
-const cfs_service sensors_service = {"sensors", sensors_tables, 3, sensors_service_create};

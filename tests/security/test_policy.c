@@ -174,13 +174,14 @@ static void policy_matches_declarations(void **state) {
         fail_msg("role %s reads '%s' but policy.txt does not let it subscribe", r->role,
                  r->read.name[k]);
   }
-  /* every service role of the white-box and ODE objects and the trajectory client was seen */
-  static const char *const roles[] = {"physics",  "controller", "sensors", "estimator",
-                                      "odemodel", "trajectory", NULL};
-  for (int i = 0; roles[i]; i++) {
-    policy_role *r = policy_find(&p, roles[i]);
-    assert_non_null(r);
-    if (!r->seen) fail_msg("no built-in scenario runs the %s service", roles[i]);
+  /* every service of the registry (cfs_service_registry.h) has its policy line and was seen */
+  size_t n_services;
+  const cfs_service *const *services = cfs_services_all(&n_services);
+  assert_true(n_services >= 6);
+  for (size_t i = 0; i < n_services; i++) {
+    policy_role *r = policy_find(&p, services[i]->role);
+    if (!r) fail_msg("service '%s' has no line in qos/secure/policy.txt", services[i]->role);
+    if (!r->seen) fail_msg("no built-in scenario runs the %s service", services[i]->role);
   }
   /* only the agnostic client (the trajectory client or a policy through libcfsim-client)
    * writes setpoints; only an object (physics, the ODE model, a Crazyflie) writes state */
