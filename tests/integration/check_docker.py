@@ -11,7 +11,10 @@
                                        the launcher's per-service LAN configurations (written
                                        with --hosts docker/hosts --print, output PRINTED):
                                        peers, interface, settings, and the printed commands
-                                       are the compose services' commands
+                                       are the compose services' commands: the run's lineup,
+                                       which the service registry decides
+                                       (services/runtime/cfs_service_registry.h), is exactly
+                                       the compose services
   check_docker.py commands SRC         the services in start order, one line each:
                                        NAME<TAB>CYCLONEDDS_URI<TAB>ARGS (tab-separated)
 Exits 1 with one line per problem."""
@@ -30,7 +33,6 @@ except ImportError:
     sys.exit("check_docker.py: python3-yaml is missing (./cfsim installs it)")
 
 PROBLEMS = []
-ROLES = ["timemaster", "physics", "controller", "sensors", "estimator", "trajectory", "recorder"]
 OUT = "/out"
 IMAGE_HOSTS = "/opt/cfsim/docker/hosts"
 NS = {"c": "https://cdds.io/config"}
@@ -49,6 +51,12 @@ def finish():
 def load_compose(src):
     with open(os.path.join(src, "docker", "compose.yaml")) as f:
         return yaml.safe_load(f)
+
+
+def compose_roles(src):
+    """The participants compose runs: every service but the one-shot setup, in file order.
+    `configs` checks them against the lineup the launcher prints (the registry's)."""
+    return [name for name in (load_compose(src).get("services") or {}) if name != "setup"]
 
 
 def load_hosts(path):
@@ -74,22 +82,23 @@ def expected_command(svc):
 
 def start_order(services):
     """Services after setup, each started after the one it depends on: must be one chain."""
+    roles = [name for name in services if name != "setup"]
     after = {}
-    for name in ROLES:
+    for name in roles:
         deps = [d for d in (services.get(name, {}).get("depends_on") or {}) if d != "setup"]
         if len(deps) > 1:
             problem(f"service {name} depends on several services {deps}; the start order must be a chain")
         after[name] = deps[0] if deps else None
-    firsts = [n for n in ROLES if after[n] is None]
+    firsts = [n for n in roles if after[n] is None]
     if len(firsts) != 1:
         problem(f"the start order must have one first service, has {firsts}")
-        return ROLES
+        return roles
     order = firsts
-    while len(order) < len(ROLES):
-        nxt = [n for n in ROLES if after[n] == order[-1]]
+    while len(order) < len(roles):
+        nxt = [n for n in roles if after[n] == order[-1]]
         if len(nxt) != 1:
             problem(f"after {order[-1]} the chain continues with {nxt} (expected exactly one)")
-            return ROLES
+            return roles
         order.append(nxt[0])
     return order
 
@@ -97,12 +106,13 @@ def start_order(services):
 def check_compose(src):
     c = load_compose(src)
     services = c.get("services") or {}
+    roles = compose_roles(src)
     # Debian 12's docker-compose 1.29 refuses keys of the Compose spec it predates
     for key in sorted(set(c) - {"services", "volumes", "networks", "configs", "secrets", "version"}):
         if not key.startswith("x-"):
             problem(f"top-level '{key}:' is refused by docker-compose 1.29 (Debian 12)")
-    if set(services) != set(ROLES) | {"setup"}:
-        problem(f"services are {sorted(services)}, expected setup + {ROLES}")
+    if "setup" not in services or "timemaster" not in roles or "recorder" not in roles:
+        problem(f"services are {sorted(services)}, expected setup, timemaster, recorder and the lineup's")
     volumes = c.get("volumes") or {}
     for name, s in services.items():
         if s.get("image") != "cfsim:local":
@@ -122,7 +132,7 @@ def check_compose(src):
     want = ["--out", OUT, "--hosts", IMAGE_HOSTS, "--print"]
     if cmd[:1] != ["cfsim-launch"] or cmd[2:] != want:
         problem(f"setup: command {cmd}, expected cfsim-launch SCENARIO {' '.join(want)}")
-    for name in ROLES:
+    for name in roles:
         s = services.get(name)
         if s is None:
             continue
@@ -141,8 +151,8 @@ def check_compose(src):
     # docker/hosts: every service a host, reached by its service name
     hosts = load_hosts(os.path.join(src, "docker", "hosts"))
     by_name = {h[0]: h for h in hosts}
-    if sorted(by_name) != sorted(ROLES) or len(hosts) != len(ROLES):
-        problem(f"docker/hosts lists hosts {[h[0] for h in hosts]}, expected one per service {ROLES}")
+    if sorted(by_name) != sorted(roles) or len(hosts) != len(roles):
+        problem(f"docker/hosts lists hosts {[h[0] for h in hosts]}, expected one per service {roles}")
     for name, h in by_name.items():
         if h[1:3] != [name, name] or h[3:] != ["auto"]:
             problem(f"docker/hosts: {' '.join(h)}: expected '{name} {name} {name} auto' (peer by service name)")
@@ -271,7 +281,7 @@ def check_dockerfile(src, bindir):
         problem("runtime stage: CFSIM_SCENARIO_DIR does not name a directory the stage copies")
     if IMAGE_HOSTS not in runtime:
         problem(f"runtime stage: no COPY to {IMAGE_HOSTS} (compose's setup reads it)")
-    for svc in ROLES + ["launch"]:
+    for svc in compose_roles(src) + ["launch"]:
         if not os.access(os.path.join(bindir, "cfsim-" + svc), os.X_OK):
             problem(f"compose runs cfsim-{svc}, which the build does not produce in {bindir}")
 
@@ -287,17 +297,18 @@ def internal_settings(path):
 
 
 def check_configs(src, rundir):
+    roles = compose_roles(src)
     loopback = internal_settings(os.path.join(src, "qos", "loopback.xml.in"))
     if loopback is None:
         problem("qos/loopback.xml.in has no Internal section")
-    for name in ROLES:
+    for name in roles:
         path = os.path.join(rundir, f"cyclonedds-{name}.xml")
         if not os.path.exists(path):
             problem(f"the launcher wrote no {path}")
             continue
         root = ET.parse(path).getroot()
         peers = [p.get("address") for p in root.findall("c:Domain/c:Discovery/c:Peers/c:Peer", NS)]
-        if sorted(peers) != sorted(ROLES):
+        if sorted(peers) != sorted(roles):
             problem(f"{path}: peers {peers}, expected every service name")
         iface = root.find("c:Domain/c:General/c:Interfaces/c:NetworkInterface", NS)
         if iface is None or iface.attrib != {"autodetermine": "true"}:
@@ -315,6 +326,7 @@ def check_printed(src, rundir, printed):
     """The commands `cfsim-launch --hosts docker/hosts --print` printed per host are the
     compose services' (programs by name, the run directory as /out, no --run-id)."""
     services = load_compose(src)["services"]
+    roles = compose_roles(src)
     host, seen = None, set()
     for line in open(printed):
         if line.startswith("# host "):
@@ -337,8 +349,10 @@ def check_printed(src, rundir, printed):
         if args != s.get("command") or uri != want_uri:
             problem(f"host {host}: the launcher prints {uri} {args}, compose runs {want_uri} {s.get('command')}")
         seen.add(host)
-    if seen != set(ROLES):
-        problem(f"the launcher printed commands for {sorted(seen)}, expected {ROLES}")
+    if seen != set(roles):
+        problem(f"the launcher printed commands for {sorted(seen)} (the run's lineup), "
+                f"docker/compose.yaml runs {sorted(roles)}: a service of the registry without "
+                f"its compose service and docker/hosts line, or one too many")
 
 
 def print_commands(src):

@@ -16,7 +16,11 @@ CHECK="$SRC/tests/integration/check_docker.py"
 python3 -c 'import yaml' 2>/dev/null || fail "python3 has no yaml module (python3-yaml; ./cfsim installs it)"
 
 python3 "$CHECK" compose "$SRC" || fail "docker/compose.yaml or docker/hosts"
-echo "compose.yaml: 8 services (setup + 7 participants) agree with docker/hosts"
+# the participants in compose's start order (configs below checks them against the lineup)
+python3 "$CHECK" commands "$SRC" >"$WORK/commands" || fail "no start order from compose.yaml"
+mapfile -t SERVICES < <(cut -f 1 "$WORK/commands")
+N=${#SERVICES[@]}
+echo "compose.yaml: $((N + 1)) services (setup + $N participants) agree with docker/hosts"
 # both Compose implementations where present: v2 (the plugin) and Debian 12's docker-compose 1.29
 composers=0
 if docker compose version >/dev/null 2>&1; then
@@ -40,16 +44,14 @@ RUN="$WORK/out"
   --set run.lease_s=1 >"$WORK/printed" ||
   fail "cfsim-launch --hosts docker/hosts --print failed"
 python3 "$CHECK" configs "$SRC" "$RUN" "$WORK/printed" || fail "setup output differs from compose.yaml"
-echo "setup: 7 LAN configurations (peers by service name), printed commands == compose's"
+echo "setup: $N LAN configurations (peers by service name), printed commands == compose's (the lineup)"
 
 # compose on namespaces
-SERVICES=(timemaster physics controller sensors estimator trajectory recorder)
 netns_hosts "${SERVICES[@]}"
 # Docker's DNS knows a service once its container runs: a service started in compose's order
 # resolves itself and those before it, not those after it (Cyclone warns "unknown address" and
 # goes on; the later ones find it). Each "container" gets such a hosts file.
 echo "127.0.0.1 localhost" >"$WORK/etc-hosts"
-python3 "$CHECK" commands "$SRC" >"$WORK/commands" || fail "no start order from compose.yaml"
 netns_new_run
 while IFS=$'\t' read -r svc uri prog args; do
   # what the container would run: the image's PATH is our build, /out our run directory
@@ -63,16 +65,17 @@ while IFS=$'\t' read -r svc uri prog args; do
     'mount --bind $WORK/etc-hosts-$svc /etc/hosts && cd $RUN && CYCLONEDDS_URI=$uri $cmd'"
   sleep 0.2 # depends_on: service_started
 done <"$WORK/commands"
-[ "${#RUN_PIDS[@]}" -eq 7 ] || fail "started ${#RUN_PIDS[@]} services, expected 7"
+[ "${#RUN_PIDS[@]}" -eq "$N" ] || fail "started ${#RUN_PIDS[@]} services, expected $N"
 wait_run 60000
 exits="$(run_exits)"
-[ "$exits" = "recorder=0 physics=0 controller=0 sensors=0 estimator=0 trajectory=0 timemaster=0 " ] ||
-  fail_show "compose run failed: $exits"
+expected_exits="$(printf '%s=0 ' "${SERVICES[@]}")"
+[ "$exits" = "$expected_exits" ] || fail_show "compose run failed: $exits (expected $expected_exits)"
 "$BIN/cfsim-launch" "$RUN/scenario.yaml" --out "$WORK/loop" >"$WORK/loop.log" 2>&1 ||
   fail_show "loopback run failed"
 cmp "$RUN/run.cbor" "$WORK/loop/run.cbor" || fail "the compose run's log differs from loopback"
 first=$(head -n 1 "$WORK/commands" | cut -f 1)
 unknown=$(grep -c "unknown address" "$WORK/compose_$first.log" || true)
-[ "$unknown" -eq 6 ] || fail_show "$first, started first, resolved $((6 - unknown)) later service names (expected none)"
+[ "$unknown" -eq $((N - 1)) ] ||
+  fail_show "$first, started first, resolved $((N - 1 - unknown)) later service names (expected none)"
 echo "compose on namespaces: completed ($first started knowing no other service);" \
   "run.cbor byte-identical to loopback ($(stat -c %s "$RUN/run.cbor") bytes)"
