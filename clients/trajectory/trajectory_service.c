@@ -91,6 +91,13 @@ static int fw_trajectory_task(void *self, const cfs_step_ctx *ctx, const void *c
     sp[v].rpy_deg[0] = command.roll_deg;
     sp[v].rpy_deg[1] = command.pitch_deg;
     sp[v].thrust_pwm = command.thrust;
+    /* as the firmware's controllerPid: a disabled x/y takes the setpoint's roll and pitch, a
+     * disabled z its thrust (the position loop still runs) */
+    if (target.mode.x == FW_MODE_DISABLE || target.mode.y == FW_MODE_DISABLE) {
+      sp[v].rpy_deg[0] = target.attitude_deg[0];
+      sp[v].rpy_deg[1] = target.attitude_deg[1];
+    }
+    if (target.mode.z == FW_MODE_DISABLE) sp[v].thrust_pwm = target.thrust;
   }
   return 0;
 }

@@ -224,7 +224,7 @@ TABLE(fw_position_param_table, "fw_position", position_defs, fw_position_params)
   CFS_PARAM_D(fw_trajectory_params, field, key, def, range, help)
 static const cfs_param_def trajectory_defs[] = {
     CFS_PARAM_E(fw_trajectory_params, shape, "fw_trajectory.shape", FW_TRAJECTORY_HOVER,
-                fw_trajectory_shape_names, "hover, helix, figure_eight or yaw_step"),
+                fw_trajectory_shape_names, "hover, helix, figure_eight, yaw_step or roll_step"),
     TD(center_m[0], "fw_trajectory.center_x", 0.0, (-10000, 10000), "centre / hover point x, m"),
     TD(center_m[1], "fw_trajectory.center_y", 0.0, (-10000, 10000), "centre / hover point y, m"),
     TD(center_m[2], "fw_trajectory.center_z", 0.5, (-10000, 10000), "centre / hover point z, m"),
@@ -245,6 +245,10 @@ static const cfs_param_def trajectory_defs[] = {
        "yaw swing along the figure eight, deg"),
     TD(step_time_s, "fw_trajectory.step_time", 2.0, (0, 1e6), "time of the yaw step, s"),
     TD(step_yaw_deg, "fw_trajectory.step_yaw", 90.0, (-360, 360), "size of the yaw step, deg"),
+    TD(step_roll_deg, "fw_trajectory.step_roll", 10.0, (-90, 90),
+       "roll_step: the roll setpoint after step_time, deg"),
+    TD(step_thrust, "fw_trajectory.step_thrust", 0.0, (0, 65535),
+       "roll_step: 0 holds z at center_z (a z-distance setpoint); else this thrust (legacy)"),
 };
 #undef TD
 TABLE(fw_trajectory_param_table, "fw_trajectory", trajectory_defs, fw_trajectory_params);

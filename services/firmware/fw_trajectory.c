@@ -5,8 +5,8 @@
 
 #define FW_TWO_PI 6.28318530717958647692
 
-const char *const fw_trajectory_shape_names[] = {"hover", "helix", "figure_eight", "yaw_step",
-                                                 NULL};
+const char *const fw_trajectory_shape_names[] = {"hover",    "helix",     "figure_eight",
+                                                 "yaw_step", "roll_step", NULL};
 
 static double wrap180(double a) {
   a = fmod(a + 180.0, 360.0);
@@ -57,4 +57,13 @@ void fw_trajectory_at(const fw_trajectory_params *p, double t, fw_trajectory_poi
   sp->attitude_deg[FW_YAW] = wrap180(yaw);
   sp->attitude_rate_dps[FW_YAW] = yaw_rate;
   out->yaw_rate_dps = yaw_rate;
+  if (p->shape == FW_TRAJECTORY_ROLL_STEP) {
+    sp->mode.x = sp->mode.y = FW_MODE_DISABLE;
+    sp->mode.roll = sp->mode.pitch = FW_MODE_ABS;
+    sp->attitude_deg[FW_ROLL] = t >= p->step_time_s ? p->step_roll_deg : 0.0;
+    if (p->step_thrust > 0.0) {
+      sp->mode.z = FW_MODE_DISABLE;
+      sp->thrust = p->step_thrust;
+    }
+  }
 }

@@ -23,13 +23,12 @@ foreach(trace connect_log_param commander high_level trajectory)
   set_tests_properties(crtp.replay_${trace} PROPERTIES TIMEOUT 120 LABELS integration)
 endforeach()
 
-# The attitude step through CRTP into the cf2firmware fakecf against the same model closed in one
-# process (fw_step_reference): rise time and overshoot.
-add_executable(fw_step_reference fw_step_reference.c)
-target_link_libraries(fw_step_reference PRIVATE cfsim_firmware_plant m)
+# The attitude step through CRTP into the cf2firmware fakecf against the distributed lockstep run
+# of the same model (firmware/roll_step): rise time and overshoot.
 add_test(NAME crtp.step_response
          COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/step_response.py
-                 --fakecf $<TARGET_FILE:cfsim-fakecf> --reference $<TARGET_FILE:fw_step_reference>)
+                 --fakecf $<TARGET_FILE:cfsim-fakecf> --launch $<TARGET_FILE:cfsim-launch>
+                 --export $<TARGET_FILE:cfsim-export>)
 set_tests_properties(crtp.step_response PROPERTIES TIMEOUT 120 LABELS integration)
 
 # Issue 18: more than one flight per cfsim-fakecf process, each by its own host connection, each

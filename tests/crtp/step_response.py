@@ -1,25 +1,33 @@
 #!/usr/bin/env python3
-"""A 10 deg roll step through CRTP into cfsim-fakecf (cf2firmware), against the same model closed
-in one process (fw_step_reference: the chain the lockstep firmware run steps).
+"""A 10 deg roll step through CRTP into cfsim-fakecf (cf2firmware), against the distributed
+lockstep run of the same model (cfsim-launch firmware/roll_step: the plant, IMU, estimator and
+controller services and the trajectory client's position loop as separate processes).
 
-    step_response.py --fakecf BIN --reference BIN
+    step_response.py --fakecf BIN --launch BIN --export BIN
 
 Twice: as a legacy RPYT setpoint (thrust 38000) and as a generic z-distance setpoint (z held at
-0.5 m), each streamed at 100 Hz, 0.5 s level then 1 s at roll 10 deg. stabilizer.roll is logged
-every 10 ms; its rise time (10 % to 90 % of the step) and overshoot must be the reference's
-within 40 ms + 25 % and 1.5 deg + 25 %: the real-time run adds the link's and the log period's
-10 ms quantisation, not a different attitude loop. A fakecf that does not follow (the old 6x slow
-pacing gave a 0.7 s rise) or flies other gains is far outside.
+0.5 m), each streamed at 100 Hz, 0.5 s level then 1 s at roll 10 deg; the lockstep run flies the
+same setpoints (fw_trajectory shape roll_step, step_thrust 38000 or 0). stabilizer.roll is
+logged every 10 ms; the lockstep run's estimate (the Attitude topic) is sampled every 10 ms from
+its step. The fakecf's rise time (10 % to 90 % of the step) and overshoot must be the lockstep
+run's within 40 ms + 25 % and 1.5 deg + 25 %: the real-time run adds the link's and the log
+period's 10 ms quantisation, not a different attitude loop. A fakecf that does not follow (the old
+6x slow pacing gave a 0.7 s rise) or flies other gains is far outside. (The legacy packet's yaw is
+a rate, held at 0; the lockstep run holds yaw 0 absolute: the roll step does not move it.)
 """
 import argparse
+import csv
+import os
 import signal
 import socket
 import struct
 import subprocess
 import sys
+import tempfile
 import time
 
 STEP_DEG = 10.0
+STEP_AT_S = 0.5  # in the lockstep run (firmware/roll_step's fw_trajectory.step_time)
 THRUST = 38000
 
 
@@ -36,9 +44,25 @@ def rise_and_overshoot(samples):
     return t90 - t10, max(r for _, r in samples) - STEP_DEG
 
 
-def reference(binary, mode):
-    out = subprocess.run([binary, mode], capture_output=True, text=True, timeout=60, check=True)
-    return [tuple(map(float, line.split())) for line in out.stdout.split('\n') if line.strip()]
+def reference(launch, export, mode):
+    """The lockstep run's roll every 10 ms from its step: [(t since the step, roll)]."""
+    with tempfile.TemporaryDirectory(prefix='cfsim-step-') as tmp:
+        run = os.path.join(tmp, 'run')
+        thrust = str(THRUST) if mode == 'legacy' else '0'
+        subprocess.run([launch, 'firmware/roll_step', '--out', run,
+                        '--set', 'fw_trajectory.step_thrust=' + thrust],
+                       capture_output=True, text=True, timeout=120, check=True)
+        out = os.path.join(tmp, 'attitude.csv')
+        subprocess.run([export, run, '--topic', 'attitude', '--csv', out],
+                       capture_output=True, text=True, timeout=60, check=True)
+        with open(out) as f:
+            rows = [(float(r['time_s']), float(r['roll_deg'])) for r in csv.DictReader(f)]
+    samples = []
+    for k in range(101):  # the latest estimate at each 10 ms from the step
+        t = STEP_AT_S + 0.01 * k
+        before = [roll for ts, roll in rows if ts <= t + 1e-9]
+        samples.append((0.01 * k, before[-1]))
+    return samples
 
 
 def fly(fakecf, mode):
@@ -116,24 +140,25 @@ def fly(fakecf, mode):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--fakecf', required=True)
-    ap.add_argument('--reference', required=True)
+    ap.add_argument('--launch', required=True)
+    ap.add_argument('--export', required=True)
     a = ap.parse_args()
     bad = []
     for mode in ('legacy', 'zdistance'):
-        ref = rise_and_overshoot(reference(a.reference, mode))
+        ref = rise_and_overshoot(reference(a.launch, a.export, mode))
         got = rise_and_overshoot(fly(a.fakecf, mode))
         if ref is None:
-            bad.append('%s: the reference never reached 90 %% of the step' % mode)
+            bad.append('%s: the lockstep run never reached 90 %% of the step' % mode)
             continue
-        print('%-9s reference: rise %.3f s, overshoot %+.2f deg' % (mode, ref[0], ref[1]))
+        print('%-9s lockstep:  rise %.3f s, overshoot %+.2f deg' % (mode, ref[0], ref[1]))
         if got is None:
             bad.append('%s: the fakecf never reached 90 %% of the step' % mode)
             continue
         print('%-9s fakecf:    rise %.3f s, overshoot %+.2f deg' % (mode, got[0], got[1]))
         if abs(got[0] - ref[0]) > 0.04 + 0.25 * ref[0]:
-            bad.append('%s: rise %.3f s, the model gives %.3f s' % (mode, got[0], ref[0]))
+            bad.append('%s: rise %.3f s, the lockstep run gives %.3f s' % (mode, got[0], ref[0]))
         if abs(got[1] - ref[1]) > 1.5 + 0.25 * abs(ref[1]):
-            bad.append('%s: overshoot %.2f deg, the model gives %.2f' % (mode, got[1], ref[1]))
+            bad.append('%s: overshoot %.2f deg, the lockstep run gives %.2f' % (mode, got[1], ref[1]))
     if bad:
         print('FAIL: ' + '; '.join(bad))
         return 1
