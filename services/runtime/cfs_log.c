@@ -18,6 +18,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -283,13 +284,105 @@ static void encode_values(cfs_cbor_enc *e, const void *item) {
   e->len += n_bytes;
 }
 
+/* ---- the writing thread: the file's write(2) calls happen off the stepping thread ----
+ *
+ * Two buffers: the caller encodes into one while the thread hands the other to the kernel (on
+ * this project's VM copying into the page cache costs three times the encoding). A full buffer
+ * is swapped for the written one; cfs_log_flush and close wait until everything is written. */
+
+typedef struct {
+  pthread_t thread;
+  pthread_mutex_t lock;
+  pthread_cond_t cond;
+  int fd;
+  unsigned char *buf; /* the thread's while len > 0 */
+  size_t cap, len;
+  uint64_t offset; /* in the file of buf[0] */
+  bool stop;
+  int error;         /* errno of the first failed write, 0 if none */
+  uint64_t error_at; /* where it failed */
+} log_io;
+
+static void *io_main(void *arg) {
+  log_io *io = arg;
+  pthread_mutex_lock(&io->lock);
+  for (;;) {
+    while (io->len == 0 && !io->stop)
+      pthread_cond_wait(&io->cond, &io->lock);
+    if (io->len == 0) break;
+    const unsigned char *buf = io->buf;
+    size_t len = io->len, done = 0;
+    uint64_t offset = io->offset;
+    int error = 0;
+    pthread_mutex_unlock(&io->lock);
+    while (done < len && error == 0) {
+      ssize_t n = write(io->fd, buf + done, len - done);
+      if (n > 0)
+        done += (size_t)n;
+      else if (n == 0)
+        error = EIO;
+      else if (errno != EINTR)
+        error = errno;
+    }
+    pthread_mutex_lock(&io->lock);
+    if (error != 0 && io->error == 0) {
+      io->error = error;
+      io->error_at = offset + done;
+    }
+    io->len = 0;
+    pthread_cond_broadcast(&io->cond);
+  }
+  pthread_mutex_unlock(&io->lock);
+  return NULL;
+}
+
+/* Waits until the thread has written what it was handed; the first write error, 0 if none. */
+static int io_wait(log_io *io, uint64_t *error_at) {
+  pthread_mutex_lock(&io->lock);
+  while (io->len > 0)
+    pthread_cond_wait(&io->cond, &io->lock);
+  int error = io->error;
+  *error_at = io->error_at;
+  pthread_mutex_unlock(&io->lock);
+  return error;
+}
+
+static int io_start(log_io *io, int fd) {
+  memset(io, 0, sizeof *io);
+  io->fd = fd;
+  io->cap = LOG_IO_BUFFER;
+  io->buf = malloc(io->cap);
+  if (io->buf == NULL) return ENOMEM;
+  int rc = pthread_mutex_init(&io->lock, NULL);
+  if (rc == 0 && (rc = pthread_cond_init(&io->cond, NULL)) != 0) pthread_mutex_destroy(&io->lock);
+  if (rc == 0 && (rc = pthread_create(&io->thread, NULL, io_main, io)) != 0) {
+    pthread_cond_destroy(&io->cond);
+    pthread_mutex_destroy(&io->lock);
+  }
+  if (rc != 0) free(io->buf);
+  return rc;
+}
+
+/* Lets the thread finish what it was handed, then ends it. */
+static void io_stop(log_io *io) {
+  pthread_mutex_lock(&io->lock);
+  io->stop = true;
+  pthread_cond_broadcast(&io->cond);
+  pthread_mutex_unlock(&io->lock);
+  pthread_join(io->thread, NULL);
+  pthread_cond_destroy(&io->cond);
+  pthread_mutex_destroy(&io->lock);
+  free(io->buf);
+}
+
 /* ---- writer ---- */
 
 struct cfs_log_writer {
   int fd;
   char *path;
-  cfs_cbor_enc out; /* items not yet written to the file, whole items only */
-  uint64_t written; /* bytes written to the file */
+  cfs_cbor_enc out; /* items not yet handed to the thread, whole items only */
+  log_io io;
+  uint64_t handed; /* bytes handed to the thread (the file offset of out.buf[0]) */
   uint64_t samples;
   int64_t last_tick; /* of the previous sample in this episode (0 before the first) */
   int n_counts;
@@ -313,21 +406,39 @@ static int writer_fail(cfs_log_writer *w, const char *fmt, ...) {
   return -1;
 }
 
-/* Writes the buffered items to the file (write(2) may take them in parts). */
+static int io_failed(cfs_log_writer *w, int error, uint64_t at) {
+  return writer_fail(w, "write failed at byte %llu: %s", (unsigned long long)at, strerror(error));
+}
+
+/* Hands the buffered items to the thread, once it has written the previous ones, and takes its
+ * buffer to fill next. */
 static int writer_drain(cfs_log_writer *w) {
-  size_t done = 0;
-  while (done < w->out.len) {
-    ssize_t n = write(w->fd, w->out.buf + done, w->out.len - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0)
-      return writer_fail(w, "write failed at byte %llu: %s",
-                         (unsigned long long)(w->written + done),
-                         n < 0 ? strerror(errno) : "nothing written");
-    done += (size_t)n;
-  }
-  w->written += done;
+  uint64_t at;
+  int error = io_wait(&w->io, &at);
+  if (error != 0) return io_failed(w, error, at);
+  if (w->out.len == 0) return 0;
+  pthread_mutex_lock(&w->io.lock);
+  unsigned char *buf = w->io.buf;
+  size_t cap = w->io.cap;
+  w->io.buf = w->out.buf;
+  w->io.cap = w->out.cap;
+  w->io.len = w->out.len;
+  w->io.offset = w->handed;
+  pthread_cond_broadcast(&w->io.cond);
+  pthread_mutex_unlock(&w->io.lock);
+  w->handed += w->out.len;
+  w->out.buf = buf;
+  w->out.cap = cap;
   w->out.len = 0;
   return 0;
+}
+
+/* Everything encoded so far is in the file (the kernel's page cache). */
+static int writer_sync(cfs_log_writer *w) {
+  if (writer_drain(w) != 0) return -1;
+  uint64_t at;
+  int error = io_wait(&w->io, &at);
+  return error != 0 ? io_failed(w, error, at) : 0;
 }
 
 /* Encodes one item after the buffered ones: when it does not fit, the buffer is written out
@@ -436,12 +547,22 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     free(w);
     return NULL;
   }
+  int rc = io_start(&w->io, w->fd);
+  if (rc != 0) {
+    format_message(err, errlen, "%s: cannot start the writing thread: %s", path, strerror(rc));
+    close(w->fd);
+    free(w->out.buf);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
   /* header topics come first in the trailer counts, zero counts included */
   for (size_t i = 0; i < h->n_topics; i++)
     if (count_index(w, h->topics[i].topic) < 0) break;
   /* the header reaches the file at once: a run cut before its first flush still names itself */
-  if (writer_emit(w, encode_header, h) != 0 || writer_drain(w) != 0) {
+  if (writer_emit(w, encode_header, h) != 0 || writer_sync(w) != 0) {
     copy_message(err, errlen, w->err);
+    io_stop(&w->io);
     close(w->fd);
     free(w->out.buf);
     free(w->path);
@@ -557,11 +678,11 @@ int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s) {
 
 int cfs_log_flush(cfs_log_writer *w) {
   if (w->failed) return -1;
-  return writer_drain(w);
+  return writer_sync(w);
 }
 
 uint64_t cfs_log_writer_bytes(const cfs_log_writer *w) {
-  return w->written + w->out.len;
+  return w->handed + w->out.len;
 }
 
 const char *cfs_log_writer_error(const cfs_log_writer *w) {
@@ -582,7 +703,8 @@ int cfs_log_writer_close(cfs_log_writer *w, const cfs_log_trailer *t, char *err,
     memcpy(out.counts, w->counts, sizeof out.counts);
     rc = writer_emit(w, encode_trailer, &out);
   }
-  if (rc == 0) rc = writer_drain(w);
+  if (rc == 0) rc = writer_sync(w);
+  io_stop(&w->io);
   /* fsync is refused (EINVAL) by pipes and character devices, which have nothing to sync */
   if (rc == 0 && fsync(w->fd) != 0 && errno != EINVAL)
     rc = writer_fail(w, "fsync failed: %s", strerror(errno));

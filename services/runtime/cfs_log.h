@@ -134,9 +134,10 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
                                     size_t errlen);
 
 /* Appends one sample: to the stream of its topic, writer and field layout (declared in the log
- * before its first sample). Items are encoded straight into a 1 MB buffer that is written to the
- * file when full and by cfs_log_flush. Returns 0, or -1 (message in cfs_log_writer_error); after
- * a failure every later call fails too. */
+ * before its first sample). Items are encoded straight into a 1 MB buffer; a full buffer goes to
+ * the writer's own thread, which writes it to the file while the caller fills the other one. A
+ * write error shows at the next full buffer, flush or close. Returns 0, or -1 (message in
+ * cfs_log_writer_error); after a failure every later call fails too. */
 int cfs_log_write_sample(cfs_log_writer *w, const cfs_log_sample *s);
 
 /* The fast path of writers that know their layouts (cfs_runlog): the number of the stream of
@@ -155,8 +156,8 @@ int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_
 /* Marks the start of an episode; the samples written next belong to it. Returns 0 or -1. */
 int cfs_log_write_episode(cfs_log_writer *w, const cfs_log_episode *e);
 
-/* Writes the buffer to the file: the items written so far survive the process being killed.
- * Call it between ticks only, like every other write. Returns 0 or -1. */
+/* Returns once every item so far is in the file: they survive the process being killed. Returns
+ * 0 or -1. */
 int cfs_log_flush(cfs_log_writer *w);
 
 /* Bytes handed to the file so far (the offset the next item will start at). */

@@ -798,6 +798,16 @@ static void test_streams(void **state) {
   free(data);
 }
 
+/* A write the kernel refuses (a full disk: /dev/full) is reported with the byte offset, from the
+ * writing thread, when the header is written. */
+static void test_write_failure(void **state) {
+  (void)state;
+  char err[256];
+  cfs_log_header h = test_header();
+  assert_null(cfs_log_writer_open("/dev/full", &h, err, sizeof err));
+  assert_string_equal(err, "/dev/full: write failed at byte 0: No space left on device");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_round_trip, fixture_setup, fixture_teardown),
@@ -813,6 +823,7 @@ int main(void) {
                                       fixture_teardown),
       cmocka_unit_test_setup_teardown(test_corrupt_sample_tag, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_streams, fixture_setup, fixture_teardown),
+      cmocka_unit_test(test_write_failure),
       cmocka_unit_test_setup_teardown(test_trailer_count_mismatch, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_data_after_trailer, fixture_setup, fixture_teardown),
       cmocka_unit_test_setup_teardown(test_episodes, fixture_setup, fixture_teardown),
