@@ -573,6 +573,12 @@ int main(int argc, char **argv) {
     snprintf(err, sizeof err, "a Crazyflie is one vehicle: run.vehicles = %ld", run.vehicles);
     goto out;
   }
+  if (run.action != CFS_ACTION_ATTITUDE) { /* its controller takes the CRTP set points */
+    snprintf(err, sizeof err,
+             "run.action = %s: cfsim-fakecf flies the set points it gets over CRTP (attitude)",
+             cfs_action_level_names[run.action]);
+    goto out;
+  }
   f->profile = run.profile;
   cfs_service_start_position(&run, 0, f->start_pos_m);
   for (int k = 0; k < 3; k++)

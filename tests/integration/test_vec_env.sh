@@ -96,6 +96,10 @@ grep -q "run.action = motors needs object: whitebox" "$WORK/ode.err" ||
   >/dev/null 2>"$WORK/traj.err" && fail "rates with the trajectory client were accepted"
 grep -q "run.action = rates: the trajectory client writes attitude set points" "$WORK/traj.err" ||
   fail "unclear error for rates with the trajectory client: $(cat "$WORK/traj.err")"
+"$BIN/cfsim-fakecf" --listen udp://127.0.0.1:9 --set run.action=motors </dev/null >/dev/null \
+  2>"$WORK/fake.err" && fail "cfsim-fakecf accepted run.action=motors"
+grep -q "run.action = motors: cfsim-fakecf flies the set points it gets over CRTP" "$WORK/fake.err" ||
+  fail "unclear error from cfsim-fakecf for motors: $(cat "$WORK/fake.err")"
 printf 'reset run.action=motors\n' | "$BIN/cfsim-client-replay" --vec >/dev/null 2>"$WORK/ep.err" &&
   fail "an episode changed run.action"
 grep -q "run.action" "$WORK/ep.err" || fail "the episode's run.action is not named: $(cat "$WORK/ep.err")"
