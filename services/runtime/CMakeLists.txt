@@ -22,7 +22,7 @@ add_custom_target(cfsim_revision
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/cfs_revision.h)
 add_dependencies(cfsim_core cfsim_revision)
 
-add_library(cfsim_runtime STATIC cfs_node.c cfs_exec.c cfs_types.c cfs_runlog.c cfs_fused.c
+add_library(cfsim_runtime STATIC cfs_node.c cfs_core.c cfs_exec.c cfs_types.c cfs_runlog.c cfs_fused.c
   ${CMAKE_SOURCE_DIR}/qos/cfs_qos.c)
 target_include_directories(cfsim_runtime PUBLIC ${CMAKE_SOURCE_DIR}/qos)
 target_link_libraries(cfsim_runtime PUBLIC cfsim_core cfsim_registry cfsim_idl CycloneDDS::ddsc)

@@ -9,52 +9,16 @@
 
 #include "cfs_build.h"
 #include "cfs_cli.h"
+#include "cfs_core.h"
 #include "cfs_registry.h"
 #include "cfs_node.h"
 #include "cfs_participant.h"
 #include "cfs_sched.h"
 #include "cfs_time.h"
 
-typedef struct {
-  int reader[CFS_MAX_TASK_PORTS]; /* node reader index per input */
-  int writer[CFS_MAX_TASK_PORTS]; /* node writer index per output */
-  void *in_buf[CFS_MAX_TASK_PORTS], *out_buf[CFS_MAX_TASK_PORTS];
-  const cfs_type_info *in_type[CFS_MAX_TASK_PORTS], *out_type[CFS_MAX_TASK_PORTS];
-  int64_t period, next;
-} task_rt;
-
 void cfs_participant_destroy(cfs_participant *p) {
   if (p->destroy && p->self) p->destroy(p->self);
   p->self = NULL;
-}
-
-int cfs_task_check_outputs(const cfs_participant *p, const cfs_task *t, void *const *out,
-                           int n_vehicles, int64_t tick, char *err, size_t errlen) {
-  int bad = 0;
-  char first[256] = "";
-  const char *topic = NULL;
-  int vehicle = 0;
-  for (int o = 0; o < t->n_out; o++) {
-    const cfs_type_info *ti = cfs_type_find(t->out[o].type);
-    if (!out[o] || !ti) continue;
-    for (int v = 0; v < n_vehicles; v++) {
-      char why[200];
-      int n = cfs_sample_count_invalid(ti, (const char *)out[o] + (size_t)v * ti->size, why,
-                                       sizeof why);
-      if (n && !topic) {
-        topic = t->out[o].topic;
-        vehicle = v;
-        snprintf(first, sizeof first, "%s", why);
-      }
-      bad += n;
-    }
-  }
-  if (!bad) return 0;
-  snprintf(err, errlen,
-           "participant '%s' (task %s) produced %d invalid value%s at tick %lld: topic '%s' "
-           "vehicle %d: %s",
-           p->name, t->name, bad, bad > 1 ? "s" : "", (long long)tick, topic, vehicle, first);
-  return -1;
 }
 
 static int find_reader(cfs_node *node, const char **topics, int *n_topics, int *indices,
@@ -68,38 +32,59 @@ static int find_reader(cfs_node *node, const char **topics, int *n_topics, int *
   return r;
 }
 
-static int publish(cfs_node *node, task_rt *rt, const cfs_task *t, int o, int n_vehicles,
-                   int64_t stamp, char *err, size_t errlen) {
-  for (int v = 0; v < n_vehicles; v++) {
-    void *s = (char *)rt->out_buf[o] + (size_t)v * rt->out_type[o]->size;
-    cfs_sample_stamp(rt->out_type[o], s, (uint32_t)v, stamp);
-    if (cfs_node_write(node, rt->writer[o], s, err, errlen) != 0) return -1;
-  }
-  (void)t;
-  return cfs_node_flush(node, rt->writer[o], err, errlen);
-}
+/* ---- the DDS side of both drivers: reads and writes of the core's tasks ------------------- */
 
-/* Periods from Start, and the tick-0 samples of outputs that lead by a period. */
-static int start_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
-                       const cfs_start_info *start, char *err, size_t errlen) {
-  for (int k = 0; k < p->n_tasks; k++) {
-    const cfs_task *t = &p->tasks[k];
-    task_rt *rt = &rts[k];
-    rt->period = start->base_rate_hz / t->rate_hz;
-    rt->next = 0;
-    if (!t->initial) continue;
-    void *outs[CFS_MAX_TASK_PORTS] = {0};
-    for (int o = 0; o < t->n_out; o++)
-      if (t->out[o].offset_periods > 0) outs[o] = rt->out_buf[o];
-    cfs_step_ctx ctx = {0, 0, 1.0 / t->rate_hz, n_vehicles, t->task_ctx};
-    if (t->initial(p->self, &ctx, NULL, outs, err, errlen) != 0 ||
-        cfs_task_check_outputs(p, t, outs, n_vehicles, 0, err, errlen) != 0)
-      return -1;
-    for (int o = 0; o < t->n_out; o++)
-      if (outs[o] && publish(node, rt, t, o, n_vehicles, 0, err, errlen) != 0) return -1;
+typedef struct {
+  cfs_node *node;
+  int n_vehicles;
+  int poll;           /* reads never wait (listener): CFS_CORE_LATER when a sample is not there */
+  int may_block;      /* writes may wait for acknowledgements (never on the DDS callback) */
+  int resume_vehicle; /* a write that would have waited: the vehicle it goes on with */
+} dds_drv;
+
+/* Every vehicle's sample of input i: 0, CFS_CORE_LATER (poll), CFS_NODE_RESET (waiting read:
+ * the time-master resets the run), -1. */
+static int node_read(void *drv, cfs_core_task *ct, int i, int64_t tick, char *err, size_t errlen) {
+  dds_drv *d = drv;
+  int reader = ct->in_port[i];
+  int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(d->node, reader));
+  for (int v = 0; v < d->n_vehicles; v++) {
+    void *dst = (char *)ct->in_buf[i] + (size_t)v * ct->in_type[i]->size;
+    if (d->poll) {
+      int got = cfs_node_poll(d->node, reader, (uint32_t)v, stamp, dst, err, errlen);
+      if (got < 0) return -1;
+      if (got == 0) return CFS_CORE_LATER; /* the next arrival steps again */
+    } else {
+      int got = cfs_node_read(d->node, reader, (uint32_t)v, stamp, dst, err, errlen);
+      if (got == CFS_NODE_RESET) return got;
+      if (got != 0) return -1;
+    }
   }
   return 0;
 }
+
+/* Output o for every vehicle, from resume_vehicle on, then the flush: 0, CFS_NODE_WOULD_BLOCK
+ * (a full history and may_block 0: the stepping thread goes on), -1. */
+static int node_write(void *drv, cfs_core_task *ct, int o, int64_t stamp, char *err,
+                      size_t errlen) {
+  dds_drv *d = drv;
+  int writer = ct->out_port[o];
+  for (int v = d->resume_vehicle; v < d->n_vehicles; v++) {
+    void *s = (char *)ct->out[o] + (size_t)v * ct->out_type[o]->size;
+    cfs_sample_stamp(ct->out_type[o], s, (uint32_t)v, stamp); /* again on a retry: the same */
+    int rc = d->may_block ? cfs_node_write(d->node, writer, s, err, errlen)
+                          : cfs_node_try_write(d->node, writer, s, err, errlen);
+    if (rc == CFS_NODE_WOULD_BLOCK) {
+      d->resume_vehicle = v;
+      return rc;
+    }
+    if (rc != 0) return -1;
+  }
+  d->resume_vehicle = 0;
+  return cfs_node_flush(d->node, writer, err, errlen);
+}
+
+static const cfs_core_io dds_io = {node_read, node_write};
 
 /* Same tasks, rates and ports: what Start planned still holds. */
 static int same_shape(const cfs_participant *a, const cfs_participant *b) {
@@ -152,7 +137,7 @@ static int rebuild(cfs_participant *p, const cfs_rebuild *rb, const cfs_episode 
 
 /* Between two episodes (cfs_node.h): quiesce, rebuild, then the new episode's first grant and
  * tick-0 samples. 0: step on from tick 0; 1: the run finished instead; -1 with err. */
-static int exec_reset(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+static int exec_reset(cfs_node *node, cfs_participant *p, cfs_core *core, dds_drv *d,
                       const cfs_start_info *start, const cfs_rebuild *rb, char *err,
                       size_t errlen) {
   int q = cfs_node_reset_quiesce(node, err, errlen);
@@ -163,19 +148,21 @@ static int exec_reset(cfs_node *node, cfs_participant *p, task_rt *rts, int n_ve
   /* nobody may send the new episode's samples before everyone dropped the old ones */
   int g = cfs_node_await_grant(node, 0, err, errlen);
   if (g != 0) return g == 1 ? 1 : -1;
-  return start_tasks(node, p, rts, n_vehicles, start, err, errlen);
+  if (cfs_core_start(core, start->base_rate_hz, err, errlen) != 0) return -1;
+  d->may_block = 1; /* the stepping thread, with no callback stepping */
+  return cfs_core_initial(core, &dds_io, d, err, errlen) == 0 ? 0 : -1;
 }
 
-static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+/* The waitset driver (run.exec = waitset): wait for the grant, then step the tick, each read
+ * waiting for its sample. */
+static int run_tasks(cfs_node *node, cfs_participant *p, cfs_core *core, dds_drv *d,
                      const cfs_start_info *start, const cfs_rebuild *rb, char *err, size_t errlen) {
   for (;;) {
-    int64_t tick = INT64_MAX;
-    for (int k = 0; k < p->n_tasks; k++)
-      if (rts[k].next < tick) tick = rts[k].next;
+    int64_t tick = cfs_core_next_tick(core);
     int g = cfs_node_await_grant(node, tick > start->end_tick ? start->end_tick + 1 : tick, err,
                                  errlen);
     if (g == CFS_NODE_RESET) {
-      int r = exec_reset(node, p, rts, n_vehicles, start, rb, err, errlen);
+      int r = exec_reset(node, p, core, d, start, rb, err, errlen);
       if (r != 0) return r < 0 ? -1 : 0;
       continue;
     }
@@ -186,31 +173,10 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
     }
     if (g != 0) return g < 0 ? -1 : 0;
     cfs_node_stepping(node, tick);
-    for (int k = 0; k < p->n_tasks; k++) {
-      const cfs_task *t = &p->tasks[k];
-      task_rt *rt = &rts[k];
-      if (rt->next != tick) continue;
-      for (int i = 0; i < t->n_in; i++) {
-        int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
-        for (int v = 0; v < n_vehicles; v++) {
-          void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
-          int got = cfs_node_read(node, rt->reader[i], (uint32_t)v, stamp, dst, err, errlen);
-          if (got == CFS_NODE_RESET) goto next_tick; /* await_grant starts the reset */
-          if (got != 0) return -1;
-        }
-      }
-      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, n_vehicles, t->task_ctx};
-      if (t->step(p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, err, errlen) != 0 ||
-          cfs_task_check_outputs(p, t, rt->out_buf, n_vehicles, tick, err, errlen) != 0)
-        return -1;
-      for (int o = 0; o < t->n_out; o++)
-        if (publish(node, rt, t, o, n_vehicles, tick + t->out[o].offset_periods * rt->period, err,
-                    errlen) != 0)
-          return -1;
-      rt->next += rt->period;
-    }
+    int rc = cfs_core_step(core, tick, -1, &dds_io, d, err, errlen);
+    if (rc == CFS_NODE_RESET) continue; /* await_grant starts the reset */
+    if (rc != 0) return -1;
     if (cfs_node_progress(node, tick, err, errlen) != 0) return -1;
-  next_tick:;
   }
 }
 
@@ -223,25 +189,18 @@ static int run_tasks(cfs_node *node, cfs_participant *p, task_rt *rts, int n_veh
  * No self-deadlock, by construction: Cyclone's receive thread, which processes the
  * acknowledgements a writer with a full history waits for, never waits for anything there. It
  * only try-locks, and writes with cfs_node_try_write, which never waits; when a history is
- * full, it leaves the rest of the step's publishing (the cursor) to the stepping thread, which
- * may wait for acknowledgements, and returns. */
-typedef struct {
-  int active;
-  int task, out, vehicle; /* the next sample to publish */
-  int64_t tick;
-} publish_cursor;
-
+ * full, it leaves the rest of the step's publishing (the core keeps where it stopped) to the
+ * stepping thread, which may wait for acknowledgements, and returns. */
 typedef struct {
   cfs_node *node;
   cfs_participant *p;
-  task_rt *rts;
-  int n_vehicles;
+  cfs_core *core;
+  dds_drv drv; /* poll 1; may_block set by whoever steps (under mu) */
   const cfs_start_info *start;
   pthread_mutex_t mu; /* held by whoever steps: try-locked on the receive thread */
   atomic_int pending;
-  atomic_int state; /* 0 stepping, 1 all ticks done, 2 reset due (main thread), -1 failed */
-  atomic_llong steps;
-  publish_cursor cursor;   /* a step's outputs left to publish (under mu) */
+  atomic_int state;        /* 0 stepping, 1 all ticks done, 2 reset due (main thread), -1 failed */
+  atomic_llong steps;      /* the core's steps, for the stall watch (set under mu) */
   pthread_mutex_t wake_mu; /* the stepping thread's sleep; never held across a DDS call */
   pthread_cond_t wake_cv;
   int woken;
@@ -269,57 +228,33 @@ static void stepper_sleep(event_exec *x, double timeout_s) {
   pthread_mutex_unlock(&x->wake_mu);
 }
 
-/* Publish task k's outputs from the cursor on (every output o, vehicle v after it), then the
- * flushes. 0 done, CFS_NODE_WOULD_BLOCK (cursor saved), -1 failed. */
-static int publish_step(event_exec *x, int k, int64_t tick, int o0, int v0, int may_block) {
-  const cfs_task *t = &x->p->tasks[k];
-  task_rt *rt = &x->rts[k];
-  for (int o = o0; o < t->n_out; o++) {
-    int64_t stamp = tick + t->out[o].offset_periods * rt->period;
-    for (int v = o == o0 ? v0 : 0; v < x->n_vehicles; v++) {
-      void *smp = (char *)rt->out_buf[o] + (size_t)v * rt->out_type[o]->size;
-      cfs_sample_stamp(rt->out_type[o], smp, (uint32_t)v, stamp); /* again on a retry: same */
-      int rc = may_block ? cfs_node_write(x->node, rt->writer[o], smp, x->err, sizeof x->err)
-                         : cfs_node_try_write(x->node, rt->writer[o], smp, x->err, sizeof x->err);
-      if (rc == CFS_NODE_WOULD_BLOCK) {
-        x->cursor = (publish_cursor){1, k, o, v, tick};
-        return rc;
-      }
-      if (rc != 0) return -1;
-      x->cursor.active = 0;
-    }
-    if (cfs_node_flush(x->node, rt->writer[o], x->err, sizeof x->err) != 0) return -1;
-  }
-  x->cursor.active = 0;
-  return 0;
+static void set_failed(event_exec *x) {
+  atomic_store(&x->state, -1);
 }
 
 /* Steps while possible. may_block: the stepping thread (may wait for acknowledgements). */
 static void advance(event_exec *x, int may_block) {
   cfs_node *node = x->node;
-  if (x->cursor.active) { /* a step whose outputs are not all out yet */
+  cfs_core *core = x->core;
+  x->drv.may_block = may_block;
+  if (core->publishing >= 0) { /* a step whose outputs are not all out yet */
     if (!may_block) {
       wake_stepper(x);
       return;
     }
-    publish_cursor c = x->cursor;
-    int rc = publish_step(x, c.task, c.tick, c.out, c.vehicle, 1);
-    if (rc != 0) {
-      atomic_store(&x->state, -1);
+    if (cfs_core_finish_publish(core, &dds_io, &x->drv, x->err, sizeof x->err) != 0) {
+      set_failed(x);
       return;
     }
-    x->rts[c.task].next += x->rts[c.task].period;
-    atomic_fetch_add(&x->steps, 1);
+    atomic_store(&x->steps, core->steps);
   }
   cfs_node_drain_control(node);
   if (cfs_node_aborted(node, x->err, sizeof x->err)) {
-    atomic_store(&x->state, -1);
+    set_failed(x);
     return;
   }
   for (;;) {
-    int64_t tick = INT64_MAX;
-    for (int k = 0; k < x->p->n_tasks; k++)
-      if (x->rts[k].next < tick) tick = x->rts[k].next;
+    int64_t tick = cfs_core_next_tick(core);
     const cfs_episode *reset = cfs_node_reset_pending(node);
     if (reset && tick > reset->end_tick) { /* the reset blocks: the main thread runs it */
       atomic_store(&x->state, 2);
@@ -328,55 +263,24 @@ static void advance(event_exec *x, int may_block) {
     }
     if (tick > x->start->end_tick) {
       if (cfs_node_report_blocked(node, x->start->end_tick, x->err, sizeof x->err) != 0)
-        atomic_store(&x->state, -1);
+        set_failed(x);
       else
         atomic_store(&x->state, 1);
       return;
     }
     if (tick > cfs_node_horizon(node)) {
-      if (cfs_node_report_blocked(node, tick - 1, x->err, sizeof x->err) != 0)
-        atomic_store(&x->state, -1);
+      if (cfs_node_report_blocked(node, tick - 1, x->err, sizeof x->err) != 0) set_failed(x);
       return;
     }
-    for (int k = 0; k < x->p->n_tasks; k++) {
-      const cfs_task *t = &x->p->tasks[k];
-      task_rt *rt = &x->rts[k];
-      if (rt->next != tick) continue;
-      for (int i = 0; i < t->n_in; i++) {
-        int64_t stamp = cfs_expected_stamp(tick, cfs_node_input_period(node, rt->reader[i]));
-        for (int v = 0; v < x->n_vehicles; v++) {
-          void *dst = (char *)rt->in_buf[i] + (size_t)v * rt->in_type[i]->size;
-          int got =
-              cfs_node_poll(node, rt->reader[i], (uint32_t)v, stamp, dst, x->err, sizeof x->err);
-          if (got < 0) {
-            atomic_store(&x->state, -1);
-            return;
-          }
-          if (got == 0) return; /* not there yet: the next arrival calls us again */
-        }
-      }
-      cfs_step_ctx ctx = {tick, tick / rt->period, 1.0 / t->rate_hz, x->n_vehicles, t->task_ctx};
-      if (t->step(x->p->self, &ctx, (const void *const *)rt->in_buf, rt->out_buf, x->err,
-                  sizeof x->err) != 0 ||
-          cfs_task_check_outputs(x->p, t, rt->out_buf, x->n_vehicles, tick, x->err,
-                                 sizeof x->err) != 0) {
-        atomic_store(&x->state, -1);
-        return;
-      }
-      int rc = publish_step(x, k, tick, 0, 0, may_block);
-      if (rc == CFS_NODE_WOULD_BLOCK) { /* a full history: the stepping thread goes on */
-        wake_stepper(x);
-        return;
-      }
-      if (rc != 0) {
-        atomic_store(&x->state, -1);
-        return;
-      }
-      rt->next += rt->period;
-      atomic_fetch_add(&x->steps, 1);
+    int rc = cfs_core_step(core, tick, -1, &dds_io, &x->drv, x->err, sizeof x->err);
+    atomic_store(&x->steps, core->steps);
+    if (rc == CFS_CORE_LATER) return; /* not there yet: the next arrival calls us again */
+    if (rc == CFS_NODE_WOULD_BLOCK) { /* a full history: the stepping thread goes on */
+      wake_stepper(x);
+      return;
     }
-    if (cfs_node_progress(node, tick, x->err, sizeof x->err) != 0) {
-      atomic_store(&x->state, -1);
+    if (rc != 0 || cfs_node_progress(node, tick, x->err, sizeof x->err) != 0) {
+      set_failed(x);
       return;
     }
   }
@@ -416,7 +320,7 @@ static int init_wake(event_exec *x) {
   return 0;
 }
 
-static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int n_vehicles,
+static int run_tasks_event(cfs_node *node, cfs_participant *p, cfs_core *core, int n_vehicles,
                            const cfs_start_info *start, const cfs_rebuild *rb,
                            double wait_timeout_s, char *err, size_t errlen) {
   event_exec *x = calloc(1, sizeof *x);
@@ -424,7 +328,11 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     snprintf(err, errlen, "out of memory");
     return -1;
   }
-  *x = (event_exec){.node = node, .p = p, .rts = rts, .n_vehicles = n_vehicles, .start = start};
+  *x = (event_exec){.node = node,
+                    .p = p,
+                    .core = core,
+                    .drv = {.node = node, .n_vehicles = n_vehicles, .poll = 1},
+                    .start = start};
   if (init_wake(x) != 0) {
     free(x);
     snprintf(err, errlen, "cannot create the stepping thread's locks");
@@ -457,7 +365,7 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     }
     if (st == 2) {
       pthread_mutex_lock(&x->mu); /* no callback steps while the episode changes */
-      int r = exec_reset(node, p, rts, n_vehicles, start, rb, x->err, sizeof x->err);
+      int r = exec_reset(node, p, core, &x->drv, start, rb, x->err, sizeof x->err);
       atomic_store(&x->state, r == 0 ? 0 : r == 1 ? 1 : -1);
       pthread_mutex_unlock(&x->mu);
       if (r != 0) {
@@ -475,10 +383,8 @@ static int run_tasks_event(cfs_node *node, cfs_participant *p, task_rt *rts, int
     } else if (st == 0 && cfs_now_s() - last_change > CFS_BLOCKED_REPORT_S &&
                pthread_mutex_trylock(&x->mu) == 0) {
       /* waiting long: report exactly how far we are (see cfs_node_report_blocked) */
-      int64_t next = INT64_MAX;
-      for (int k = 0; k < p->n_tasks; k++)
-        if (rts[k].next < next) next = rts[k].next;
-      if (!x->cursor.active && next <= start->end_tick && next <= cfs_node_horizon(node))
+      int64_t next = cfs_core_next_tick(core);
+      if (core->publishing < 0 && next <= start->end_tick && next <= cfs_node_horizon(node))
         cfs_node_report_blocked(node, next - 1, err, errlen);
       pthread_mutex_unlock(&x->mu);
     }
@@ -515,64 +421,46 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
   char err[1024] = "";
   int rc = CFS_EXIT_ERROR;
   cfs_node_config cfg = {p->name, p->role, run, config_digest, type_hash};
-  cfs_node *node = cfs_node_create(&cfg, err, sizeof err);
-  task_rt rts[CFS_MAX_TASKS];
-  memset(rts, 0, sizeof rts);
   int n_vehicles = (int)run->vehicles;
-  if (!node) goto done;
+  cfs_core core;
+  memset(&core, 0, sizeof core);
+  cfs_node *node = cfs_node_create(&cfg, err, sizeof err);
+  if (!node || cfs_core_init(&core, p, 1, n_vehicles, err, sizeof err) != 0) goto done;
+  dds_drv d = {.node = node, .n_vehicles = n_vehicles, .may_block = 1};
   const char *topics[CFS_MAX_TASKS * CFS_MAX_TASK_PORTS];
   int indices[CFS_MAX_TASKS * CFS_MAX_TASK_PORTS], n_topics = 0;
-  for (int k = 0; k < p->n_tasks; k++) {
-    const cfs_task *t = &p->tasks[k];
-    task_rt *rt = &rts[k];
+  for (int k = 0; k < core.n_tasks; k++) { /* the core's tasks: p's, in declared order */
+    cfs_core_task *ct = &core.tasks[k];
+    const cfs_task *t = ct->t;
     cfs_node_add_rate(node, t->rate_hz);
     for (int i = 0; i < t->n_in; i++) {
-      if ((rt->reader[i] =
+      if ((ct->in_port[i] =
                find_reader(node, topics, &n_topics, indices, &t->in[i], err, sizeof err)) < 0)
         goto done;
-      cfs_node_set_read_rate(node, rt->reader[i], t->rate_hz);
-      rt->in_type[i] = cfs_type_find(t->in[i].type);
-      rt->in_buf[i] = calloc((size_t)n_vehicles, rt->in_type[i]->size);
-      if (!rt->in_buf[i]) goto oom;
+      cfs_node_set_read_rate(node, ct->in_port[i], t->rate_hz);
     }
-    for (int o = 0; o < t->n_out; o++) {
-      if ((rt->writer[o] = cfs_node_add_writer(node, t->out[o].topic, t->out[o].type, t->rate_hz,
-                                               t->out[o].offset_periods, err, sizeof err)) < 0)
+    for (int o = 0; o < t->n_out; o++)
+      if ((ct->out_port[o] = cfs_node_add_writer(node, t->out[o].topic, t->out[o].type, t->rate_hz,
+                                                 t->out[o].offset_periods, err, sizeof err)) < 0)
         goto done;
-      rt->out_type[o] = cfs_type_find(t->out[o].type);
-      rt->out_buf[o] = calloc((size_t)n_vehicles, rt->out_type[o]->size);
-      if (!rt->out_buf[o]) goto oom;
-    }
   }
   cfs_start_info start;
-  if (cfs_node_join(node, &start, err, sizeof err) != 0) goto done;
-  for (int k = 0; k < p->n_tasks; k++) {
-    if (p->tasks[k].rate_hz == 0 || start.base_rate_hz % p->tasks[k].rate_hz != 0) {
-      snprintf(err, sizeof err, "task '%s': rate %u Hz does not divide the base rate %u Hz",
-               p->tasks[k].name, p->tasks[k].rate_hz, start.base_rate_hz);
-      goto done;
-    }
-  }
-  if (cfs_node_ready(node, err, sizeof err) != 0) goto done;
-  if (start_tasks(node, p, rts, n_vehicles, &start, err, sizeof err) != 0) goto done;
+  if (cfs_node_join(node, &start, err, sizeof err) != 0 ||
+      cfs_core_start(&core, start.base_rate_hz, err, sizeof err) != 0 ||
+      cfs_node_ready(node, err, sizeof err) != 0 ||
+      cfs_core_initial(&core, &dds_io, &d, err, sizeof err) != 0)
+    goto done;
   int ran = run->exec == CFS_EXEC_LISTENER
-                ? run_tasks_event(node, p, rts, n_vehicles, &start, rebuild,
+                ? run_tasks_event(node, p, &core, n_vehicles, &start, rebuild,
                                   run->stall_timeout_s + 5.0, err, sizeof err)
-                : run_tasks(node, p, rts, n_vehicles, &start, rebuild, err, sizeof err);
+                : run_tasks(node, p, &core, &d, &start, rebuild, err, sizeof err);
   if (ran == 0) rc = CFS_EXIT_OK;
-  goto done;
-oom:
-  snprintf(err, sizeof err, "out of memory");
 done:
   if (rc != CFS_EXIT_OK) {
     if (node && cfs_node_aborted(node, NULL, 0)) rc = CFS_EXIT_ABORTED;
     fprintf(stderr, "cfsim-%s (%s): %s\n", p->role, p->name, err);
   }
-  for (int k = 0; k < CFS_MAX_TASKS; k++)
-    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
-      free(rts[k].in_buf[i]);
-      free(rts[k].out_buf[i]);
-    }
+  cfs_core_free(&core);
   cfs_node_destroy(node);
   return rc;
 }

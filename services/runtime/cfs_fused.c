@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cfs_core.h"
 #include "cfs_fused.h"
 #include "cfs_runlog.h"
 #include "cfs_sched.h"
@@ -26,21 +27,11 @@ typedef struct {
 } ftopic;
 
 typedef struct {
-  cfs_participant *p;
-  const cfs_task *t;
-  int64_t period;
-  int in_topic[CFS_MAX_TASK_PORTS], out_topic[CFS_MAX_TASK_PORTS];
-  void *in_buf[CFS_MAX_TASK_PORTS], *out_buf[CFS_MAX_TASK_PORTS];
-} ftask;
-
-typedef struct {
   int n_vehicles;
   uint32_t base_rate_hz;
   ftopic topics[CFS_MAX_TOPICS];
   int n_topics;
-  ftask tasks[CFS_MAX_LINEUP * CFS_MAX_TASKS];
-  int n_tasks;
-  int order[CFS_MAX_LINEUP * CFS_MAX_TASKS];
+  cfs_core core; /* the tasks; their ports' handles are topic indices */
 } fused;
 
 static int find_topic(const fused *f, const char *name) {
@@ -64,45 +55,6 @@ static void publish(fused *f, int topic, const void *samples, int64_t stamp) {
     cfs_sample_stamp(t->type, slot + (size_t)v * t->type->size, (uint32_t)v, stamp);
   t->stamps[t->next_slot] = stamp;
   t->next_slot = (t->next_slot + 1) % HISTORY;
-}
-
-/* Data order within a tick (Kahn's algorithm, stable by declaration order). */
-static int order_tasks(fused *f, char *err, size_t errlen) {
-  int n = f->n_tasks, indeg[CFS_MAX_LINEUP * CFS_MAX_TASKS] = {0};
-  /* on the stack, not static: vector environments build runs from several threads */
-  unsigned char edge[CFS_MAX_LINEUP * CFS_MAX_TASKS][CFS_MAX_LINEUP * CFS_MAX_TASKS];
-  memset(edge, 0, sizeof edge);
-  for (int a = 0; a < n; a++)
-    for (int b = 0; b < n; b++) {
-      if (a == b) continue;
-      int dep = f->tasks[a].p == f->tasks[b].p && a < b; /* declared order inside a participant */
-      for (int o = 0; o < f->tasks[a].t->n_out && !dep; o++) {
-        if (f->tasks[a].t->out[o].offset_periods) continue;
-        for (int i = 0; i < f->tasks[b].t->n_in; i++)
-          dep |= f->tasks[b].in_topic[i] == f->tasks[a].out_topic[o];
-      }
-      if (dep && !edge[a][b]) {
-        edge[a][b] = 1;
-        indeg[b]++;
-      }
-    }
-  int done[CFS_MAX_LINEUP * CFS_MAX_TASKS] = {0};
-  for (int k = 0; k < n; k++) {
-    int pick = -1;
-    for (int i = 0; i < n && pick < 0; i++)
-      if (!done[i] && indeg[i] == 0) pick = i;
-    if (pick < 0) {
-      snprintf(err, errlen,
-               "tasks read each other's outputs within one tick (a cycle); one of "
-               "them must write its output one period ahead");
-      return -1;
-    }
-    done[pick] = 1;
-    f->order[k] = pick;
-    for (int j = 0; j < n; j++)
-      if (edge[pick][j]) indeg[j]--;
-  }
-  return 0;
 }
 
 /* What a participant in this process declares: its task rates, inputs and outputs. */
@@ -166,51 +118,43 @@ static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t row_rat
   }
   free(plan);
   if (rc != 0) return -1;
-  for (int i = 0; i < n_parts; i++)
-    for (int k = 0; k < parts[i].n_tasks; k++) {
-      ftask *ft = &f->tasks[f->n_tasks++];
-      ft->p = &parts[i];
-      ft->t = &parts[i].tasks[k];
-      ft->period = f->base_rate_hz / ft->t->rate_hz;
-      for (int j = 0; j < ft->t->n_in; j++) {
-        ft->in_topic[j] = find_topic(f, ft->t->in[j].topic); /* the plan checked it is written */
-        ft->in_buf[j] = calloc((size_t)f->n_vehicles, f->topics[ft->in_topic[j]].type->size);
-        if (!ft->in_buf[j]) rc = -1;
-      }
-      for (int o = 0; o < ft->t->n_out; o++) {
-        ft->out_topic[o] = find_topic(f, ft->t->out[o].topic);
-        ft->out_buf[o] = calloc((size_t)f->n_vehicles, f->topics[ft->out_topic[o]].type->size);
-        if (!ft->out_buf[o]) rc = -1;
-      }
-    }
-  if (rc != 0) {
-    snprintf(err, errlen, "out of memory");
+  if (cfs_core_init(&f->core, parts, n_parts, f->n_vehicles, err, errlen) != 0 ||
+      cfs_core_start(&f->core, f->base_rate_hz, err, errlen) != 0)
     return -1;
+  for (int k = 0; k < f->core.n_tasks; k++) { /* the plan checked every topic is written */
+    cfs_core_task *ct = &f->core.tasks[k];
+    for (int i = 0; i < ct->t->n_in; i++)
+      ct->in_port[i] = find_topic(f, ct->t->in[i].topic);
+    for (int o = 0; o < ct->t->n_out; o++)
+      ct->out_port[o] = find_topic(f, ct->t->out[o].topic);
   }
-  return order_tasks(f, err, errlen);
-}
-
-static int step_task(fused *f, ftask *ft, int64_t tick, char *err, size_t errlen) {
-  for (int i = 0; i < ft->t->n_in; i++) {
-    const ftopic *t = &f->topics[ft->in_topic[i]];
-    int64_t stamp = cfs_expected_stamp(tick, t->info.period_ticks);
-    const void *src = lookup(f, ft->in_topic[i], stamp);
-    if (!src) {
-      snprintf(err, errlen, "topic '%s': no sample stamped %lld for '%s' at tick %lld",
-               t->info.topic, (long long)stamp, ft->p->name, (long long)tick);
-      return -1;
-    }
-    memcpy(ft->in_buf[i], src, (size_t)f->n_vehicles * t->type->size);
-  }
-  cfs_step_ctx ctx = {tick, tick / ft->period, 1.0 / ft->t->rate_hz, f->n_vehicles,
-                      ft->t->task_ctx};
-  if (ft->t->step(ft->p->self, &ctx, (const void *const *)ft->in_buf, ft->out_buf, err, errlen) ||
-      cfs_task_check_outputs(ft->p, ft->t, ft->out_buf, f->n_vehicles, tick, err, errlen))
-    return -1;
-  for (int o = 0; o < ft->t->n_out; o++)
-    publish(f, ft->out_topic[o], ft->out_buf[o], tick + ft->t->out[o].offset_periods * ft->period);
   return 0;
 }
+
+/* The core's reads: input i points at the topic's slot stamped as the lockstep rule selects
+ * (no copy: a slot is overwritten only HISTORY publishes later). */
+static int fused_read(void *drv, cfs_core_task *ct, int i, int64_t tick, char *err, size_t errlen) {
+  fused *f = drv;
+  const ftopic *t = &f->topics[ct->in_port[i]];
+  int64_t stamp = cfs_expected_stamp(tick, t->info.period_ticks);
+  const void *src = lookup(f, ct->in_port[i], stamp);
+  if (!src) {
+    snprintf(err, errlen, "topic '%s': no sample stamped %lld for '%s' at tick %lld", t->info.topic,
+             (long long)stamp, ct->p->name, (long long)tick);
+    return -1;
+  }
+  ct->in[i] = src;
+  return 0;
+}
+
+static int fused_write(void *drv, cfs_core_task *ct, int o, int64_t stamp, char *err,
+                       size_t errlen) {
+  (void)err, (void)errlen;
+  publish(drv, ct->out_port[o], ct->out[o], stamp);
+  return 0;
+}
+
+static const cfs_core_io fused_io = {fused_read, fused_write};
 
 static int log_tick(fused *f, const int *sorted, const int *streams, cfs_log_writer *log,
                     int64_t tick, char *err, size_t errlen) {
@@ -225,34 +169,6 @@ static int log_tick(fused *f, const int *sorted, const int *streams, cfs_log_wri
       }
   }
   return 0;
-}
-
-/* Outputs one period ahead start with their tick-0 sample. */
-static int initial_outputs(fused *f, char *err, size_t errlen) {
-  for (int k = 0; k < f->n_tasks; k++) {
-    ftask *ft = &f->tasks[k];
-    if (!ft->t->initial) continue;
-    void *outs[CFS_MAX_TASK_PORTS] = {0};
-    for (int o = 0; o < ft->t->n_out; o++)
-      if (ft->t->out[o].offset_periods > 0) outs[o] = ft->out_buf[o];
-    cfs_step_ctx ctx = {0, 0, 1.0 / ft->t->rate_hz, f->n_vehicles, ft->t->task_ctx};
-    if (ft->t->initial(ft->p->self, &ctx, NULL, outs, err, errlen) != 0 ||
-        cfs_task_check_outputs(ft->p, ft->t, outs, f->n_vehicles, 0, err, errlen) != 0)
-      return -1;
-    for (int o = 0; o < ft->t->n_out; o++)
-      if (outs[o]) publish(f, ft->out_topic[o], outs[o], 0);
-  }
-  return 0;
-}
-
-/* The tick step: every task period and topic period is a multiple of it. */
-static int64_t tick_step(const fused *f) {
-  int64_t gcd = 0;
-  for (int k = 0; k < f->n_tasks; k++)
-    gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->tasks[k].period);
-  for (int k = 0; k < f->n_topics; k++)
-    gcd = (int64_t)cfs_gcd((uint64_t)gcd, (uint64_t)f->topics[k].info.period_ticks);
-  return gcd;
 }
 
 static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
@@ -270,24 +186,18 @@ static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t err
       return -1;
     }
   }
-  if (initial_outputs(f, err, errlen) != 0) return -1;
-  int64_t gcd = tick_step(f);
-  for (int64_t tick = 0; tick <= end; tick += gcd) {
-    for (int k = 0; k < f->n_tasks; k++) {
-      ftask *ft = &f->tasks[f->order[k]];
-      if (tick % ft->period == 0 && step_task(f, ft, tick, err, errlen) != 0) return -1;
-    }
+  if (cfs_core_initial(&f->core, &fused_io, f, err, errlen) != 0) return -1;
+  /* every topic is written by a task at the task's period: a tick with no task due logs nothing */
+  for (int64_t tick = cfs_core_next_tick(&f->core); tick <= end;
+       tick = cfs_core_next_tick(&f->core)) {
+    if (cfs_core_step(&f->core, tick, -1, &fused_io, f, err, errlen) != 0) return -1;
     if (log && log_tick(f, sorted, streams, log, tick, err, errlen) != 0) return -1;
   }
   return 0;
 }
 
 static void free_fused(fused *f) {
-  for (int k = 0; k < f->n_tasks; k++)
-    for (int i = 0; i < CFS_MAX_TASK_PORTS; i++) {
-      free(f->tasks[k].in_buf[i]);
-      free(f->tasks[k].out_buf[i]);
-    }
+  cfs_core_free(&f->core);
   for (int k = 0; k < f->n_topics; k++)
     free(f->topics[k].slots);
   free(f);
@@ -348,8 +258,6 @@ done:
 
 struct cfs_fused_sim {
   fused *f;
-  int64_t tick; /* the cursor: the next task to run is order[next] at tick */
-  int next;
 };
 
 cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_t row_rate_hz,
@@ -365,7 +273,7 @@ cfs_fused_sim *cfs_fused_sim_create(cfs_participant *parts, int n_parts, uint32_
   s->f = f;
   f->n_vehicles = n_vehicles;
   if (setup(f, parts, n_parts, row_rate_hz, err, errlen) != 0 ||
-      initial_outputs(f, err, errlen) != 0) {
+      cfs_core_initial(&f->core, &fused_io, f, err, errlen) != 0) {
     cfs_fused_sim_destroy(s);
     return NULL;
   }
@@ -379,45 +287,30 @@ void cfs_fused_sim_destroy(cfs_fused_sim *s) {
 }
 
 int cfs_fused_sim_task(const cfs_fused_sim *s, const cfs_participant *p, int task) {
-  for (int k = 0; k < s->f->n_tasks; k++)
-    if (s->f->tasks[k].p == p && s->f->tasks[k].t == &p->tasks[task]) return k;
-  return -1;
-}
-
-/* The first tick after `tick` at which some task is due (the ticks between have nothing to do;
- * without a log, no topic needs them either). */
-static int64_t next_due(const fused *f, int64_t tick) {
-  int64_t next = INT64_MAX;
-  for (int k = 0; k < f->n_tasks; k++) {
-    int64_t due = (tick / f->tasks[k].period + 1) * f->tasks[k].period;
-    if (due < next) next = due;
-  }
-  return next;
+  return cfs_core_task_index(&s->f->core, p, task);
 }
 
 int cfs_fused_sim_advance(cfs_fused_sim *s, int stop_task, int64_t stop_tick, char *err,
                           size_t errlen) {
-  fused *f = s->f;
-  while (s->tick <= stop_tick) {
-    for (; s->next < f->n_tasks; s->next++) {
-      int k = f->order[s->next];
-      ftask *ft = &f->tasks[k];
-      if (s->tick % ft->period) continue;
-      if (k == stop_task && s->tick == stop_tick) return 0;
-      if (step_task(f, ft, s->tick, err, errlen) != 0) return -1;
+  cfs_core *c = &s->f->core;
+  for (;;) {
+    int64_t tick = cfs_core_next_tick(c);
+    if (tick > stop_tick) {
+      snprintf(err, errlen, "tick %lld is behind the run (at tick %lld)", (long long)stop_tick,
+               (long long)tick);
+      return -1;
     }
-    s->next = 0;
-    s->tick = next_due(f, s->tick);
+    int rc =
+        cfs_core_step(c, tick, tick == stop_tick ? stop_task : -1, &fused_io, s->f, err, errlen);
+    if (rc == CFS_CORE_STOPPED) return 0;
+    if (rc != 0) return -1;
   }
-  snprintf(err, errlen, "tick %lld is behind the run (at tick %lld)", (long long)stop_tick,
-           (long long)s->tick);
-  return -1;
 }
 
 const void *cfs_fused_sim_input(const cfs_fused_sim *s, int task, int port, int64_t tick) {
   const fused *f = s->f;
-  const ftask *ft = &f->tasks[task];
-  if (port < 0 || port >= ft->t->n_in) return NULL;
-  int topic = ft->in_topic[port];
+  const cfs_core_task *ct = &f->core.tasks[task];
+  if (port < 0 || port >= ct->t->n_in) return NULL;
+  int topic = ct->in_port[port];
   return lookup(f, topic, cfs_expected_stamp(tick, f->topics[topic].info.period_ticks));
 }

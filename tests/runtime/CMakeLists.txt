@@ -1,5 +1,5 @@
-# cmocka unit tests of the DDS-free runtime: the lockstep rule, the plan, scenarios, parameter
-# tables and the participant lineup.
+# cmocka unit tests of the DDS-free runtime: the lockstep rule, the plan, the executor core,
+# scenarios, parameter tables and the participant lineup.
 set(RUNTIME_TESTS
     test_sched:cfsim_core
     test_plan:cfsim_core
@@ -8,7 +8,8 @@ set(RUNTIME_TESTS
     test_scenario:cfsim_registry
     test_scenario_write:cfsim_core
     test_episode:cfsim_core
-    test_outputs_check:cfsim_runtime)
+    test_outputs_check:cfsim_runtime
+    test_core:cfsim_runtime)
 foreach(entry ${RUNTIME_TESTS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
