@@ -150,6 +150,7 @@ static int exec_reset(cfs_node *node, cfs_participant *p, cfs_core *core, dds_dr
   if (g != 0) return g == 1 ? 1 : -1;
   if (cfs_core_start(core, start->base_rate_hz, err, errlen) != 0) return -1;
   d->may_block = 1; /* the stepping thread, with no callback stepping */
+  d->resume_vehicle = 0;
   return cfs_core_initial(core, &dds_io, d, err, errlen) == 0 ? 0 : -1;
 }
 
