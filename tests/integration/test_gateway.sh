@@ -36,7 +36,9 @@ same_as_dds() {
   cmp "$DDS/run.cbor" "$WORK/gw/run.cbor" ||
     fail_show "the gateway run's log ($1) differs from the all-DDS log"
   expect_in "$WORK/gw.log" "cfsim-gateway ($1 -> udp://127.0.0.1:$port, lockstep): $2 requests, $2 answered"
-  expect_in "$WORK/device.log" "ended by the gateway: $2 requests, $2 steps"
+  # every step ran once; the requests the device counts include a loaded machine's resends
+  grep -qE "ended by the gateway: [0-9]+ requests, $2 steps," "$WORK/device.log" ||
+    fail_show "the device did not run each of the $2 steps once"
 }
 
 identical() {
