@@ -101,6 +101,19 @@ wait_gone() {
   done
 }
 
+# start_chain_by_hand ARG...: the test/chain run started by hand, no launcher (so no supervision
+# of its children): the time-master (summary in $WORK/summary.json), chain_a to chain_d and the
+# recorder ($WORK/run.cbor), each with --scenario test/chain ARG..., on a fresh loopback tag.
+start_chain_by_hand() {
+  loopback_config
+  local s=(--scenario test/chain "$@") name
+  start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
+  for name in chain_a chain_b chain_c chain_d; do
+    start "$name" "$BIN/cfsim-testchain" "${s[@]}" --name "$name"
+  done
+  start recorder "$BIN/cfsim-recorder" "${s[@]}" --log "$WORK/run.cbor"
+}
+
 # mtime_ms FILE: when FILE was last written, in the milliseconds of now_ms.
 mtime_ms() {
   local t

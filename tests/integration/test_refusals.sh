@@ -144,14 +144,8 @@ stall_case() {
 # chain_b stops progressing at tick 600 (started by hand, recorder included): the master must
 # blame chain_b, not one of the participants waiting for its output (the recorder among them).
 stall_by_hand_case() {
-  loopback_config
-  local s=(--scenario test/chain --set test.hang_name=chain_b --set test.hang_at_tick=600
-    --set run.stall_timeout_s=1 "${LEASE[@]}")
-  start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
-  for name in chain_a chain_b chain_c chain_d; do
-    start "$name" "$BIN/cfsim-testchain" "${s[@]}" --name "$name"
-  done
-  start recorder "$BIN/cfsim-recorder" "${s[@]}" --log "$WORK/run.cbor"
+  start_chain_by_hand --set test.hang_name=chain_b --set test.hang_at_tick=600 \
+    --set run.stall_timeout_s=1 "${LEASE[@]}"
   wait_gone "$PID_master" 15000 || fail_show "time-master still running after 15 s"
   local rc
   rc=$(exit_of "$PID_master")

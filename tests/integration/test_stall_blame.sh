@@ -21,14 +21,8 @@
 # stall_blame CULPRIT [TICK]: CULPRIT stops progressing at TICK (600); the abort names it
 stall_blame() {
   local culprit="$1" at="${2:-600}"
-  loopback_config
-  local s=(--scenario test/chain --set "test.hang_name=$culprit" --set "test.hang_at_tick=$at"
-    --set run.stall_timeout_s=4 --set run.lease_s=30 --set run.exec=waitset)
-  start master "$BIN/cfsim-timemaster" "${s[@]}" --summary "$WORK/summary.json"
-  for name in chain_a chain_b chain_c chain_d; do
-    start "$name" "$BIN/cfsim-testchain" "${s[@]}" --name "$name"
-  done
-  start recorder "$BIN/cfsim-recorder" "${s[@]}" --log "$WORK/run.cbor"
+  start_chain_by_hand --set "test.hang_name=$culprit" --set "test.hang_at_tick=$at" \
+    --set run.stall_timeout_s=4 --set run.lease_s=30 --set run.exec=waitset
   wait_gone "$PID_master" 30000 || fail_show "time-master still running after 30 s"
   local rc
   rc=$(exit_of "$PID_master")
