@@ -14,8 +14,8 @@
  * - replaceable or fixed: whether run.replace.<role> may run another program in its place.
  * - create per profile: functions of the service's adapter (cfs_service_create_fn) that build
  *   its participant; the same function twice when the profile makes no difference to it.
- * - tables: the parameter sections its participant reads (table <section>_param_table), all of
- *   them, in every profile: a table missing here is refused as unknown in every scenario, and
+ * - tables: the parameter tables its participant reads (named without their _param_table),
+ *   all of them, in every profile: a table missing here is refused as unknown in every scenario, and
  *   a device behind the gateway receives exactly these.
  * Plain data and macros: no symbol is referenced unless a file expands the list for it. */
 #ifndef CFS_SERVICE_REGISTRY_H
@@ -35,10 +35,10 @@
     sensors, fw_sensors, fw_motor)                                                                 \
   X(estimator,  CFS_IN_WHITEBOX, replaceable, (estimator_service_create, fw_estimator_create),     \
     estimator, fw_controller, fw_mahony, fw_sensors)                                               \
-  X(odemodel,   CFS_IN_ODE,      replaceable, (odemodel_service_create, odemodel_service_create),                   \
-    kooi_ode)                                                                                      \
-  X(trajectory, CFS_IN_NONE,     replaceable, (trajectory_service_create, trajectory_service_create),               \
-    trajectory, fw_position, fw_trajectory)
+  X(odemodel,   CFS_IN_ODE,      replaceable,                                                      \
+    (odemodel_service_create, odemodel_service_create), kooi_ode)                                  \
+  X(trajectory, CFS_IN_NONE,     replaceable,                                                      \
+    (trajectory_service_create, trajectory_service_create), trajectory, fw_position, fw_trajectory)
 /* clang-format on */
 
 /* CFS_IF_REPLACEABLE(flag, x...): x for a replaceable service, nothing for a fixed one. */

@@ -5,6 +5,7 @@
  * writes toy.gain times their height. */
 #include "toy_service.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "cfsim.h"
@@ -29,8 +30,6 @@ static double toy_scaled_height(const toy_params *p, double height_m) {
 
 /* ---- adapter --------------------------------------------------------------------------------- */
 
-static toy_params the_params;
-
 static int toy_step(void *self, const cfs_step_ctx *ctx, const void *const *in, void *const *out,
                     char *err, size_t errlen) {
   (void)err, (void)errlen;
@@ -48,10 +47,13 @@ static int toy_step(void *self, const cfs_step_ctx *ctx, const void *const *in, 
 static int toy_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
                       char *err, size_t errlen) {
   (void)run;
-  if (cfs_scenario_apply(sc, &toy_param_table, &the_params, err, errlen) != 0) return -1;
+  toy_params *params = calloc(1, sizeof *params);
+  if (!params) return cfs_service_oom(err, errlen);
+  p->self = params;
+  p->destroy = free;
+  if (cfs_scenario_apply(sc, &toy_param_table, params, err, errlen) != 0) return -1;
   uint32_t rate;
-  if (cfs_service_rate(the_params.rate_hz, "toy.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->self = &the_params;
+  if (cfs_service_rate(params->rate_hz, "toy.rate_hz", &rate, err, errlen) != 0) return -1;
   p->n_tasks = 1;
   p->tasks[0] = (cfs_task){.name = "scale",
                            .rate_hz = rate,
