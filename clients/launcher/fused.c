@@ -54,7 +54,8 @@ int launch_fused(const launch_run *r) {
                    0,
                    rc == CFS_EXIT_OK ? "completed" : "aborted",
                    rc == CFS_EXIT_OK ? "completed" : err,
-                   1};
+                   1,
+                   res.cpu_s};
   if (cfs_summary_write(r->summary, &s) != 0) fprintf(stderr, ME ": cannot write %s\n", r->summary);
 out:
   for (int i = 0; i < n; i++)

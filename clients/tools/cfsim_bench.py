@@ -8,7 +8,7 @@ paper/lemniscate distributed with window 1 and with the default window, fused in
 the DDS floor (ddsperf ping-pong on the same loopback configuration) and how many one-way
 latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, swarm/16
 and swarm/64 fused with and without the log, what recording costs (wall time with the log over
-the time without it, the two measured interleaved) and the log's bytes per simulated second, per service the peak RSS and the CPU time
+the time without it, and for fused runs the stepping's CPU time, the two measured interleaved) and the log's bytes per simulated second, per service the peak RSS and the CPU time
 per simulated second, and the vector environment's environment steps per second
 (cfsim.make_vec at 1, 64 and 1024 environments, both profiles; --vec-only measures only that).
 Writes JSON (default
@@ -207,6 +207,9 @@ def main():
                 "ticks": summary["ticks"], "base_rate_hz": summary["base_rate_hz"],
                 "wall_time_s": summary["wall_time_s"],
                 "real_time_factor": summary["real_time_factor"], "log_bytes": log_bytes,
+                # fused runs: CPU seconds of the stepping (every thread), the median run's
+                "cpu_time_s": summary.get("cpu_time_s"),
+                "cpu_time_s_all": sorted(r[0].get("cpu_time_s") or 0 for r in rs),
                 "log_bytes_per_sim_s": log_bytes / summary["sim_time_s"] if log_bytes else None,
                 "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
                                           "cpu_s_per_sim_s": (p["user_s"] + p["sys_s"]) /
@@ -244,6 +247,11 @@ def main():
                 "extra_wall_time_pct": 100.0 * (without["real_time_factor"] /
                                                 with_log["real_time_factor"] - 1.0),
                 "log_bytes_per_sim_s": with_log["log_bytes_per_sim_s"]}
+            # CPU time is what a loaded machine does not distort: medians of the interleaved runs
+            cw, cn = with_log["cpu_time_s_all"], without["cpu_time_s_all"]
+            if cw and cn and cw[len(cw) // 2] > 0 and cn[len(cn) // 2] > 0:
+                result["recording_cost"][base]["extra_cpu_time_pct"] = 100.0 * (
+                    cw[len(cw) // 2] / cn[len(cn) // 2] - 1.0)
 
     rtt_us = ddsperf_floor(src, work)
     steps = dflt["ticks"] / (dflt["base_rate_hz"] / 240)
@@ -270,9 +278,10 @@ def main():
         per_s = f"{r['log_bytes_per_sim_s'] / 1e3:13.1f}" if r["log_bytes_per_sim_s"] else ""
         print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f} {per_s}")
     for base, c in result["recording_cost"].items():
+        cpu = (f", {c['extra_cpu_time_pct']:+.0f} % CPU time" if "extra_cpu_time_pct" in c else "")
         print(f"recording, {base}: RTF {c['rtf_with_log']:.1f} with the log, "
-              f"{c['rtf_without_log']:.1f} without: {c['extra_wall_time_pct']:+.0f} % wall time, "
-              f"{c['log_bytes_per_sim_s'] / 1e3:.1f} kB per simulated second")
+              f"{c['rtf_without_log']:.1f} without: {c['extra_wall_time_pct']:+.0f} % wall time"
+              f"{cpu}, {c['log_bytes_per_sim_s'] / 1e3:.1f} kB per simulated second")
     fl = result["dds_floor"]
     if rtt_us:
         print(f"DDS floor: ping-pong round trip {rtt_us:.1f} us (median); one physics step costs "

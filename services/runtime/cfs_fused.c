@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cfs_core.h"
 #include "cfs_fused.h"
@@ -171,6 +172,13 @@ static int log_tick(fused *f, const int *sorted, const int *streams, cfs_log_wri
   return 0;
 }
 
+/* CPU seconds of every thread of this process: what recording costs whatever else runs on the
+ * machine (wall time on a loaded machine mostly measures the other processes). */
+static double process_cpu_s(void) {
+  struct timespec ts;
+  return clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) == 0 ? ts.tv_sec + ts.tv_nsec * 1e-9 : 0;
+}
+
 static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
   int sorted[CFS_MAX_TOPICS];
   cfs_topic_info infos[CFS_MAX_TOPICS];
@@ -232,9 +240,10 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
     cfs_runlog_header_free(&rh);
     if (!log) goto done;
   }
-  double t0 = cfs_now_s();
+  double t0 = cfs_now_s(), cpu0 = process_cpu_s();
   rc = run(f, log, end, err, errlen);
   res->wall_s = cfs_now_s() - t0;
+  res->cpu_s = process_cpu_s() - cpu0;
 done:
   if (log) {
     cfs_log_trailer t;

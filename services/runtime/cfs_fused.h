@@ -10,6 +10,7 @@ typedef struct {
   uint32_t base_rate_hz;
   int64_t end_tick;
   double wall_s; /* stepping only, without set-up */
+  double cpu_s;  /* CPU time of the process while stepping (the log's writing thread included) */
 } cfs_fused_result;
 
 /* parts: the participants (not the recorder); lineup: the run's full lineup, for the log header.

@@ -539,6 +539,9 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     free(w);
     return NULL;
   }
+  /* its pages are mapped now, during set-up, not one fault at a time while the run steps (on a
+   * VM a page fault costs microseconds: a one-vehicle run's whole log fits this buffer) */
+  memset(w->out.buf, 0, w->out.cap);
   w->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (w->fd < 0) {
     format_message(err, errlen, "%s: cannot create: %s", path, strerror(errno));
@@ -639,7 +642,13 @@ int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_
     return writer_fail(w, "sample %s at tick %lld: too far from tick %lld", st->topic,
                        (long long)tick, (long long)w->last_tick);
   log_values lv = {(uint64_t)st->number, vehicle, step, values, st->n_values};
-  if (writer_emit(w, encode_values, &lv) != 0) return -1;
+  /* the usual case, inline: room for the largest heads (35 bytes) and the values */
+  if (w->out.cap - w->out.len >= 35 + (size_t)st->n_values * sizeof(double)) {
+    w->out.full = false;
+    encode_values(&w->out, &lv);
+  } else if (writer_emit(w, encode_values, &lv) != 0) {
+    return -1;
+  }
   w->last_tick = tick;
   w->counts[st->count_index].count++;
   w->samples++;

@@ -144,6 +144,7 @@ typedef struct {
   const char *exit; /* "completed" or "aborted" */
   const char *reason;
   uint32_t episodes; /* episodes run (1 without resets) */
+  double cpu_s;      /* fused: CPU time of the stepping, all threads (0: not measured) */
 } cfs_summary;
 int cfs_summary_write(const char *path, const cfs_summary *s);
 

@@ -103,7 +103,8 @@ static void write_summary(const master *M, const char *outcome, const char *reas
                    M->window,
                    outcome,
                    reason,
-                   M->episode + 1};
+                   M->episode + 1,
+                   0};
   if (cfs_summary_write(M->summary_path, &s) != 0)
     fprintf(stderr, ME ": cannot write %s\n", M->summary_path);
 }
