@@ -152,6 +152,12 @@ static void policy_matches_declarations(void **state) {
   static const char *const truth[] = {"controller.attitude_source=truth", NULL};
   scan_scenario(&p, "paper/line", ode);
   scan_scenario(&p, "paper/line", truth);
+  /* the action levels a policy client may choose (run.action): motors reach the controller on
+   * motor_command */
+  static const char *const rates[] = {"run.action=rates", NULL};
+  static const char *const motors[] = {"run.action=motors", NULL};
+  scan_scenario(&p, "policy/hover", rates);
+  scan_scenario(&p, "policy/hover", motors);
 
   policy_role *rec = policy_find(&p, "recorder");
   assert_non_null(rec);
