@@ -64,6 +64,8 @@ set_tests_properties(crtp_realtime PROPERTIES SKIP_RETURN_CODE 77)
 cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
 # Issue 18: the high-level commander path of object crazyflie, decoded as the firmware reads it.
 cfsim_integration_test(crtp_high_level test_crtp_high_level.sh 120)
+# 77: the flight fell behind the wall clock, so its tracking was not judged (the test says so)
+set_tests_properties(crtp_high_level PROPERTIES SKIP_RETURN_CODE 77)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)

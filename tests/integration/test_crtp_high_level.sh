@@ -13,7 +13,7 @@
 #    0.08 m RMS at the best lag in 0..1 s, z within 0.08 m RMS (the firmware's PID position
 #    loop has no velocity feed-forward, so it lags the target; the lag and errors are printed).
 # The tracking is judged only when the run kept within 300 ms of the wall clock (printed; it
-# tracked within the bounds at 271 ms behind).
+# tracked within the bounds at 271 ms behind); a run further behind exits 77 (skipped).
 # crtp.watchdog_s = 1, crtp.data_timeout_s = 5: a stalled machine must not turn this into a test of the watchdog (which
 # sends the high-level stop in this mode, motors off as zero thrust is in the legacy one).
 . "$(dirname "$0")/lib.sh"
@@ -42,7 +42,8 @@ expect_in "$WORK/cf.log" "(refused 0,"
   fail "export setpoint"
 "$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
 behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1)"
-python3 - "$WORK/packets.jsonl" "$WORK/sp.csv" "$WORK/st.csv" "${behind:-0}" <<'PY' || fail_show "see above"
+rc=0
+python3 - "$WORK/packets.jsonl" "$WORK/sp.csv" "$WORK/st.csv" "${behind:-0}" <<'PY' || rc=$?
 import bisect, csv, json, math, struct, sys
 LOADED_BEHIND_MS = 300
 recs = [json.loads(l) for l in open(sys.argv[1])]
@@ -111,6 +112,12 @@ if not judged:
     print("tracking not judged: the run fell behind the wall clock by up to %s ms" % sys.argv[4])
 for p in problems:
     print("PROBLEM:", p)
-sys.exit(1 if problems else 0)
+# 77 (ctest: skipped, never passed): the packets were right but the flight was not judged
+sys.exit(1 if problems else (0 if judged else 77))
 PY
+if [ "$rc" -eq 77 ]; then
+  echo "SKIP: packets as the firmware reads them, but the tracking was flown on a loaded machine"
+  exit 77
+fi
+[ "$rc" -eq 0 ] || fail_show "see above"
 echo "PASS: the high-level path as the firmware reads it"
