@@ -118,6 +118,31 @@ static void fw_physics_destroy(void *self) {
   free(s);
 }
 
+/* ---- shared by both profiles ----------------------------------------------------------- */
+
+/* One task, whatever the profile: the motors in, the vehicle's state out. */
+static void declare_step(cfs_participant *p, uint32_t rate_hz, cfs_step_fn step,
+                         cfs_step_fn initial) {
+  p->n_tasks = 1;
+  p->tasks[0] = (cfs_task){.name = "step",
+                           .rate_hz = rate_hz,
+                           .n_in = 1,
+                           .in = {{"motors", "Motors", 0}},
+                           .n_out = 1,
+                           .out = {{"state", "State", 1}},
+                           .step = step,
+                           .initial = initial};
+}
+
+/* Every vehicle's start position (run.start_*, the swarm grid), or NULL when out of memory. */
+static double (*start_positions(const cfs_run_params *run))[3] {
+  double(*start)[3] = calloc((size_t)run->vehicles, sizeof *start);
+  if (start)
+    for (int v = 0; v < (int)run->vehicles; v++)
+      cfs_service_start_position(run, v, start[v]);
+  return start;
+}
+
 int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_params *run,
                       char *err, size_t errlen) {
   fw_physics_data *s = calloc(1, sizeof *s);
@@ -127,25 +152,15 @@ int fw_physics_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_
   if (cfs_scenario_apply(sc, &fw_motor_param_table, &s->p, err, errlen) != 0) return -1;
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "fw_motor.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "step",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"motors", "Motors", 0}},
-                           .n_out = 1,
-                           .out = {{"state", "State", 1}},
-                           .step = fw_physics_task,
-                           .initial = fw_physics_initial};
+  declare_step(p, rate, fw_physics_task, fw_physics_initial);
   if (p->tasks_only) return 0; /* no plant */
   const int n = (int)run->vehicles;
-  double(*start)[3] = calloc((size_t)n, sizeof *start);
+  double(*start)[3] = start_positions(run);
   s->duty = calloc((size_t)n, sizeof *s->duty);
   if (!start || !s->duty) {
     free(start);
     return cfs_service_oom(err, errlen);
   }
-  for (int v = 0; v < n; v++)
-    cfs_service_start_position(run, v, start[v]);
   s->d = fw_plant_create(&s->p, n, (const double(*)[3])start, NULL);
   free(start);
   if (!s->d) {
@@ -166,25 +181,15 @@ int physics_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs
   if (cfs_scenario_apply(sc, &physics_param_table, &s->p, err, errlen) != 0) return -1;
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "physics.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "step",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"motors", "Motors", 0}},
-                           .n_out = 1,
-                           .out = {{"state", "State", 1}},
-                           .step = physics_task,
-                           .initial = physics_initial};
+  declare_step(p, rate, physics_task, physics_initial);
   if (p->tasks_only) return 0; /* no Bullet world */
-  int n = (int)run->vehicles;
-  double(*start)[3] = calloc((size_t)n, sizeof *start);
+  const int n = (int)run->vehicles;
+  double(*start)[3] = start_positions(run);
   s->pwm = calloc((size_t)n, sizeof *s->pwm);
   if (!start || !s->pwm) {
     free(start);
     return cfs_service_oom(err, errlen);
   }
-  for (int v = 0; v < n; v++)
-    cfs_service_start_position(run, v, start[v]);
   s->d = physics_create(&s->p, n, (const double(*)[3])start);
   free(start);
   if (!s->d) {
