@@ -73,6 +73,12 @@ start() {
 # track_pid_file FILE: the processes FILE lists ("name pid" lines) are stopped by the cleanup.
 track_pid_file() { PID_FILES+=("$1"); }
 
+# A UDP port on loopback that is free now (the kernel's pick), for a fakecf or a device to bind.
+free_port() {
+  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+
 # A python3 that imports numpy: the one on PATH, else Debian's (python3-numpy). The real
 # executable, not a shim that may pick another interpreter in another directory.
 python_with_numpy() {

@@ -18,10 +18,6 @@
 # sends the high-level stop in this mode, motors off as zero thrust is in the legacy one).
 . "$(dirname "$0")/lib.sh"
 
-free_port() {
-  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
 dev_port=$(free_port)
 relay_port=$(free_port)
 start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60

@@ -55,8 +55,7 @@ ATTEMPTS=3
 # fly: one real-time flight against a fresh fakecf into $WORK/cf
 fly() {
 rm -rf "$WORK/cf" "$WORK/events.txt"
-port=$(python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+port=$(free_port)
 start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$port" --scenario paper/lemniscate \
   --events "$WORK/events.txt" --max-seconds 60
 "$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \

@@ -11,10 +11,6 @@
 # fakecf's CLOCK_REALTIME stamp of the first zero-thrust setpoint: an upper bound of the delay.
 . "$(dirname "$0")/lib.sh"
 
-free_port() {
-  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
 stamp() { python3 -c 'import time; print("%.6f" % time.time())'; }
 
 # fly_then KILL_WHAT: start a flight, wait until it is 2 s in the air, stop it as asked.

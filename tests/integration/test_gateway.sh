@@ -6,10 +6,6 @@
 # script in a private network namespace, where the device at 127.0.0.1 is reachable.
 . "$(dirname "$0")/lib.sh"
 
-free_port() {
-  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
 # the lease is execution-only (not in the log); 1 s keeps a starved process on a busy 2-core
 # machine from being declared gone
 COMMON=(paper/lemniscate --set run.lease_s=1)

@@ -5,10 +5,6 @@
 # all, and run.gateway_* settings the launcher refuses.
 . "$(dirname "$0")/lib.sh"
 
-free_port() {
-  python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
 
 killed() {
   local port run="$WORK/run"

@@ -7,8 +7,7 @@
 # attitude step taken a period late -- what free running means -- moves the peak by 10-40%.
 . "$(dirname "$0")/lib.sh"
 
-port=$(python3 -c 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+port=$(free_port)
 start device "$BIN/cfsim-device" --role controller --listen "udp://127.0.0.1:$port" --sessions 1
 "$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/rt" --set run.lease_s=1 \
   --set run.gateway_for=controller --set "run.gateway_device=udp://127.0.0.1:$port" \
