@@ -26,7 +26,7 @@ static uint64_t rates_lcm(const cfs_plan_member *m, int n, uint32_t row_rate_hz,
   uint64_t l = row_rate_hz;
   for (int i = 0; i < n; i++)
     for (int k = 0; k < m[i].n_rates && i != skip; k++)
-      if (m[i].rates_hz[k] && (l = cfs_lcm(l, m[i].rates_hz[k], CFS_PLAN_MAX_BASE_RATE_HZ)) == 0)
+      if (m[i].rates_hz[k] && (l = cfs_lcm(l, m[i].rates_hz[k], CFS_MAX_BASE_RATE_HZ)) == 0)
         return 0;
   return l;
 }
@@ -47,19 +47,19 @@ static int refuse_base_clock(const cfs_plan_member *m, int n, uint32_t row_rate_
     if (others == 0) continue;
     for (int k = 0; k < m[i].n_rates; k++) {
       uint32_t r = m[i].rates_hz[k];
-      if (r == 0 || cfs_lcm(others, r, CFS_PLAN_MAX_BASE_RATE_HZ) != 0) continue;
+      if (r == 0 || cfs_lcm(others, r, CFS_MAX_BASE_RATE_HZ) != 0) continue;
       return refuse(plan, m[i].name, err, errlen,
                     "participant '%s' declares a task rate of %u Hz that does not divide the "
                     "base clock: with the other rates (base clock %" PRIu64
                     " Hz) it would need a base clock above %u Hz; use a rate that divides %" PRIu64
                     " Hz",
-                    m[i].name, r, others, CFS_PLAN_MAX_BASE_RATE_HZ, others);
+                    m[i].name, r, others, CFS_MAX_BASE_RATE_HZ, others);
     }
   }
   return refuse(plan, "", err, errlen,
                 "the declared rates together need a base clock (their LCM with run.row_rate_hz = "
                 "%u Hz) above %u Hz",
-                row_rate_hz, CFS_PLAN_MAX_BASE_RATE_HZ);
+                row_rate_hz, CFS_MAX_BASE_RATE_HZ);
 }
 
 static void add_thinned(cfs_topic_info *t, uint32_t k) {

@@ -2,10 +2,11 @@
  *
  * Every participant declares its task rates, the topics it writes (with the rate of the task
  * that writes each) and the topics it reads (with the rate it reads them at). The plan is the
- * base clock (the LCM of every rate and run.row_rate_hz, at most CFS_PLAN_MAX_BASE_RATE_HZ), and
- * per topic its period in ticks, its one writer and how many participants read it, and the
- * thinned streams its slower readers take. It refuses a topic written twice, a topic read but
- * never written, a rate that no admissible base clock is a multiple of, naming the participant.
+ * base clock (the LCM of every rate and run.row_rate_hz, at most CFS_MAX_BASE_RATE_HZ of
+ * cfs_sched.h), and per topic its period in ticks, its one writer and how many participants read
+ * it, and the thinned streams its slower readers take. It refuses a topic written twice, a topic
+ * read but never written, a rate that no admissible base clock is a multiple of, naming the
+ * participant.
  *
  * The time-master plans the Start it publishes with it; the fused runner and the vector
  * environment plan their runs with it, so the rules and their messages exist once. */
@@ -18,8 +19,6 @@
 #define CFS_MAX_TOPICS 32
 #define CFS_MAX_THINNED 4 /* thinned streams per topic */
 #define CFS_PLAN_MAX_RATES 16
-/* A tick of 1 us: 239 Hz beside 240 Hz needs 57360 Hz and is accepted, 999983 Hz is not. */
-#define CFS_PLAN_MAX_BASE_RATE_HZ 1000000u
 
 /* One topic of the plan (what Start tells every participant about it). */
 typedef struct {

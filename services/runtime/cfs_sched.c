@@ -21,7 +21,7 @@ uint32_t cfs_base_rate(const uint32_t *rates_hz, int n) {
   uint64_t l = 0;
   for (int i = 0; i < n; i++) {
     if (rates_hz[i] == 0) continue;
-    l = cfs_lcm(l, rates_hz[i], 1000000000ull);
+    l = cfs_lcm(l, rates_hz[i], CFS_MAX_BASE_RATE_HZ);
     if (l == 0) return 0;
   }
   return (uint32_t)l;

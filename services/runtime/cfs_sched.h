@@ -9,10 +9,14 @@
 
 #include <stdint.h>
 
+/* The fastest base clock a run may have: a tick of 1 us. 239 Hz beside 240 Hz needs 57360 Hz and
+ * is accepted, 999983 Hz is not. The planner (cfs_plan) and cfs_base_rate both stop here. */
+#define CFS_MAX_BASE_RATE_HZ 1000000u
+
 uint64_t cfs_gcd(uint64_t a, uint64_t b);
 /* Least common multiple; 0 if it would exceed max (guards against absurd rate sets). */
 uint64_t cfs_lcm(uint64_t a, uint64_t b, uint64_t max);
-/* Base rate for a set of rates (zeros ignored); 0 if none or too large. */
+/* Base rate for a set of rates (zeros ignored); 0 if none or above CFS_MAX_BASE_RATE_HZ. */
 uint32_t cfs_base_rate(const uint32_t *rates_hz, int n);
 
 /* Stamp of the sample a consumer at tick t reads from a producer of the given period. */

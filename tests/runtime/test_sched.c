@@ -162,15 +162,21 @@ static void test_base_rate(void **state) {
   assert_int_equal(cfs_base_rate(paper, 0), 0);
 }
 
-/* An LCM above 1e9 Hz is refused with 0 rather than wrapped. */
+/* The limit is the planner's 1 MHz base clock (a tick of 1 us): an LCM of exactly 1 MHz is
+ * the base rate, one above it is refused with 0 rather than wrapped or accepted. */
 static void test_base_rate_overflow(void **state) {
   (void)state;
   const uint32_t primes[] = {999983, 999979}; /* two primes: LCM ~1e12 */
-  const uint32_t at_limit[] = {1000000000, 500000000};
-  const uint32_t above_limit[] = {1000000000, 3};
+  const uint32_t at_limit[] = {1000000, 500000, 250};
+  const uint32_t above_limit[] = {1000000, 3};
+  const uint32_t just_above[] = {500000, 3}; /* 1.5 MHz */
+  const uint32_t below_limit[] = {200000, 3};
+  assert_int_equal(CFS_MAX_BASE_RATE_HZ, 1000000);
   assert_int_equal(cfs_base_rate(primes, 2), 0);
-  assert_int_equal(cfs_base_rate(at_limit, 2), 1000000000);
+  assert_int_equal(cfs_base_rate(at_limit, 3), 1000000);
   assert_int_equal(cfs_base_rate(above_limit, 2), 0);
+  assert_int_equal(cfs_base_rate(just_above, 2), 0);
+  assert_int_equal(cfs_base_rate(below_limit, 2), 600000);
 }
 
 static void test_gcd_lcm(void **state) {
