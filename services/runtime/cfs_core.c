@@ -120,6 +120,13 @@ int cfs_core_init(cfs_core *c, cfs_participant *parts, int n_parts, int n_vehicl
       cfs_core_task *ct = &c->tasks[c->n_tasks++];
       ct->p = &parts[i];
       ct->t = &parts[i].tasks[k];
+      if (ct->t->rate_hz == 0) { /* a period needs a rate; which rates fit is the plan's call */
+        snprintf(err, errlen,
+                 "participant '%s' (task %s): a task rate of 0 Hz; it needs one of at "
+                 "least 1 Hz",
+                 ct->p->name, ct->t->name);
+        return -1;
+      }
       ct->dt_s = 1.0 / ct->t->rate_hz;
       for (int j = 0; j < ct->t->n_in; j++) {
         if (!(ct->in_type[j] = port_type(ct->p, ct->t, &ct->t->in[j], err, errlen))) return -1;
@@ -156,19 +163,13 @@ int cfs_core_task_index(const cfs_core *c, const cfs_participant *p, int k) {
   return -1;
 }
 
-int cfs_core_start(cfs_core *c, uint32_t base_rate_hz, char *err, size_t errlen) {
+void cfs_core_start(cfs_core *c, uint32_t base_rate_hz) {
   c->publishing = -1;
   for (int k = 0; k < c->n_tasks; k++) {
     cfs_core_task *ct = &c->tasks[k];
-    if (ct->t->rate_hz == 0 || base_rate_hz % ct->t->rate_hz != 0) {
-      snprintf(err, errlen, "task '%s': rate %u Hz does not divide the base rate %u Hz",
-               ct->t->name, ct->t->rate_hz, base_rate_hz);
-      return -1;
-    }
     ct->period = base_rate_hz / ct->t->rate_hz;
     ct->next = 0;
   }
-  return 0;
 }
 
 int cfs_core_initial(cfs_core *c, const cfs_core_io *io, void *drv, char *err, size_t errlen) {

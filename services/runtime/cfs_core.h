@@ -67,9 +67,12 @@ void cfs_core_free(cfs_core *c);
 /* The core's index of task k of participant p, or -1. */
 int cfs_core_task_index(const cfs_core *c, const cfs_participant *p, int k);
 
-/* From tick 0 at base_rate_hz: every task's period (its rate must divide the base rate) and
- * next step at 0, nothing pending. 0, or -1 with err naming the task. */
-int cfs_core_start(cfs_core *c, uint32_t base_rate_hz, char *err, size_t errlen);
+/* From tick 0 at base_rate_hz: every task's period and next step at 0, nothing pending.
+ * base_rate_hz is a plan's (cfs_plan_make over these tasks, or the time-master's Start, which
+ * cfs_node_join holds against the rates the participant registered): every task rate divides
+ * it. The plan owns that rule and its refusal, naming the participant; the core does not
+ * check it again. */
+void cfs_core_start(cfs_core *c, uint32_t base_rate_hz);
 
 /* The tick-0 samples of outputs one period ahead (each task's initial), published through io.
  * 0, or the write's code / -1 with err. */

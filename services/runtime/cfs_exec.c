@@ -148,7 +148,7 @@ static int exec_reset(cfs_node *node, cfs_participant *p, cfs_core *core, dds_dr
   /* nobody may send the new episode's samples before everyone dropped the old ones */
   int g = cfs_node_await_grant(node, 0, err, errlen);
   if (g != 0) return g == 1 ? 1 : -1;
-  if (cfs_core_start(core, start->base_rate_hz, err, errlen) != 0) return -1;
+  cfs_core_start(core, start->base_rate_hz);
   d->may_block = 1; /* the stepping thread, with no callback stepping */
   d->resume_vehicle = 0;
   return cfs_core_initial(core, &dds_io, d, err, errlen) == 0 ? 0 : -1;
@@ -446,9 +446,9 @@ int cfs_exec_dds(cfs_participant *p, const cfs_run_params *run, uint64_t config_
         goto done;
   }
   cfs_start_info start;
-  if (cfs_node_join(node, &start, err, sizeof err) != 0 ||
-      cfs_core_start(&core, start.base_rate_hz, err, sizeof err) != 0 ||
-      cfs_node_ready(node, err, sizeof err) != 0 ||
+  if (cfs_node_join(node, &start, err, sizeof err) != 0) goto done;
+  cfs_core_start(&core, start.base_rate_hz);
+  if (cfs_node_ready(node, err, sizeof err) != 0 ||
       cfs_core_initial(&core, &dds_io, &d, err, sizeof err) != 0)
     goto done;
   int ran = run->exec == CFS_EXEC_LISTENER

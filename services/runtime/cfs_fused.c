@@ -119,9 +119,9 @@ static int setup(fused *f, cfs_participant *parts, int n_parts, uint32_t row_rat
   }
   free(plan);
   if (rc != 0) return -1;
-  if (cfs_core_init(&f->core, parts, n_parts, f->n_vehicles, err, errlen) != 0 ||
-      cfs_core_start(&f->core, f->base_rate_hz, err, errlen) != 0)
-    return -1;
+  if (cfs_core_init(&f->core, parts, n_parts, f->n_vehicles, err, errlen) != 0) return -1;
+  /* the plan's base clock fits every task rate */
+  cfs_core_start(&f->core, f->base_rate_hz);
   for (int k = 0; k < f->core.n_tasks; k++) { /* the plan checked every topic is written */
     cfs_core_task *ct = &f->core.tasks[k];
     for (int i = 0; i < ct->t->n_in; i++)

@@ -764,6 +764,18 @@ int cfs_node_join(cfs_node *n, cfs_start_info *start, char *err, size_t errlen) 
                    (unsigned long long)n->cfg.config_digest, (unsigned long long)st->config_digest);
           return -1;
         }
+        /* the master planned with this participant's registration (cfs_plan), so its base
+         * clock fits every rate registered; a Start planned without it (a second participant
+         * of the same name, refused) may not, and the core takes the base clock as given */
+        for (int k = 0; k < n->n_rates; k++)
+          if (n->rates[k] && si->base_rate_hz % n->rates[k] != 0) {
+            dds_return_loan(n->r_start, s, 1);
+            snprintf(err, errlen,
+                     "the Start's base clock %u Hz is not a multiple of this participant's task "
+                     "rate %u Hz: the time-master planned the run without its registration",
+                     si->base_rate_hz, n->rates[k]);
+            return -1;
+          }
       }
       dds_return_loan(n->r_start, s, 1);
       continue;

@@ -2,7 +2,8 @@
  * and resuming exactly where a driver's read or write stopped (the DDS callback stops at a
  * sample not there yet or at a full writer history: the step must not run twice, nor an output
  * be published twice). Also the stop before a task (the vector environment's observation), a
- * cycle, a rate that does not divide the base clock and an invalid output, each named.
+ * cycle, a task without a rate and an invalid output, each named (which rates fit the base clock
+ * is the plan's rule: tests/runtime/test_plan.c).
  *
  * Two toy participants over Scalar topics, declared in the order a, b:
  *   a (100 Hz) reads y, writes x one period ahead: x(t + P) = y(t) + 10, x(0) = 1 (initial)
@@ -146,7 +147,7 @@ static void start(fixture *f) {
   f->core.tasks[0].out_port[0] = X;
   f->core.tasks[1].in_port[0] = X;
   f->core.tasks[1].out_port[0] = Y;
-  assert_int_equal(cfs_core_start(&f->core, 200, f->err, sizeof f->err), 0);
+  cfs_core_start(&f->core, 200);
 }
 
 static void test_data_order_and_values(void **state) {
@@ -249,13 +250,15 @@ static void test_cycle_refused(void **state) {
   cfs_core_free(&f.core);
 }
 
-static void test_rate_must_divide_base(void **state) {
+/* A task of 0 Hz has no period: refused before any base clock divides by it. */
+static void test_rate_zero_refused(void **state) {
   (void)state;
   static fixture f;
   toys(&f, 0);
-  assert_int_equal(cfs_core_init(&f.core, f.parts, 2, 1, f.err, sizeof f.err), 0);
-  assert_int_equal(cfs_core_start(&f.core, 150, f.err, sizeof f.err), -1);
-  assert_string_equal(f.err, "task 'a': rate 100 Hz does not divide the base rate 150 Hz");
+  f.parts[1].tasks[0].rate_hz = 0;
+  assert_int_equal(cfs_core_init(&f.core, f.parts, 2, 1, f.err, sizeof f.err), -1);
+  assert_string_equal(
+      f.err, "participant 'b' (task b): a task rate of 0 Hz; it needs one of at least 1 Hz");
   cfs_core_free(&f.core);
 }
 
@@ -289,7 +292,7 @@ int main(void) {
       cmocka_unit_test(test_resume_after_blocked_write),
       cmocka_unit_test(test_stop_before_task),
       cmocka_unit_test(test_cycle_refused),
-      cmocka_unit_test(test_rate_must_divide_base),
+      cmocka_unit_test(test_rate_zero_refused),
       cmocka_unit_test(test_invalid_output_named),
       cmocka_unit_test(test_unknown_type_named),
   };
