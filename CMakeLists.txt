@@ -96,6 +96,8 @@ foreach(role IN LISTS CFSIM_SERVICE_ROLES)
                           "but no folder's CMakeLists.txt defines ${target}")
     endif()
   endforeach()
+  # its cfs_service, from its registry line (services/runtime/CMakeLists.txt writes the file)
+  target_sources(cfsim_${role}_service PRIVATE ${CMAKE_BINARY_DIR}/generated/cfs_service_${role}.c)
 endforeach()
 # Every model library is known only now: the registry's tables live in them.
 get_property(CFSIM_MODEL_LIBRARIES GLOBAL PROPERTY CFSIM_MODEL_LIBRARIES)

@@ -28,7 +28,7 @@ target_link_libraries(cfsim_fastdds_types PUBLIC fastrtps fastcdr)
 
 # The trajectory service itself, as a plain C library (its Cyclone types stay inside).
 add_library(cfsim_fastdds_role STATIC fdds_role.c)
-target_link_libraries(cfsim_fastdds_role PRIVATE cfsim_services) # trajectory_service: its registry line
+target_link_libraries(cfsim_fastdds_role PRIVATE cfsim_trajectory_service) # trajectory_service alone
 
 add_executable(cfsim-fastdds-observe observe.cpp)
 target_link_libraries(cfsim-fastdds-observe PRIVATE cfsim_fastdds_types cfsim_core)

@@ -9,5 +9,5 @@ add_library(cfsim_trajectory_service STATIC trajectory_service.c)
 target_link_libraries(cfsim_trajectory_service PUBLIC cfsim_trajectory_model cfsim_firmware_model
                       cfsim_runtime)
 add_executable(cfsim-trajectory main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-trajectory PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-trajectory PRIVATE cfsim_trajectory_service)

@@ -13,5 +13,5 @@ target_link_libraries(cfsim_controller_model PUBLIC cfsim_paper_pid cfsim_param)
 add_library(cfsim_controller_service STATIC controller_service.c)
 target_link_libraries(cfsim_controller_service PUBLIC cfsim_controller_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-controller main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-controller PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-controller PRIVATE cfsim_controller_service)

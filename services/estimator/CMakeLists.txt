@@ -8,5 +8,5 @@ target_link_libraries(cfsim_estimator_model PUBLIC cfsim_param m)
 add_library(cfsim_estimator_service STATIC estimator_service.c)
 target_link_libraries(cfsim_estimator_service PUBLIC cfsim_estimator_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-estimator main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-estimator PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-estimator PRIVATE cfsim_estimator_service)

@@ -10,5 +10,5 @@ target_link_libraries(cfsim_odemodel_model PUBLIC cfsim_param m)
 add_library(cfsim_odemodel_service STATIC odemodel_service.c)
 target_link_libraries(cfsim_odemodel_service PUBLIC cfsim_odemodel_model cfsim_runtime)
 add_executable(cfsim-odemodel main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-odemodel PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-odemodel PRIVATE cfsim_odemodel_service)

@@ -13,5 +13,5 @@ target_link_libraries(cfsim_physics_model PUBLIC cfsim_attitude_math cfsim_param
 add_library(cfsim_physics_service STATIC physics_service.c)
 target_link_libraries(cfsim_physics_service PUBLIC cfsim_physics_model cfsim_firmware_plant cfsim_runtime)
 add_executable(cfsim-physics main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-physics PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-physics PRIVATE cfsim_physics_service)

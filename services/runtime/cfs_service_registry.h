@@ -1,9 +1,10 @@
 /* cfs_service_registry: the one list of cfsim's services. Everything else that names the
  * services is derived from it: the objects' lineups and the run.replace.<role> keys
- * (cfs_run.c), cfs_service_find and each service's table list (cfs_services.c, which the
- * gateway sends to a device), the list of every parameter table (cfs_registry.c), the
- * libraries and programs the build links and installs (services/runtime/CMakeLists.txt,
- * sdk/CMakeLists.txt read this file), and the roles tests/security/test_policy.c checks.
+ * (cfs_run.c), each <role>_service with its table list (a file the build writes per line, which
+ * the gateway sends to a device), cfs_service_find (cfs_services.c), the list of every
+ * parameter table (cfs_registry.c), the libraries and programs the build links and installs
+ * (services/runtime/CMakeLists.txt, sdk/CMakeLists.txt read this file), and the roles
+ * tests/security/test_policy.c checks.
  *
  * One line per service:
  *   X(role, objects, replaceable, (create under paper2022, create under cf2firmware), tables...)
@@ -15,8 +16,8 @@
  * - create per profile: functions of the service's adapter (cfs_service_create_fn) that build
  *   its participant; the same function twice when the profile makes no difference to it.
  * - tables: the parameter tables its participant reads (named without their _param_table),
- *   all of them, in every profile: a table missing here is refused as unknown in every scenario, and
- *   a device behind the gateway receives exactly these.
+ *   all of them, in every profile: a table missing here is refused as unknown in every
+ *   scenario, and a device behind the gateway receives exactly these.
  * Plain data and macros: no symbol is referenced unless a file expands the list for it. */
 #ifndef CFS_SERVICE_REGISTRY_H
 #define CFS_SERVICE_REGISTRY_H

@@ -2,8 +2,8 @@
 
 #include <string.h>
 
-CFS_SERVICE_REGISTRY(CFS_SERVICE_DEFINE)
-
+/* Each <role>_service is defined in its own adapter library (generated from its registry line by
+ * services/runtime/CMakeLists.txt), so that a service's program links that service alone. */
 #define SERVICE_ADDRESS(role, ...) &role##_service,
 static const cfs_service *const all[] = {CFS_SERVICE_REGISTRY(SERVICE_ADDRESS)};
 #undef SERVICE_ADDRESS

@@ -1,7 +1,8 @@
 /* cfs_services: the services of cfsim (cfs_service_registry.h) and small helpers their
  * adapters share. Each service's adapter lives beside its model (services/<role>/
  * <role>_service.c, defining the create functions its registry line names) and its executable
- * is a one-line main; the fused runner links them all. */
+ * is a one-line main linking that service alone; the programs that host several (the fused
+ * runner, the gateway, fakecf) link cfsim_services, all of them. */
 #ifndef CFS_SERVICES_H
 #define CFS_SERVICES_H
 
@@ -16,7 +17,8 @@ typedef int cfs_service_create_fn(cfs_participant *p, const cfs_scenario *sc,
 
 /* CFS_SERVICE_DEFINE(a registry line): defines const cfs_service <role>_service from the line:
  * its role, its tables (counted by the compiler) and a create that calls the run's profile's.
- * cfs_services.c expands it for every line of the registry; a test can for a line of its own. */
+ * The build expands it for each line of the registry in a file of its own, compiled into that
+ * service's adapter library (services/runtime/CMakeLists.txt); a test can for a line of its own. */
 #define CFS_SERVICE_DEFINE(role, objects, flag, creates, ...)                                      \
   CFS_EACH(CFS_TABLE_DECLARE, __VA_ARGS__)                                                         \
   CFS_SERVICE_DECLARE_CREATES_ creates;                                                            \

@@ -8,5 +8,5 @@ target_link_libraries(cfsim_sensors_model PUBLIC cfsim_attitude_math cfsim_param
 add_library(cfsim_sensors_service STATIC sensors_service.c)
 target_link_libraries(cfsim_sensors_service PUBLIC cfsim_sensors_model cfsim_firmware_model cfsim_runtime)
 add_executable(cfsim-sensors main.c)
-# its cfs_service is defined from its registry line, in cfsim_services
-target_link_libraries(cfsim-sensors PRIVATE cfsim_services)
+# its own service only (its cfs_service comes from its registry line into the adapter library)
+target_link_libraries(cfsim-sensors PRIVATE cfsim_sensors_service)

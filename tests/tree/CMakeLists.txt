@@ -21,3 +21,10 @@ set_tests_properties(tree.model_without_dds tree.model_without_idl_types PROPERT
 add_test(NAME tree.model_plain_headers
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target cfsim_probe_model_plain)
 set_tests_properties(tree.model_plain_headers PROPERTIES TIMEOUT 120)
+
+# A service's program links its own service only (its adapter library), not all of them.
+get_property(service_roles GLOBAL PROPERTY CFSIM_SERVICE_ROLES)
+list(JOIN service_roles "," service_roles) # a ';' would split the ENVIRONMENT list
+add_test(NAME tree.service_links_own COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_service_links_own.sh)
+set_tests_properties(tree.service_links_own PROPERTIES TIMEOUT 60 LABELS unit
+  ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SERVICE_ROLES=${service_roles}")
