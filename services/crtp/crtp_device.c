@@ -85,7 +85,12 @@ enum {
 };
 
 enum { LOC_EXT_POSITION = 0, LOC_GENERIC = 1, LOC_EXT_POSITION_PACKED = 2 };
-enum { LOC_GEN_EXT_POSE = 8, LOC_GEN_EXT_POSE_PACKED = 9 };
+enum {
+  LOC_GEN_EMERGENCY_STOP = 3,
+  LOC_GEN_EMERGENCY_STOP_WATCHDOG = 4,
+  LOC_GEN_EXT_POSE = 8,
+  LOC_GEN_EXT_POSE_PACKED = 9
+};
 
 #define PI 3.14159265358979323846
 
@@ -155,13 +160,13 @@ static const toc_entry log_toc[CDV_N_VARS] = {
     [CDV_TARGET_PITCH] = {"ctrltarget", "pitch", LFC},
     [CDV_TARGET_YAW] = {"ctrltarget", "yaw", LFC},
     [CDV_TARGET_THRUST] = {"ctrltarget", "thrust", LFC},
-    [CDV_LOC_X] = {"locSrv", "x", LF},
-    [CDV_LOC_Y] = {"locSrv", "y", LF},
-    [CDV_LOC_Z] = {"locSrv", "z", LF},
-    [CDV_LOC_QX] = {"locSrv", "qx", LF},
-    [CDV_LOC_QY] = {"locSrv", "qy", LF},
-    [CDV_LOC_QZ] = {"locSrv", "qz", LF},
-    [CDV_LOC_QW] = {"locSrv", "qw", LF},
+    [CDV_LOC_X] = {"locSrv", "x", LFC},
+    [CDV_LOC_Y] = {"locSrv", "y", LFC},
+    [CDV_LOC_Z] = {"locSrv", "z", LFC},
+    [CDV_LOC_QX] = {"locSrv", "qx", LFC},
+    [CDV_LOC_QY] = {"locSrv", "qy", LFC},
+    [CDV_LOC_QZ] = {"locSrv", "qz", LFC},
+    [CDV_LOC_QW] = {"locSrv", "qw", LFC},
     [CDV_KALMAN_VAR_PX] = {"kalman", "varPX", LF},
     [CDV_KALMAN_VAR_PY] = {"kalman", "varPY", LF},
     [CDV_KALMAN_VAR_PZ] = {"kalman", "varPZ", LF},
@@ -1337,7 +1342,21 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
       }
     return;
   }
-  d->n.ignored++; /* ranging, emergency stop, lighthouse: no such hardware here */
+  if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP) {
+    d->locked_by_supervisor = 1; /* deprecated here, the supervisor port's emergency stop */
+    return;
+  }
+  if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG)
+    return; /* as the supervisor port's: the watchdog is not modelled */
+  d->n.ignored++; /* ranging, lighthouse, packed poses: no such hardware here */
+}
+
+int crtp_device_ext_position(const crtp_device *d, double now_s, double pos_m[3]) {
+  if (!d->have_extpos || !(now_s - d->extpos_time_s < CRTP_EXTPOS_FRESH_S) ||
+      crtp_device_param_value(d, CDP_STAB_ESTIMATOR) != CRTP_ESTIMATOR_KALMAN)
+    return 0;
+  memcpy(pos_m, d->extpos_m, sizeof d->extpos_m);
+  return 1;
 }
 
 /* ---- supervisor (9)

@@ -237,6 +237,15 @@ void crtp_device_packet(crtp_device *d, const crtp_packet *q, double now_s);
 void crtp_device_setpoint(crtp_device *d, uint64_t tick, double now_s, const double position_m[3],
                           const double velocity_ms[3], double yaw_deg, fw_setpoint *out);
 
+/* The external position as the firmware's estimator takes it, at now_s: 1 and pos_m when
+ * stabilizer.estimator is the Kalman filter (2: the only one of the firmware's estimators that
+ * reads position measurements; the complementary filter and auto-select without a positioning
+ * deck drop them) and the last external position or pose is younger than
+ * CRTP_EXTPOS_FRESH_S; else 0. */
+#define CRTP_ESTIMATOR_KALMAN 2
+#define CRTP_EXTPOS_FRESH_S 0.1
+int crtp_device_ext_position(const crtp_device *d, double now_s, double pos_m[3]);
+
 /* The log blocks due at now_s, with vars[] as they are, stamped timestamp_ms. */
 void crtp_device_send_logs(crtp_device *d, double now_s, uint32_t timestamp_ms);
 

@@ -41,10 +41,10 @@
 
 #define ME "cfsim-fakecf"
 #define DEFAULT_SCENARIO "firmware/hover"
-#define EXTPOS_FRESH_S 0.1 /* an external position younger than this is the position estimate */
 
 typedef struct {
   uint64_t malformed, after_stop_thrust, resumed_after_zero, unflyable;
+  uint64_t extpos_steps, extpos_unused_steps; /* firmware steps on the external position; not */
 } fake_counts;
 
 /* A mean and a maximum of delays, s. */
@@ -233,9 +233,14 @@ static void wait_on_pad(fakecf *f) {
     v[CDV_MOTOR_M1 + k] = 0.0;
   while (!f->flying && !f->dev.stop_seen && !got_signal) {
     serve(f, 0.001);
+    const double now = dev_now(f, cfs_now_s());
+    /* the estimate on the pad: the start, or the external position the Kalman filter takes */
+    double est[3] = {f->start_pos_m[0], f->start_pos_m[1], f->start_pos_m[2]};
+    (void)crtp_device_ext_position(&f->dev, now, est);
+    for (int k = 0; k < 3; k++)
+      v[CDV_EST_X + k] = est[k];
     fw_setpoint sp;
-    crtp_device_setpoint(&f->dev, ++f->pad_tick, dev_now(f, cfs_now_s()), f->start_pos_m, zero, 0.0,
-                         &sp);
+    crtp_device_setpoint(&f->dev, ++f->pad_tick, now, est, zero, 0.0, &sp);
     send_logs(f, cfs_now_s());
     if (wants_thrust(f)) {
       f->flying = 1;
@@ -327,13 +332,16 @@ static int firmware_step(void *self, const cfs_step_ctx *ctx, const void *const 
   for (int k = 0; k < 3; k++) {
     sin.sensors.gyro_dps[k] = imu->gyro_rads[k] * CFS_RAD_TO_DEG;
     sin.sensors.acc_g[k] = imu->acc_ms2[k] / g;
-    /* position and velocity: a motion-capture-fed estimate (the truth), or the external
-     * position the host sends (port 6) while it is fresh */
+    /* position and velocity: a motion-capture-fed estimate (the truth); the position is the
+     * external one the host sends (port 6) while it is fresh and the Kalman estimator is
+     * selected, as only the firmware's Kalman filter reads it */
     sin.position_m[k] = st->pos_m[k];
     sin.velocity_ms[k] = st->vel_ms[k];
   }
-  if (f->dev.have_extpos && now - f->dev.extpos_time_s < EXTPOS_FRESH_S)
-    memcpy(sin.position_m, f->dev.extpos_m, sizeof sin.position_m);
+  if (crtp_device_ext_position(&f->dev, now, sin.position_m))
+    f->n.extpos_steps++;
+  else if (f->dev.have_extpos && f->flying)
+    f->n.extpos_unused_steps++;
   sin.battery_v = f->fw.plant.motor.battery_v;
   fw_setpoint sp;
   crtp_device_setpoint(&f->dev, f->stab.tick, now, sin.position_m, sin.velocity_ms,
@@ -612,9 +620,15 @@ int main(int argc, char **argv) {
       goto out;
     }
     bind_firmware_params(f);
-  } else if (bind_paper_params(f, &sc, err, sizeof err) != 0) {
-    goto out;
+  } else {
+    fw_params_default(&f->fw); /* the paper's model has no battery: fw_motor's voltage */
+    if (cfs_scenario_apply(&sc, &fw_motor_param_table, &f->fw.plant, err, sizeof err) != 0 ||
+        bind_paper_params(f, &sc, err, sizeof err) != 0)
+      goto out;
   }
+  /* the power manager reports the battery from power-on (pm_stm32f4.c), not from the first
+   * flight: a host connecting to a Crazyflie on the ground reads its voltage */
+  f->dev.vars[CDV_PM_VBAT] = f->fw.plant.motor.battery_v;
   uint32_t rates[MAX_MODEL * CFS_MAX_TASKS];
   int n_rates = 0;
   for (int i = 0; i < n_model; i++, n_parts++) {
@@ -707,6 +721,13 @@ int main(int argc, char **argv) {
               ME ": %" PRIu64 " steps had a setpoint the paper2022 model cannot fly "
                  "(position or velocity control): motors off\n",
               f->n.unflyable);
+    if (f->dev.have_extpos)
+      fprintf(stderr,
+              ME ": external position: %" PRIu64 " firmware steps on it, %" PRIu64
+                 " in flight with one received but not used (stabilizer.estimator = %g, the "
+                 "firmware's Kalman filter is 2; or older than %g s)\n",
+              f->n.extpos_steps, f->n.extpos_unused_steps,
+              crtp_device_param_value(&f->dev, CDP_STAB_ESTIMATOR), CRTP_EXTPOS_FRESH_S);
     if (dn->controller_writes)
       fprintf(stderr,
               ME ": stabilizer.controller was set to a controller other than PID %" PRIu64

@@ -15,13 +15,20 @@ set_tests_properties(crtp.test_crtp_device PROPERTIES TIMEOUT 60 LABELS unit)
 
 # Golden traces of real cflib conversations (tests/crtp/traces/README.md), replayed against
 # cfsim-fakecf in real time: byte-for-byte replies, log data by value.
-foreach(trace connect_log_param commander high_level trajectory)
+foreach(trace connect_log_param commander high_level trajectory extpos)
   add_test(NAME crtp.replay_${trace}
            COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/traces/${trace}.trace
                    --fakecf $<TARGET_FILE:cfsim-fakecf>)
   set_tests_properties(crtp.replay_${trace} PROPERTIES TIMEOUT 120 LABELS integration)
 endforeach()
+
+# The TOC CRCs of every trace recomputed as log.c and param_logic.c hash their tables (the replays
+# above tie them to today's fakecf byte for byte).
+add_test(NAME crtp.toc_crc
+         COMMAND ${CFSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/toc_crc.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/traces/connect_log_param.trace)
+set_tests_properties(crtp.toc_crc PROPERTIES TIMEOUT 60 LABELS unit)
 
 # The attitude step through CRTP into the cf2firmware fakecf against the distributed lockstep run
 # of the same model (firmware/roll_step): rise time and overshoot.

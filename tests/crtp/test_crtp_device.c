@@ -674,6 +674,30 @@ static void test_localization_and_supervisor(void **state) {
   assert_int_equal(ask(&d, 6, 0, b, 12, 3.0), 0); /* no answer, as the firmware */
   assert_true(d.have_extpos && d.extpos_m[0] == 1.5 && d.extpos_time_s == 3.0);
   assert_true(d.vars[CDV_LOC_Z] == 0.25);
+  /* the estimate takes it only with the Kalman filter selected (the firmware's complementary
+   * filter drops position measurements) and while it is fresh */
+  double pos[3] = {0, 0, 0};
+  assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 0);
+  const uint8_t kalman[] = {CDP_STAB_ESTIMATOR & 0xFF, CDP_STAB_ESTIMATOR >> 8,
+                            CRTP_ESTIMATOR_KALMAN};
+  ask(&d, 2, 2, kalman, sizeof kalman, 3.0);
+  assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 1);
+  assert_true(pos[0] == 1.5 && pos[1] == -0.5 && pos[2] == 0.25);
+  assert_int_equal(crtp_device_ext_position(&d, 3.0 + CRTP_EXTPOS_FRESH_S, pos), 0);
+  /* the pose (generic channel, type 8): position and quaternion */
+  uint8_t pose[29] = {8};
+  const float pv[7] = {0.1f, 0.2f, 0.3f, 0.0f, 0.0f, 0.7071068f, 0.7071068f};
+  for (int k = 0; k < 7; k++)
+    put_f32(pose + 1 + 4 * k, pv[k]);
+  assert_int_equal(ask(&d, 6, 1, pose, sizeof pose, 4.0), 0);
+  assert_int_equal(crtp_device_ext_position(&d, 4.01, pos), 1);
+  assert_true(pos[2] == (double)0.3f && d.vars[CDV_LOC_QW] == (double)0.7071068f);
+  /* the deprecated emergency stop of the generic channel locks, as the supervisor port's */
+  const uint8_t estop = 3;
+  assert_int_equal(ask(&d, 6, 1, &estop, 1, 4.0), 0);
+  assert_true(d.locked_by_supervisor);
+  d.locked_by_supervisor = 0;
+  n_replies = 0;
   const uint8_t bits = 0x0C;
   assert_int_equal(ask(&d, 9, 0, &bits, 1, 3.0), 1);
   /* armed, auto-armed, can fly, high-level idle (trajectory finished) */

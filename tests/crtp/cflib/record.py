@@ -14,6 +14,7 @@ cflib's UDP driver never resends and open_link has no timeout: every session run
 with a deadline, so an unanswered request fails the recording instead of hanging it.
 """
 import argparse
+import math
 import os
 import socket
 import struct
@@ -186,11 +187,42 @@ def session_trajectory(cf, cflib):
     conf.stop()
 
 
+def session_extpos(cf, cflib):
+    """a motion-capture client as cflib's mocap examples are: the Kalman estimator selected
+    (stabilizer.estimator = 2), the external pose (send_extpose) then the external position
+    (send_extpos) streamed at 100 Hz to a vehicle resting on the floor, 0.5 m off its start;
+    then the complementary estimator (1) with the position still streamed (the firmware's
+    complementary filter drops it); a 100 Hz log of stateEstimate.x/y/z and locSrv.x/qw."""
+    from cflib.crazyflie.log import LogConfig
+    conf = LogConfig(name='Mocap', period_in_ms=10)
+    for v in ('stateEstimate.x', 'stateEstimate.y', 'stateEstimate.z', 'locSrv.x', 'locSrv.qw'):
+        conf.add_variable(v, 'float')
+    cf.log.add_config(conf)
+    conf.data_received_cb.add_callback(lambda t, d, c: None)
+    conf.start()
+    cf.param.set_value('stabilizer.estimator', '2')
+    time.sleep(0.3)
+    yaw = math.radians(30)
+    for _ in range(50):
+        cf.extpos.send_extpose(0.5, -0.3, 0.2, 0, 0, math.sin(yaw / 2), math.cos(yaw / 2))
+        time.sleep(0.01)
+    for _ in range(50):
+        cf.extpos.send_extpos(0.55, -0.3, 0.2)
+        time.sleep(0.01)
+    cf.param.set_value('stabilizer.estimator', '1')
+    for _ in range(50):
+        cf.extpos.send_extpos(0.55, -0.3, 0.2)
+        time.sleep(0.01)
+    time.sleep(0.2)
+    conf.stop()
+
+
 SESSIONS = {
     'connect_log_param': (session_connect_log_param, []),
     'commander': (session_commander, ['--set', 'fw_motor.floor=0']),  # in the air at 0.5 m
     'high_level': (session_high_level, ['--set', 'run.start_z=0']),
     'trajectory': (session_trajectory, ['--set', 'run.start_z=0']),
+    'extpos': (session_extpos, []),
 }
 
 
