@@ -1347,7 +1347,7 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
     return;
   }
   if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG)
-    return; /* as the supervisor port's: the watchdog is not modelled */
+    return;       /* as the supervisor port's: the watchdog is not modelled */
   d->n.ignored++; /* ranging, lighthouse, packed poses: no such hardware here */
 }
 
