@@ -1346,9 +1346,10 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
     d->locked_by_supervisor = 1; /* deprecated here, the supervisor port's emergency stop */
     return;
   }
-  if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG)
-    return;       /* as the supervisor port's: the watchdog is not modelled */
-  d->n.ignored++; /* ranging, lighthouse, packed poses: no such hardware here */
+  /* the watchdog keep-alive is taken as the supervisor port's: the watchdog is not modelled;
+   * ranging, lighthouse and packed poses: no such hardware here */
+  if (!(q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG))
+    d->n.ignored++;
 }
 
 int crtp_device_ext_position(const crtp_device *d, double now_s, double pos_m[3]) {
