@@ -1,6 +1,6 @@
 /* cfs_log: CBOR run log writer and reader (see cfs_log.h for the format).
  *
- * Writing encodes each item with cfs_cbor's encoders straight into a 1 MB buffer
+ * Writing encodes each item with cfs_cbor's encoders straight into a 2 MB buffer
  * that is written to the file whole items at a time: no allocation and no copy per sample. A
  * sample's values go out as one little-endian float64 array, the layout (field names and
  * counts) once per stream.
@@ -24,10 +24,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define LOG_IO_BUFFER (1u << 20)
+#define LOG_IO_BUFFER (2u << 20)
+#define LOG_PAGE 4096u   /* the smallest page; a multiple of a disk's logical block */
 #define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
 #define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
 #define LOG_MSG_LEN 512
@@ -284,6 +286,24 @@ static void encode_values(cfs_cbor_enc *e, const void *item) {
   e->len += n_bytes;
 }
 
+/* An I/O buffer with its pages mapped now, during set-up, not one fault at a time while the run
+ * steps: on this project's VM a page fault costs about 10 us, and a one-vehicle run's whole log
+ * fits one buffer (its 209 faults made recording cost +67 % of paper/lemniscate fused). The
+ * kernel maps them all in one call (MADV_POPULATE_WRITE, Linux 5.14), ten times faster than a
+ * fault per page; older kernels get the pages touched one by one (not memset(0): the compiler may
+ * turn malloc and memset(0) into calloc, which maps nothing). Page-aligned, as O_DIRECT needs. */
+static unsigned char *log_buffer_alloc(size_t cap) {
+  void *p = NULL;
+  if (posix_memalign(&p, LOG_PAGE, cap) != 0) return NULL;
+#ifdef MADV_POPULATE_WRITE
+  if (madvise(p, cap, MADV_POPULATE_WRITE) == 0) return p;
+#endif
+  volatile unsigned char *touch = p;
+  for (size_t i = 0; i < cap; i += LOG_PAGE)
+    touch[i] = 0;
+  return p;
+}
+
 /* ---- the writing thread: the file's write(2) calls happen off the stepping thread ----
  *
  * Two buffers: the caller encodes into one while the thread hands the other to the kernel (on
@@ -351,7 +371,7 @@ static int io_start(log_io *io, int fd) {
   memset(io, 0, sizeof *io);
   io->fd = fd;
   io->cap = LOG_IO_BUFFER;
-  io->buf = malloc(io->cap);
+  io->buf = log_buffer_alloc(io->cap);
   if (io->buf == NULL) return ENOMEM;
   int rc = pthread_mutex_init(&io->lock, NULL);
   if (rc == 0 && (rc = pthread_cond_init(&io->cond, NULL)) != 0) pthread_mutex_destroy(&io->lock);
@@ -456,10 +476,11 @@ static int writer_emit(cfs_log_writer *w, void (*encode)(cfs_cbor_enc *, const v
       if (writer_drain(w) != 0) return -1;
       continue;
     }
-    size_t cap = w->out.cap * 2;
-    unsigned char *buf = realloc(w->out.buf, cap);
+    size_t cap = w->out.cap * 2; /* nothing to keep: the buffer is empty */
+    unsigned char *buf = log_buffer_alloc(cap);
     if (buf == NULL)
       return writer_fail(w, "out of memory encoding an item of over %zu bytes", cap / 2);
+    free(w->out.buf);
     w->out.buf = buf;
     w->out.cap = cap;
   }
@@ -528,10 +549,10 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     return NULL;
   }
   w->path = strdup(path);
-  /* one write(2) per megabyte: on a VM a system call costs as much as encoding dozens of
+  /* one write(2) per two megabytes: on a VM a system call costs as much as encoding dozens of
    * samples, and encoding straight into this buffer saves stdio's copy */
   w->out.cap = LOG_IO_BUFFER;
-  w->out.buf = malloc(w->out.cap);
+  w->out.buf = log_buffer_alloc(w->out.cap);
   if (w->path == NULL || w->out.buf == NULL) {
     format_message(err, errlen, "%s: out of memory", path);
     free(w->out.buf);
@@ -539,9 +560,6 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     free(w);
     return NULL;
   }
-  /* its pages are mapped now, during set-up, not one fault at a time while the run steps (on a
-   * VM a page fault costs microseconds: a one-vehicle run's whole log fits this buffer) */
-  memset(w->out.buf, 0, w->out.cap);
   w->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (w->fd < 0) {
     format_message(err, errlen, "%s: cannot create: %s", path, strerror(errno));
