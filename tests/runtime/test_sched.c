@@ -40,7 +40,6 @@ static int64_t index_via_stamp(int64_t i, int64_t f_cons, int64_t f_prod) {
   return stamp / p;
 }
 
-/* The 100 Hz controller reads 240 Hz sensor index floor(12j/5). */
 /* A reader at 1/k of its producer's rate needs only every k-th sample: the one stamped at each
  * of its own ticks (so a thinned stream loses nothing it reads); otherwise no thinning. */
 static void test_thinning(void **state) {
@@ -60,20 +59,29 @@ static void test_thinning(void **state) {
   }
 }
 
+/* A consumer at f_cons reading a producer at f_prod: the hand-worked pairs {consumer step,
+ * producer index}, then N_STEPS steps against the brute force and the closed form
+ * floor(i f_prod / f_cons), by the formula and through the stamp the executor asks for. */
+static void check_index_read(int64_t f_cons, int64_t f_prod, const int64_t (*hand)[2],
+                             size_t n_hand) {
+  for (size_t k = 0; k < n_hand; k++) {
+    assert_int_equal(cfs_index_read(hand[k][0], f_cons, f_prod), hand[k][1]);
+    assert_int_equal(index_via_stamp(hand[k][0], f_cons, f_prod), hand[k][1]);
+  }
+  for (int64_t i = 0; i < N_STEPS; i++) {
+    int64_t want = brute_index_read(i, f_cons, f_prod);
+    assert_int_equal(want, (f_prod * i) / f_cons);
+    assert_int_equal(cfs_index_read(i, f_cons, f_prod), want);
+    assert_int_equal(index_via_stamp(i, f_cons, f_prod), want);
+  }
+}
+
+/* The 100 Hz controller reads 240 Hz sensor index floor(12j/5). */
 static void test_100hz_reads_240hz(void **state) {
   (void)state;
   static const int64_t hand[][2] = {{0, 0}, {1, 2},  {2, 4},  {3, 7},
                                     {4, 9}, {5, 12}, {7, 16}, {100, 240}};
-  for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++) {
-    assert_int_equal(cfs_index_read(hand[k][0], 100, 240), hand[k][1]);
-    assert_int_equal(index_via_stamp(hand[k][0], 100, 240), hand[k][1]);
-  }
-  for (int64_t j = 0; j < N_STEPS; j++) {
-    int64_t want = brute_index_read(j, 100, 240);
-    assert_int_equal(want, (12 * j) / 5);
-    assert_int_equal(cfs_index_read(j, 100, 240), want);
-    assert_int_equal(index_via_stamp(j, 100, 240), want);
-  }
+  check_index_read(100, 240, hand, sizeof hand / sizeof hand[0]);
 }
 
 /* The 240 Hz mixer sees the 100 Hz controller's output j from its step ceil(12j/5) on, and not
@@ -98,32 +106,14 @@ static void test_50hz_reads_48hz(void **state) {
   (void)state;
   static const int64_t hand[][2] = {{0, 0},   {1, 0},   {25, 24}, {26, 24},
                                     {50, 48}, {51, 48}, {52, 49}};
-  for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++) {
-    assert_int_equal(cfs_index_read(hand[k][0], 50, 48), hand[k][1]);
-    assert_int_equal(index_via_stamp(hand[k][0], 50, 48), hand[k][1]);
-  }
-  for (int64_t n = 0; n < N_STEPS; n++) {
-    int64_t want = brute_index_read(n, 50, 48);
-    assert_int_equal(want, (48 * n) / 50);
-    assert_int_equal(cfs_index_read(n, 50, 48), want);
-    assert_int_equal(index_via_stamp(n, 50, 48), want);
-  }
+  check_index_read(50, 48, hand, sizeof hand / sizeof hand[0]);
 }
 
 /* The 48 Hz trajectory client at step i reads 50 Hz ODE position floor(50i/48). */
 static void test_48hz_reads_50hz(void **state) {
   (void)state;
   static const int64_t hand[][2] = {{0, 0}, {1, 1}, {23, 23}, {24, 25}, {47, 48}, {48, 50}};
-  for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++) {
-    assert_int_equal(cfs_index_read(hand[k][0], 48, 50), hand[k][1]);
-    assert_int_equal(index_via_stamp(hand[k][0], 48, 50), hand[k][1]);
-  }
-  for (int64_t i = 0; i < N_STEPS; i++) {
-    int64_t want = brute_index_read(i, 48, 50);
-    assert_int_equal(want, (50 * i) / 48);
-    assert_int_equal(cfs_index_read(i, 48, 50), want);
-    assert_int_equal(index_via_stamp(i, 48, 50), want);
-  }
+  check_index_read(48, 50, hand, sizeof hand / sizeof hand[0]);
 }
 
 /* At every tick, the stamp picked is the latest producer stamp <= t, found by listing the
