@@ -229,13 +229,14 @@ int fw_controller_create(cfs_participant *p, const cfs_scenario *sc, const cfs_r
       cfs_scenario_apply(sc, &fw_motor_param_table, &s->p.plant, err, errlen) != 0 ||
       cfs_scenario_apply(sc, &fw_sensors_param_table, &s->p.sensors, err, errlen) != 0)
     return -1;
-  s->gravity_ms2 = s->p.sensors.gravity_ms2;
+  s->gravity_ms2 = s->p.sensors.gravity_ms2; /* > 0: its table's range */
   const fw_controller_params *cp = &s->p.controller;
-  if (!(s->gravity_ms2 > 0.0) || fw_rate_check(cp->main_rate_hz, cp->attitude_rate_hz) != 0 ||
+  if (fw_rate_check(cp->main_rate_hz, cp->attitude_rate_hz) != 0 ||
       fw_rate_check(cp->main_rate_hz, s->p.position.rate_hz) != 0) {
     snprintf(err, errlen,
-             "fw_controller: attitude_rate_hz and fw_position.rate_hz must divide main_rate_hz, "
-             "fw_sensors.gravity must be > 0");
+             "fw_controller: attitude_rate_hz = %g and fw_position.rate_hz = %g must divide "
+             "main_rate_hz = %g",
+             cp->attitude_rate_hz, s->p.position.rate_hz, cp->main_rate_hz);
     return -1;
   }
   const size_t n = (size_t)run->vehicles;

@@ -40,6 +40,20 @@ static void estimator_service_destroy(void *self) {
   free(s);
 }
 
+/* ---- shared by both profiles ----------------------------------------------------------- */
+
+/* One task, whatever the profile: the IMU in, the attitude out. */
+static void declare_mahony(cfs_participant *p, uint32_t rate_hz, cfs_step_fn step) {
+  p->n_tasks = 1;
+  p->tasks[0] = (cfs_task){.name = "mahony",
+                           .rate_hz = rate_hz,
+                           .n_in = 1,
+                           .in = {{"imu", "Imu", 0}},
+                           .n_out = 1,
+                           .out = {{"attitude", "Attitude", 0}},
+                           .step = step};
+}
+
 /* ---- cf2firmware ------------------------------------------------------------------------ */
 
 typedef struct {
@@ -85,11 +99,7 @@ int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc, const cfs_ru
       cfs_scenario_apply(sc, &fw_mahony_param_table, &s->p.mahony, err, errlen) != 0 ||
       cfs_scenario_apply(sc, &fw_sensors_param_table, &sensors, err, errlen) != 0)
     return -1;
-  s->gravity_ms2 = sensors.gravity_ms2;
-  if (!(s->gravity_ms2 > 0.0)) {
-    snprintf(err, errlen, "fw_sensors.gravity = %g: must be > 0", s->gravity_ms2);
-    return -1;
-  }
+  s->gravity_ms2 = sensors.gravity_ms2; /* > 0: its table's range */
   if (fw_rate_check(s->p.main_rate_hz, s->p.estimator_rate_hz) != 0) {
     snprintf(err, errlen, "fw_controller.estimator_rate_hz = %g must divide main_rate_hz = %g",
              s->p.estimator_rate_hz, s->p.main_rate_hz);
@@ -103,14 +113,7 @@ int fw_estimator_create(cfs_participant *p, const cfs_scenario *sc, const cfs_ru
   if (cfs_service_rate(s->p.estimator_rate_hz, "fw_controller.estimator_rate_hz", &rate, err,
                        errlen) != 0)
     return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "mahony",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"imu", "Imu", 0}},
-                           .n_out = 1,
-                           .out = {{"attitude", "Attitude", 0}},
-                           .step = fw_estimator_task};
+  declare_mahony(p, rate, fw_estimator_task);
   return 0;
 }
 
@@ -129,13 +132,6 @@ int estimator_service_create(cfs_participant *p, const cfs_scenario *sc, const c
     mahony_reset(&s->filter[v]);
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "estimator.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "mahony",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"imu", "Imu", 0}},
-                           .n_out = 1,
-                           .out = {{"attitude", "Attitude", 0}},
-                           .step = estimator_task};
+  declare_mahony(p, rate, estimator_task);
   return 0;
 }

@@ -46,6 +46,20 @@ static void sensors_service_destroy(void *self) {
   free(s);
 }
 
+/* ---- shared by both profiles ----------------------------------------------------------- */
+
+/* One task, whatever the profile: the state in, the IMU sample out. */
+static void declare_imu(cfs_participant *p, uint32_t rate_hz, cfs_step_fn step) {
+  p->n_tasks = 1;
+  p->tasks[0] = (cfs_task){.name = "imu",
+                           .rate_hz = rate_hz,
+                           .n_in = 1,
+                           .in = {{"state", "State", 0}},
+                           .n_out = 1,
+                           .out = {{"imu", "Imu", 0}},
+                           .step = step};
+}
+
 /* ---- cf2firmware ------------------------------------------------------------------------ */
 
 typedef struct {
@@ -123,10 +137,6 @@ int fw_sensors_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_
     return -1;
   s->plant_gravity_ms2 = plant.gravity_ms2;
   if (!cfs_scenario_get(sc, "fw_sensors.seed")) s->p.seed = run->seed;
-  if (!(s->p.gravity_ms2 > 0.0)) {
-    snprintf(err, errlen, "fw_sensors.gravity = %g: must be > 0", s->p.gravity_ms2);
-    return -1;
-  }
   s->imu = calloc((size_t)run->vehicles, sizeof *s->imu);
   s->prev = calloc((size_t)run->vehicles, sizeof *s->prev);
   if (!s->imu || !s->prev) return cfs_service_oom(err, errlen);
@@ -138,14 +148,7 @@ int fw_sensors_create(cfs_participant *p, const cfs_scenario *sc, const cfs_run_
   uint32_t rate;
   if (cfs_service_rate(s->p.sample_rate_hz, "fw_sensors.sample_rate_hz", &rate, err, errlen) != 0)
     return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "imu",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"state", "State", 0}},
-                           .n_out = 1,
-                           .out = {{"imu", "Imu", 0}},
-                           .step = fw_sensors_task};
+  declare_imu(p, rate, fw_sensors_task);
   return 0;
 }
 
@@ -164,13 +167,6 @@ int sensors_service_create(cfs_participant *p, const cfs_scenario *sc, const cfs
     accelerometer_reset(&s->acc[v]);
   uint32_t rate;
   if (cfs_service_rate(s->p.rate_hz, "sensors.rate_hz", &rate, err, errlen) != 0) return -1;
-  p->n_tasks = 1;
-  p->tasks[0] = (cfs_task){.name = "imu",
-                           .rate_hz = rate,
-                           .n_in = 1,
-                           .in = {{"state", "State", 0}},
-                           .n_out = 1,
-                           .out = {{"imu", "Imu", 0}},
-                           .step = sensors_task};
+  declare_imu(p, rate, sensors_task);
   return 0;
 }
