@@ -152,26 +152,9 @@ static int prepare_run(const profiles_options *opt, const char *launcher, profil
   const char *traj = trajectory_names[run->trajectory];
   snprintf(run->name, sizeof run->name, "%s-%s", traj, profile_names[run->profile]);
   snprintf(run->scenario, sizeof run->scenario, "paper/%s", traj);
-  /* built in locals: the compiler cannot tell that opt->out_dir does not point into run */
-  char dir[sizeof run->dir], log[sizeof run->log];
-  if (snprintf(dir, sizeof dir, "%s/runs/%s", opt->out_dir, run->name) >= (int)sizeof dir ||
-      snprintf(log, sizeof log, "%s/launch.log", dir) >= (int)sizeof log) {
-    fprintf(stderr, ME ": output path too long: %s\n", opt->out_dir);
+  if (validate_runner_run_dir(ME, opt->out_dir, run->name, run->dir, sizeof run->dir, run->log,
+                              sizeof run->log) != 0)
     return -1;
-  }
-  memcpy(run->dir, dir, sizeof dir);
-  memcpy(run->log, log, sizeof log);
-  if (validate_runner_mkdirs(run->dir) != 0) {
-    fprintf(stderr, ME ": cannot create %s: %s\n", run->dir, strerror(errno));
-    return -1;
-  }
-  /* a failed run must not leave an earlier run's log to be read as its own */
-  char old_log[PATH_MAX + 16];
-  snprintf(old_log, sizeof old_log, "%s/run.cbor", run->dir);
-  if (unlink(old_log) != 0 && errno != ENOENT) {
-    fprintf(stderr, ME ": cannot remove %s: %s\n", old_log, strerror(errno));
-    return -1;
-  }
   memset(job, 0, sizeof *job);
   int a = 0;
   job->name = run->name;
@@ -391,11 +374,8 @@ static int trajectory_lines(const profiles_data d[PROFILE_COUNT], profiles_line 
 /* ---- outputs ------------------------------------------------------------------------------ */
 
 static int write_rows_csv(const char *path, const profiles_data d[PROFILE_COUNT]) {
-  FILE *f = fopen(path, "w");
-  if (f == NULL) {
-    fprintf(stderr, ME ": cannot write %s: %s\n", path, strerror(errno));
-    return -1;
-  }
+  FILE *f = validate_runner_create(ME, path);
+  if (f == NULL) return -1;
   fprintf(f, "time_s,target_x,target_z");
   for (int p = 0; p < PROFILE_COUNT; p++)
     fprintf(f, ",%s_x,%s_z,%s_pitch_deg,%s_thrust_pwm", profile_names[p], profile_names[p],
@@ -408,12 +388,7 @@ static int write_rows_csv(const char *path, const profiles_data d[PROFILE_COUNT]
               d[p].thrust_pwm[i]);
     fputc('\n', f);
   }
-  const int failed = ferror(f);
-  if (fclose(f) != 0 || failed) {
-    fprintf(stderr, ME ": error writing %s\n", path);
-    return -1;
-  }
-  return 0;
+  return validate_runner_close(ME, f, path);
 }
 
 static int plot_trajectory(int t, const char *base, const profiles_data d[PROFILE_COUNT]) {
@@ -508,11 +483,8 @@ int main(int argc, char **argv) {
     fprintf(stderr, ME ": output path too long: %s\n", opt.out_dir);
     return 1;
   }
-  FILE *csv = fopen(csv_path, "w");
-  if (csv == NULL) {
-    fprintf(stderr, ME ": cannot write %s: %s\n", csv_path, strerror(errno));
-    return 1;
-  }
+  FILE *csv = validate_runner_create(ME, csv_path);
+  if (csv == NULL) return 1;
   fprintf(csv, "trajectory,comparison,quantity,unit,max_signed,mean_abs,std_abs\n");
   print_header();
   int status = 0;
@@ -552,11 +524,7 @@ int main(int argc, char **argv) {
     for (int p = 0; p < PROFILE_COUNT; p++)
       profiles_data_free(&d[p]);
   }
-  const int failed = ferror(csv);
-  if (fclose(csv) != 0 || failed) {
-    fprintf(stderr, ME ": error writing %s\n", csv_path);
-    status = 1;
-  }
+  if (validate_runner_close(ME, csv, csv_path) != 0) status = 1;
   paper_plot_release_static_data();
   if (fflush(stdout) != 0) {
     fprintf(stderr, ME ": cannot write the output\n");

@@ -126,23 +126,9 @@ static int run_all(const validate_options *opt, const char *launcher, validate_j
     run_paths *p = &paths[r];
     validate_job *job = &jobs[r];
     memset(job, 0, sizeof *job);
-    if (snprintf(p->dir, sizeof p->dir, "%s/runs/%s", opt->out_dir, runs[r].name) >=
-            (int)sizeof p->dir ||
-        snprintf(p->log, sizeof p->log, "%s/launch.log", p->dir) >= (int)sizeof p->log) {
-      fprintf(stderr, ME ": output path too long: %s\n", opt->out_dir);
+    if (validate_runner_run_dir(ME, opt->out_dir, runs[r].name, p->dir, sizeof p->dir, p->log,
+                                sizeof p->log) != 0)
       return 1;
-    }
-    if (validate_runner_mkdirs(p->dir) != 0) {
-      fprintf(stderr, ME ": cannot create %s: %s\n", p->dir, strerror(errno));
-      return 1;
-    }
-    /* a failed run must not leave an earlier run's log to be read as its own */
-    char old_log[PATH_MAX + 16];
-    snprintf(old_log, sizeof old_log, "%s/run.cbor", p->dir);
-    if (unlink(old_log) != 0 && errno != ENOENT) {
-      fprintf(stderr, ME ": cannot remove %s: %s\n", old_log, strerror(errno));
-      return 1;
-    }
     int a = 0;
     job->name = runs[r].name;
     job->log_path = p->log;
@@ -173,11 +159,8 @@ static int run_all(const validate_options *opt, const char *launcher, validate_j
 
 /* Both runs row by row, in the layout of reference-line-paper2022.csv. */
 static int write_rows_csv(const char *path, const cfs_export_rows *wb, const cfs_export_rows *ode) {
-  FILE *f = fopen(path, "w");
-  if (f == NULL) {
-    fprintf(stderr, ME ": cannot write %s: %s\n", path, strerror(errno));
-    return -1;
-  }
+  FILE *f = validate_runner_create(ME, path);
+  if (f == NULL) return -1;
   fprintf(f, "time_s,wb_x,wb_y,wb_z,wb_roll_deg,wb_pitch_deg,wb_yaw_deg,"
              "ode_x,ode_y,ode_z,ode_roll_deg,ode_pitch_deg,ode_yaw_deg\n");
   for (size_t i = 0; i < wb->rows; i++) {
@@ -188,12 +171,7 @@ static int write_rows_csv(const char *path, const cfs_export_rows *wb, const cfs
               run[k]->roll_deg[i], run[k]->pitch_deg[i], run[k]->yaw_deg[i]);
     fputc('\n', f);
   }
-  const int failed = ferror(f);
-  if (fclose(f) != 0 || failed) {
-    fprintf(stderr, ME ": error writing %s\n", path);
-    return -1;
-  }
-  return 0;
+  return validate_runner_close(ME, f, path);
 }
 
 /* The commanded path for the plot: the white-box run's set points, the rows before its first
@@ -446,11 +424,8 @@ int main(int argc, char **argv) {
 
   char tables_path[PATH_MAX + 16];
   snprintf(tables_path, sizeof tables_path, "%s/tables.csv", opt.out_dir);
-  FILE *tables_csv = fopen(tables_path, "w");
-  if (tables_csv == NULL) {
-    fprintf(stderr, ME ": cannot write %s: %s\n", tables_path, strerror(errno));
-    return 1;
-  }
+  FILE *tables_csv = validate_runner_create(ME, tables_path);
+  if (tables_csv == NULL) return 1;
   fprintf(tables_csv, "trajectory,quantity,max_signed,mean_abs,std_abs\n");
 
   printf("Paper validation: white-box - ODE, each figure at the paper's printed digits with the "
@@ -468,11 +443,7 @@ int main(int argc, char **argv) {
     if (process_table(&opt, table, paths, paper_rows, n_paper_rows, tables_csv, &check) != 0)
       failed_tables++;
   }
-  const int csv_failed = ferror(tables_csv);
-  if (fclose(tables_csv) != 0 || csv_failed) {
-    fprintf(stderr, ME ": error writing %s\n", tables_path);
-    failed_tables++;
-  }
+  if (validate_runner_close(ME, tables_csv, tables_path) != 0) failed_tables++;
   paper_plot_release_static_data();
 
   printf("\nPaper parity: %d of %d figures, %d of %d max |ODE pitch|, %d of %d run lengths equal "

@@ -196,6 +196,41 @@ int validate_runner_mkdirs(const char *path) {
   return mkdir(tmp, 0755) != 0 && errno != EEXIST ? -1 : 0;
 }
 
+int validate_runner_run_dir(const char *me, const char *out_dir, const char *name, char *dir,
+                            size_t dir_size, char *log, size_t log_size) {
+  if (snprintf(dir, dir_size, "%s/runs/%s", out_dir, name) >= (int)dir_size ||
+      snprintf(log, log_size, "%s/launch.log", dir) >= (int)log_size) {
+    fprintf(stderr, "%s: output path too long: %s\n", me, out_dir);
+    return -1;
+  }
+  if (validate_runner_mkdirs(dir) != 0) {
+    fprintf(stderr, "%s: cannot create %s: %s\n", me, dir, strerror(errno));
+    return -1;
+  }
+  char old_log[PATH_MAX + 16];
+  snprintf(old_log, sizeof old_log, "%s/run.cbor", dir);
+  if (unlink(old_log) != 0 && errno != ENOENT) {
+    fprintf(stderr, "%s: cannot remove %s: %s\n", me, old_log, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
+FILE *validate_runner_create(const char *me, const char *path) {
+  FILE *f = fopen(path, "w");
+  if (f == NULL) fprintf(stderr, "%s: cannot write %s: %s\n", me, path, strerror(errno));
+  return f;
+}
+
+int validate_runner_close(const char *me, FILE *f, const char *path) {
+  const int failed = ferror(f);
+  if (fclose(f) != 0 || failed) {
+    fprintf(stderr, "%s: error writing %s\n", me, path);
+    return -1;
+  }
+  return 0;
+}
+
 int validate_runner_sibling(const char *program, char *path, size_t size) {
   char self[PATH_MAX];
   ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);

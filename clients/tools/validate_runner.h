@@ -1,5 +1,6 @@
 /* validate_runner: runs a list of child programs, at most N at a time, each with its output in a
- * log file, and reports how each ended. Used by cfsim-validate to run cfsim-launch.
+ * log file, and reports how each ended. Used by cfsim-validate and cfsim-compare-profiles to run
+ * cfsim-launch, with the run directories and output files both make.
  *
  * SIGINT, SIGTERM and SIGHUP during validate_runner_run are forwarded (as SIGTERM) to the
  * children still running, which are then waited for; the jobs not started yet stay unstarted. */
@@ -7,6 +8,7 @@
 #define VALIDATE_RUNNER_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <sys/types.h>
 
 #define VALIDATE_RUNNER_MAX_ARGS 16
@@ -49,6 +51,18 @@ double validate_runner_now_s(void);
 
 /* mkdir -p. Returns 0, or -1 with errno set. */
 int validate_runner_mkdirs(const char *path);
+
+/* A run's directory <out_dir>/runs/<name>, made with its parents and without an earlier run's
+ * run.cbor (a failed run must not leave that to be read as its own), and its launch log
+ * <dir>/launch.log. Returns 0, or -1 after a message "<me>: ..." on stderr. */
+int validate_runner_run_dir(const char *me, const char *out_dir, const char *name, char *dir,
+                            size_t dir_size, char *log, size_t log_size);
+
+/* path opened for writing, or NULL after "<me>: cannot write <path>: <reason>" on stderr. */
+FILE *validate_runner_create(const char *me, const char *path);
+/* Closes f, written to path: 0, or -1 after "<me>: error writing <path>" on stderr when a write
+ * or the close failed. */
+int validate_runner_close(const char *me, FILE *f, const char *path);
 
 /* The executable `program` in this executable's own directory (cfsim-launch beside
  * cfsim-validate). Returns 0 when it exists and is executable, else -1. */
