@@ -56,10 +56,18 @@ static int refuse_base_clock(const cfs_plan_member *m, int n, uint32_t row_rate_
                     m[i].name, r, others, CFS_MAX_BASE_RATE_HZ, others);
     }
   }
+  char rates[400] = "";
+  size_t used = 0;
+  for (int i = 0; i < n && used < sizeof rates; i++) {
+    char one[160];
+    rates_text(&m[i], one, sizeof one);
+    used += (size_t)snprintf(rates + used, sizeof rates - used, "%s%s: %s", i ? "; " : "",
+                             m[i].name, one);
+  }
   return refuse(plan, "", err, errlen,
-                "the declared rates together need a base clock (their LCM with run.row_rate_hz = "
-                "%u Hz) above %u Hz",
-                row_rate_hz, CFS_MAX_BASE_RATE_HZ);
+                "the declared rates together (%s) need a base clock (their LCM with "
+                "run.row_rate_hz = %u Hz) above %u Hz",
+                rates, row_rate_hz, CFS_MAX_BASE_RATE_HZ);
 }
 
 static void add_thinned(cfs_topic_info *t, uint32_t k) {

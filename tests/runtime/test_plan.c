@@ -177,7 +177,7 @@ static void test_base_clock_shared_blame(void **state) {
   member(&m[0], "a", "a", 997);
   m[0].rates_hz[m[0].n_rates++] = 991;
   assert_int_equal(cfs_plan_make(m, 1, 983, &plan, err, sizeof err), -1);
-  assert_contains(err, "the declared rates together need a base clock");
+  assert_contains(err, "the declared rates together (a: 997 Hz, 991 Hz) need a base clock");
   assert_contains(err, "run.row_rate_hz = 983 Hz");
   assert_string_equal(plan.blame, "");
 }
