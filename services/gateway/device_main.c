@@ -10,7 +10,9 @@
  * A hello opens a session; its parameters are adopted, or, when the device was given its own
  * --scenario, checked against the device's (a board has its own firmware settings). */
 #include <errno.h>
+#include <fcntl.h>
 #include <inttypes.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +29,10 @@
 
 #define ME "cfsim-device"
 #define IDLE_S 1.0 /* real time: no inputs for this long pauses the free-running tasks */
+/* real time: an answer made after the device waited this long for a CPU (runnable, not
+ * running: the kernel's schedstat) is counted as kept waiting by the machine. A fifth of the
+ * 0.83 ms the gateway gives an answer at 1200 Hz: a wait this long can make it miss its tick. */
+#define CPU_WAITED_NS 200000
 
 /* Faults injected into the answers for tests: every n-th answer (0 = never) is dropped, sent
  * twice, cut short (garbled), held back, or preceded by the task's previous answer. */
@@ -57,7 +63,7 @@ typedef struct {
   gw_wire_msg *own; /* the device's own parameters (check mode) */
   fault_plan faults;
   long sessions_max; /* exit after this many sessions ended by bye (0: never) */
-  double phase_s;    /* real time: tasks step this long after the first input, then every period */
+  double phase_s;    /* real time: tasks step this long after the inputs' earliest arrival */
   long sessions_done;
   /* the session */
   int active;
@@ -81,6 +87,11 @@ typedef struct {
   uint64_t age_steps[CFS_MAX_TASKS][2]; /* steps on new inputs, steps on those of the last */
   double next_due[CFS_MAX_TASKS];
   uint64_t rt_steps[CFS_MAX_TASKS], answer_seq;
+  /* the kernel's run-queue wait of this thread (-1: not known), at the session's start and
+   * when the device last went to wait for a datagram; answers made after a longer wait */
+  int schedstat_fd;
+  int64_t cpu_wait_ns0, cpu_wait_mark_ns;
+  uint64_t answers_kept_waiting;
   device_counts n, total;
   /* buffers */
   double *store, *values;
@@ -214,6 +225,20 @@ static void close_model(device *d) {
   }
 }
 
+/* How long this thread has waited, runnable, for a CPU in all (ns), from the kernel's
+ * schedstat (Linux); -1 where the kernel does not say. Real time: an answer comes late either
+ * because the device is slow or because the machine kept it waiting for a CPU, and only this
+ * tells the two apart (a test judges a real-time flight only when the machine did not). */
+static int64_t cpu_wait_ns(const device *d) {
+  char text[96];
+  long long on_cpu_ns, waited_ns;
+  if (d->schedstat_fd < 0) return -1;
+  ssize_t n = pread(d->schedstat_fd, text, sizeof text - 1, 0);
+  if (n <= 0) return -1;
+  text[n] = '\0';
+  return sscanf(text, "%lld %lld", &on_cpu_ns, &waited_ns) == 2 ? waited_ns : -1;
+}
+
 /* Ends the session (if any): its counts are printed and added to the totals. */
 static void end_session(device *d, const char *why) {
   if (d->active) {
@@ -225,6 +250,13 @@ static void end_session(device *d, const char *why) {
               ME " (%s) task '%s': %" PRIu64 " steps on new inputs, %" PRIu64
                  " on those of the step before (late inputs)\n",
               d->role, d->p.tasks[k].name, d->age_steps[k][0], d->age_steps[k][1]);
+    int64_t wait_ns = cpu_wait_ns(d);
+    if (d->realtime > 0 && wait_ns >= 0 && d->cpu_wait_ns0 >= 0)
+      fprintf(stderr,
+              ME " (%s): waited for a CPU %.1f ms in the session; %" PRIu64 " of %" PRIu64
+                 " answers made after a wait of more than %.1f ms (the kernel's schedstat)\n",
+              d->role, 1e-6 * (double)(wait_ns - d->cpu_wait_ns0), d->answers_kept_waiting,
+              d->n.answers, 1e-6 * CPU_WAITED_NS);
     close_model(d);
     d->active = 0;
   }
@@ -294,6 +326,8 @@ static void on_hello(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   d->requests.last = 0;
   d->answer_seq = 0;
   d->t0 = 0;
+  d->cpu_wait_ns0 = d->cpu_wait_mark_ns = cpu_wait_ns(d);
+  d->answers_kept_waiting = 0;
   for (int k = 0; k < CFS_MAX_TASKS; k++) {
     d->have_input[k] = 0;
     d->rt_steps[k] = 0;
@@ -309,6 +343,16 @@ static void on_hello(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   memcpy(d->welcome, d->tx, d->tx_len);
   d->welcome_len = d->tx_len;
   send_to(d, d->welcome, d->welcome_len, from);
+}
+
+/* Real time: the first time task k is due at or after (strictly after, if `strictly`) wall
+ * time t, on its grid: phase_s after t0, then every period. */
+static double due_after(const device *d, int k, double t, int strictly) {
+  double period = 1.0 / (d->p.tasks[k].rate_hz * d->realtime), first = d->t0 + d->phase_s;
+  if (t < first) return first;
+  double n = ceil((t - first) / period);
+  if (strictly && first + n * period <= t) n += 1;
+  return first + n * period;
 }
 
 /* The message's samples into the task's input buffers, or -1 with why. */
@@ -329,6 +373,9 @@ static int run_step(device *d, int k, const cfs_step_ctx *ctx, int initial, uint
   void *outs[CFS_MAX_TASK_PORTS] = {0};
   for (int o = 0; o < s->n_out; o++)
     if (!initial || s->out_initial[o]) outs[o] = d->out_buf[k][o];
+  if (d->realtime > 0 && !initial && d->cpu_wait_mark_ns >= 0 &&
+      cpu_wait_ns(d) - d->cpu_wait_mark_ns > CPU_WAITED_NS)
+    d->answers_kept_waiting++; /* since it went to wait for the datagram that made this due */
   int rc = initial ? t->initial(d->p.self, ctx, NULL, outs, why, whylen)
                    : t->step(d->p.self, ctx, (const void *const *)d->in_buf[k], outs, why, whylen);
   if (rc != 0) return -1;
@@ -422,12 +469,20 @@ static void on_input(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   d->have_input[m->task] = 1;
   d->input_tick[m->task] = m->tick;
   d->input_index[m->task] = m->index;
+  /* The device's clock: its tasks are due phase_s after the wall times the inputs are sent
+   * for (a step's index over its rate), on the grid of the earliest arrival seen. Started at
+   * the first inputs alone, a first datagram the machine delayed would set every step after
+   * it that much later than its inputs come, and the answers miss their ticks for the whole
+   * run; the earliest arrival is the grid the inputs keep when nothing delays them. */
+  double grid = now - (double)m->index / (d->p.tasks[m->task].rate_hz * d->realtime);
   if (d->t0 == 0) {
-    /* the device's clock starts with the first inputs; it samples its inputs phase_s into
-     * each period, so inputs that come a little late each period are not missed */
-    d->t0 = now;
+    d->t0 = grid;
     for (int k = 0; k < d->p.n_tasks; k++)
-      d->next_due[k] = now + d->phase_s;
+      d->next_due[k] = due_after(d, k, now, 0);
+  } else if (grid < d->t0) {
+    for (int k = 0; k < d->p.n_tasks; k++)
+      d->next_due[k] -= d->t0 - grid;
+    d->t0 = grid;
   }
 }
 
@@ -474,12 +529,12 @@ static double run_due(device *d) {
         d->next_due[k] += period;
         if (d->next_due[k] < now) { /* more than a period late: skip, do not burst */
           d->n.overruns++;
-          d->next_due[k] = now + period;
+          d->next_due[k] = due_after(d, k, now, 1); /* on the grid, not a period after now */
         }
         look = d->next_due[k];
       }
     } else if (now >= d->next_due[k]) {
-      d->next_due[k] = look = now + period;
+      d->next_due[k] = look = due_after(d, k, now, 1);
     }
     if (next == 0 || look < next) next = look;
   }
@@ -592,7 +647,7 @@ int main(int argc, char **argv) {
       "                 (default: adopt the parameters the gateway sends)\n"
       "  --sessions N   exit after N sessions have ended (default: run until signalled)\n"
       "  --phase-us US  real time: the tasks step US microseconds into each period, counted\n"
-      "                 from the first inputs' arrival (default 0)\n"
+      "                 from the earliest arrival of inputs (default 0)\n"
       "  --faults SPEC  for tests: every N-th answer dropped, sent twice, garbled, held\n"
       "                 back delay_ms (default 60) or preceded by a stale one:\n"
       "                 drop=N,dup=N,corrupt=N,delay=N,stale=N,delay_ms=MS\n",
@@ -617,6 +672,7 @@ int main(int argc, char **argv) {
   }
   int rc = CFS_EXIT_USAGE;
   d->fd = -1;
+  d->schedstat_fd = open("/proc/thread-self/schedstat", O_RDONLY | O_CLOEXEC); /* -1: unknown */
   d->sessions_max = sessions;
   d->phase_s = phase_us * 1e-6;
   snprintf(d->role, sizeof d->role, "%s", role);
@@ -658,6 +714,7 @@ int main(int argc, char **argv) {
     }
     struct sockaddr_in from;
     memset(&from, 0, sizeof from);
+    if (d->active && d->realtime > 0) d->cpu_wait_mark_ns = cpu_wait_ns(d);
     long n = gw_udp_recv(d->fd, d->rx, sizeof d->rx, wait, &from);
     if (n == 0) continue;
     if (n < 0 && n != GW_UDP_UNREADABLE) {
@@ -675,6 +732,7 @@ fail:
   if (have_scenario) cfs_scenario_free(&sc);
   if (d->active) close_model(d);
   if (d->fd >= 0) close(d->fd);
+  if (d->schedstat_fd >= 0) close(d->schedstat_fd);
   for (int k = 0; k < CFS_MAX_TASKS; k++) {
     free(d->cache[k].bytes);
     free(d->previous[k].bytes);

@@ -54,7 +54,9 @@ cfsim_integration_test(firmware_profile test_firmware.sh 120)
 # failures, real time).
 cfsim_integration_test(gateway_lockstep test_gateway.sh 60)
 cfsim_integration_test(gateway_failures test_gateway_failures.sh 60)
-cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 60)
+cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 150)
+# 77: every flight's answers came late on a loaded machine, so nothing was judged (it says so)
+set_tests_properties(gateway_realtime PROPERTIES SKIP_RETURN_CODE 77)
 
 # Issue 6, the CRTP object: object crazyflie against cfsim-fakecf in real time; its safety
 # (zero thrust then stop when the run dies) and refusals.

@@ -5,33 +5,101 @@
 # white-box run within 10% (mean and std). The maxima are printed too; they are bounded at 50%
 # only: each is one sample of the take-off transient (t < 0.2 s), where a single mixer or
 # attitude step taken a period late -- what free running means -- moves the peak by 10-40%.
+#
+# What it claims holds only for a flight whose answers came in time: an output from a late
+# answer is a controller step applied a period (or more) late, a different loop. A flight is
+# judged when at most LATE_MAX_PERCENT of its outputs came from late answers (the gateway's
+# count) and at most LATE_MAX_PERCENT of the device's steps ran on the inputs of the step
+# before (the device's count). A later flight is one of two things:
+#  - the machine made it late: it kept the device waiting for a CPU (runnable, not running;
+#    the kernel's schedstat, which the device prints) before at least LOADED_MIN_PERCENT of its
+#    answers, and those answers plus the device's steps on old inputs (inputs the loaded run
+#    sent late) account for all but at most UNEXPLAINED_MAX_PERCENT of the outputs. Such a
+#    flight is printed, not judged, and flown again (at most ATTEMPTS times); if none could be
+#    judged the test says so and exits 77 (ctest: skipped, never passed). Not all of a loaded
+#    machine's late answers show as a wait of the device (the gateway waits too, and the
+#    loopback slows), hence the margin (measured: up to 9 % of the outputs);
+#  - else the device or the gateway is slow, and the test fails: a device holding every answer
+#    2 ms does, on a loaded machine or not; on a machine that did not keep the device waiting,
+#    any late flight does.
+# Measured on 2 shared cores at load 4-9 (diff against the all-DDS run): flights with up to 12 %
+# of the outputs from late answers had pitch max -10..+22 %; the one that failed the suite at
+# load 2-3 had 38 % and +59.8 %; the means and stds stayed within 8 % throughout.
+# The checks that do not depend on the wall clock (the run completes with every input sent,
+# paced) apply to every flight.
 . "$(dirname "$0")/lib.sh"
 
-port=$(free_port)
-start device "$BIN/cfsim-device" --role controller --listen "udp://127.0.0.1:$port" --sessions 1
-"$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/rt" --set run.lease_s=1 \
-  --set run.gateway_for=controller --set "run.gateway_device=udp://127.0.0.1:$port" \
-  >"$WORK/rt.log" 2>&1 || fail_show "the real-time gateway run failed"
-wait_gone "$PID_device" 5000 || fail_show "the device did not end after its session"
+LATE_MAX_PERCENT=5
+LOADED_MIN_PERCENT=1
+UNEXPLAINED_MAX_PERCENT=50
+ATTEMPTS=3
+
 "$BIN/cfsim-launch" paper/lemniscate --out "$WORK/dds" >"$WORK/dds.log" 2>&1 ||
   fail_show "the all-DDS run failed"
 "$BIN/cfsim-launch" paper/lemniscate --set object=ode --out "$WORK/ode" >"$WORK/ode.log" 2>&1 ||
   fail_show "the ODE run failed"
+"$BIN/cfsim-compare" "$WORK/dds" "$WORK/ode" --csv >"$WORK/dds.csv" || fail "compare dds"
 
-grep -F "cfsim-gateway (" "$WORK/rt.log"
-grep -F "task '" "$WORK/device.log"
-expect_in "$WORK/rt.log" "cfsim-gateway (controller -> udp://127.0.0.1:$port, real time x1): 4253 inputs sent"
-# paced: 12.5 s of flight take 12.5 s
-python3 - "$WORK/rt/summary.json" <<'EOF' || fail_show "the real-time run was not paced"
+# fly: one real-time flight through the gateway to a fresh device into $WORK/rt
+fly() {
+  rm -rf "$WORK/rt"
+  local port
+  port=$(free_port)
+  start device "$BIN/cfsim-device" --role controller --listen "udp://127.0.0.1:$port" --sessions 1
+  "$BIN/cfsim-launch" paper/lemniscate --realtime 1 --out "$WORK/rt" --set run.lease_s=1 \
+    --set run.gateway_for=controller --set "run.gateway_device=udp://127.0.0.1:$port" \
+    >"$WORK/rt.log" 2>&1 || fail_show "the real-time gateway run failed"
+  wait_gone "$PID_device" 20000 || fail_show "the device did not end after its session"
+  grep -F "cfsim-gateway (" "$WORK/rt.log"
+  grep -F "task '" "$WORK/device.log"
+  grep -F "waited for a CPU" "$WORK/device.log" || echo "(the device did not say how long it waited for a CPU)"
+  expect_in "$WORK/rt.log" "cfsim-gateway (controller -> udp://127.0.0.1:$port, real time x1): 4253 inputs sent"
+  # paced: 12.5 s of flight take 12.5 s
+  python3 - "$WORK/rt/summary.json" <<'PY' || fail_show "the real-time run was not paced"
 import json, sys
 s = json.load(open(sys.argv[1]))
 print("real-time run: %.2f s simulated in %.2f s" % (s["sim_time_s"], s["wall_time_s"]))
 sys.exit(0 if s["wall_time_s"] >= 0.99 * s["sim_time_s"] else 1)
-EOF
+PY
+}
 
-"$BIN/cfsim-compare" "$WORK/rt" "$WORK/ode" --csv >"$WORK/rt.csv" || fail "compare rt"
-"$BIN/cfsim-compare" "$WORK/dds" "$WORK/ode" --csv >"$WORK/dds.csv" || fail "compare dds"
-python3 - "$WORK/dds.csv" "$WORK/rt.csv" <<'EOF' || fail_show "real-time statistics are off"
+# timeliness: prints "in_time|loaded|slow" and why, from the gateway's and the device's counts
+timeliness() {
+  python3 - "$WORK/rt.log" "$WORK/device.log" "$LATE_MAX_PERCENT" "$LOADED_MIN_PERCENT" \
+    "$UNEXPLAINED_MAX_PERCENT" "$(nproc)" <<'PY'
+import os, re, sys
+gw, dev = open(sys.argv[1]).read(), open(sys.argv[2]).read()
+late_max, loaded_min, unexplained_max = (float(a) for a in sys.argv[3:6])
+cores = int(sys.argv[6])
+outputs = int(re.search(r"real time x1\): (\d+) inputs sent", gw).group(1))
+late = int(re.search(r"outputs from late answers (\d+)", gw).group(1))
+steps = re.findall(r"task '\w+': (\d+) steps on new inputs, (\d+) on those of the step before", dev)
+old = sum(int(b) for a, b in steps)
+all_steps = sum(int(a) + int(b) for a, b in steps)
+m = re.search(r"(\d+) of (\d+) answers made after a wait of more than", dev)
+why = "%d of %d outputs from late answers, %d of %d device steps on old inputs" % (
+    late, outputs, old, all_steps)
+pct = lambda n, of: 100.0 * n / max(of, 1)
+if pct(late, outputs) <= late_max and pct(old, all_steps) <= late_max:
+    print("in_time", why)
+elif not m:  # no schedstat: the load average is all there is to go by
+    load = os.getloadavg()[0]
+    print("loaded" if load > cores else "slow", why + "; the device did not say how long it "
+          "waited for a CPU (no schedstat), load average %.1f on %d cores" % (load, cores))
+else:
+    waited, answers = int(m.group(1)), int(m.group(2))
+    why += "; %d of %d answers made after waiting for a CPU, %d late outputs not accounted " \
+        "for by those" % (waited, answers, max(late - waited - old, 0))
+    unexplained = late - waited - old
+    loaded = pct(waited, answers) >= loaded_min and pct(unexplained, outputs) <= unexplained_max
+    print("loaded" if loaded else "slow", why)
+PY
+}
+
+# judge: the statistics of $WORK/rt against the all-DDS run's (status 0 within the bounds)
+judge() {
+  "$BIN/cfsim-compare" "$WORK/rt" "$WORK/ode" --csv >"$WORK/rt.csv" || fail "compare rt"
+  python3 - "$WORK/dds.csv" "$WORK/rt.csv" <<'PY'
 import csv, sys
 ref = {r["quantity"]: r for r in csv.DictReader(open(sys.argv[1]))}
 got = {r["quantity"]: r for r in csv.DictReader(open(sys.argv[2]))}
@@ -46,4 +114,27 @@ for q in ("x", "z", "pitch"):
         if mark:
             bad.append("%s %s" % (q, stat))
 sys.exit(1 if bad else 0)
-EOF
+PY
+}
+
+for ((attempt = 1; attempt <= ATTEMPTS; attempt++)); do
+  fly
+  read -r verdict why <<<"$(timeliness)"
+  case "$verdict" in
+  in_time)
+    judge || fail_show "the real-time statistics are off (flight $attempt: $why)"
+    echo "flight $attempt: within the bounds; $why"
+    exit 0
+    ;;
+  loaded)
+    echo "flight $attempt: answers late on a loaded machine, not judged: $why"
+    judge || true
+    ;;
+  *)
+    judge || true
+    fail_show "the device's answers came late, more than the machine's waits account for: the device or the gateway is slow (flight $attempt: $why)"
+    ;;
+  esac
+done
+echo "NOT JUDGED: in each of $ATTEMPTS flights more than $LATE_MAX_PERCENT % of the answers came late because the machine kept the device waiting for a CPU (a loaded machine); the statistics say nothing about the loop there"
+exit 77
