@@ -92,6 +92,10 @@ python_with_numpy() {
   return 1
 }
 
+# machine_loaded: status 0 if the 1-minute load average is above the number of cores (a
+# wall-clock bound then also measures how long the machine kept the process waiting).
+machine_loaded() { awk -v cores="$(nproc)" '{ exit !($1 > cores) }' /proc/loadavg; }
+
 # Milliseconds of wall-clock time (no fork of date).
 now_ms() {
   local us="${EPOCHREALTIME//[!0-9]/}"

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The command line people expect (issue 16): every program answers -h/--help (usage on stdout,
 # exit 0) and --version (one line: cfsim version, git revision, IDL type hash); bad values are
-# refused by name with exit 2 before anything starts, in well under a second (bounded here at 3 s
-# so a loaded machine does not fail it; a launcher that starts processes and waits for a timeout
-# takes 20 s); a completed run ends with one summary line, and progress on a non-terminal is
+# refused by name with exit 2 before anything starts, in well under a second (bounded here at 3 s,
+# and at 15 s on a loaded machine, see refuse; a launcher that starts processes and waits for a
+# timeout takes 20 s); a completed run ends with one summary line, and progress on a non-terminal is
 # plain lines, one per tenth.
 . "$(dirname "$0")/lib.sh"
 
@@ -43,19 +43,30 @@ help_version_case() {
 }
 
 # ---- refusals -------------------------------------------------------------------------------
-# refuse TEXT ARGS...: cfsim-launch ARGS exits 2 within 3 s, naming TEXT on stderr, and creates
-# no run directory.
+# refuse TEXT ARGS...: cfsim-launch ARGS exits 2, naming TEXT on stderr in one line, creates no
+# run directory, and does so within 3 s. The wall clock also counts the time a loaded machine
+# keeps the launcher waiting for a CPU (6.6 s for a plain refusal at load 19): a refusal over
+# 3 s on a loaded machine is timed again, up to 3 times, and if it never comes within 3 s there
+# it must still come within 15 s, which tells a refusal from a launcher that started processes
+# and waited for the 20 s start timeout. On a machine that is not loaded, over 3 s fails.
 refuse() {
-  local want="$1" t0 ms rc=0
+  local want="$1" t0 ms rc attempt
   shift
-  t0=$(now_ms)
-  timeout 20 "$BIN/cfsim-launch" "$@" --isolate --out "$WORK/run" >"$WORK/out" 2>"$WORK/err" || rc=$?
-  ms=$(($(now_ms) - t0))
-  [ "$rc" -eq 2 ] || fail_show "cfsim-launch $* (${#1} chars): exit $rc, expected 2: $(head -c 300 "$WORK/err")"
-  grep -qF -- "$want" "$WORK/err" || fail "cfsim-launch ${*:0:3}: stderr lacks '$want': $(head -c 300 "$WORK/err")"
-  [ "$ms" -le 3000 ] || fail "cfsim-launch $*: refused after $ms ms (bound 3 s)"
-  [ ! -e "$WORK/run" ] || fail "cfsim-launch $*: created the run directory of a refused run"
-  [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "cfsim-launch $*: more than one line: $(cat "$WORK/err")"
+  for attempt in 1 2 3; do
+    rc=0
+    t0=$(now_ms)
+    timeout 60 "$BIN/cfsim-launch" "$@" --isolate --out "$WORK/run" >"$WORK/out" 2>"$WORK/err" || rc=$?
+    ms=$(($(now_ms) - t0))
+    [ "$rc" -eq 2 ] || fail_show "cfsim-launch $* (${#1} chars): exit $rc, expected 2: $(head -c 300 "$WORK/err")"
+    grep -qF -- "$want" "$WORK/err" || fail "cfsim-launch ${*:0:3}: stderr lacks '$want': $(head -c 300 "$WORK/err")"
+    [ ! -e "$WORK/run" ] || fail "cfsim-launch $*: created the run directory of a refused run"
+    [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "cfsim-launch $*: more than one line: $(cat "$WORK/err")"
+    [ "$ms" -gt 3000 ] || return 0
+    [ "$ms" -le 15000 ] || fail "cfsim-launch ${*:0:3}: refused after $ms ms (at most 15 s even on a loaded machine)"
+    machine_loaded || fail "cfsim-launch ${*:0:3}: refused after $ms ms (bound 3 s; load average $(cut -d' ' -f1 /proc/loadavg) on $(nproc) cores)"
+    echo "note: cfsim-launch ${*:0:3}: refused after $ms ms on a loaded machine (load average $(cut -d' ' -f1 /proc/loadavg)); timed again"
+  done
+  echo "note: cfsim-launch ${*:0:3}: over 3 s in 3 attempts on a loaded machine, each within 15 s"
 }
 
 refusals_case() {
@@ -86,7 +97,7 @@ refusals_case() {
   local p rc
   for p in physics controller timemaster recorder trajectory; do
     rc=0
-    timeout 10 "$BIN/cfsim-$p" --scenario paper/line --set physics.mass=0 >"$WORK/out" 2>"$WORK/err" || rc=$?
+    timeout 60 "$BIN/cfsim-$p" --scenario paper/line --set physics.mass=0 >"$WORK/out" 2>"$WORK/err" || rc=$?
     [ "$rc" -eq 2 ] || fail "cfsim-$p with physics.mass=0: exit $rc, expected 2"
     expect_in "$WORK/err" "physics.mass = 0: must be >= 0.001 (vehicle mass, kg)"
   done

@@ -119,7 +119,6 @@ PY
 }
 
 behind_ms() { sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1; }
-machine_loaded() { awk -v cores="$(nproc)" '{ exit !($1 > cores) }' /proc/loadavg; }
 
 for ((attempt = 1; attempt <= ATTEMPTS; attempt++)); do
   fly
