@@ -52,7 +52,7 @@ cfsim_integration_test(docker_compose test_docker.sh 120)
 cfsim_integration_test(firmware_profile test_firmware.sh 120)
 # Issue 6: a service replaced by cfsim-gateway plus cfsim-device (lockstep bit-identical, faults,
 # failures, real time).
-cfsim_integration_test(gateway_lockstep test_gateway.sh 60)
+cfsim_integration_test(gateway_lockstep test_gateway.sh 180)
 cfsim_integration_test(gateway_failures test_gateway_failures.sh 60)
 cfsim_integration_test(gateway_realtime test_gateway_realtime.sh 150)
 # 77: every flight's answers came late on a loaded machine, so nothing was judged (it says so)

@@ -7,8 +7,8 @@
 TRAJ="$BIN/cfsim-fastdds-trajectory"
 [ -x "$TRAJ" ] || fail "$TRAJ not built (Fast DDS missing: install libfastrtps-dev fastddsgen)"
 
-"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/cyclone" >/dev/null 2>&1 \
-  || fail "all-Cyclone paper/lemniscate failed"
+"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/cyclone" >"$WORK/cyclone.log" 2>&1 \
+  || fail_show "all-Cyclone paper/lemniscate failed"
 
 start launch "$BIN/cfsim-launch" paper/lemniscate --external trajectory --out "$WORK/mixed"
 wait_lines "$WORK/launch.log" 1 10000 || fail_show "the launcher said nothing"
@@ -22,7 +22,7 @@ wait_gone "$PID_fastdds" 10000 || fail_show "cfsim-fastdds-trajectory did not ex
 ! grep -q '"trajectory"' "$WORK/mixed/processes.json" \
   || fail "the launcher started a trajectory participant itself"
 cmp "$WORK/cyclone/run.cbor" "$WORK/mixed/run.cbor" \
-  || fail "the log with the Fast DDS trajectory client differs from the all-Cyclone log"
+  || fail_show "the log with the Fast DDS trajectory client differs from the all-Cyclone log"
 echo "paper/lemniscate with the Fast DDS trajectory client: log identical" \
   "($(stat -c %s "$WORK/mixed/run.cbor") bytes)"
 

@@ -8,12 +8,12 @@ for scenario in "$SRC"/services/scenarios/paper/*.yaml; do
   name="paper/$(basename "$scenario" .yaml)"
   for object in whitebox ode; do
     tag="$(basename "$scenario" .yaml)-$object"
-    "$BIN/cfsim-launch" "$name" --isolate --set object=$object --out "$WORK/d-$tag" >/dev/null \
-      || fail "distributed $name object=$object"
-    "$BIN/cfsim-launch" "$name" --fused --set object=$object --out "$WORK/f-$tag" >/dev/null \
-      || fail "fused $name object=$object"
+    "$BIN/cfsim-launch" "$name" --isolate --set object=$object --out "$WORK/d-$tag" \
+      >"$WORK/d-$tag.log" 2>&1 || fail_show "distributed $name object=$object"
+    "$BIN/cfsim-launch" "$name" --fused --set object=$object --out "$WORK/f-$tag" \
+      >"$WORK/f-$tag.log" 2>&1 || fail_show "fused $name object=$object"
     cmp "$WORK/d-$tag/run.cbor" "$WORK/f-$tag/run.cbor" \
-      || fail "$name object=$object: fused log differs from the distributed log"
+      || fail_show "$name object=$object: fused log differs from the distributed log"
     echo "$name object=$object: fused == distributed ($(stat -c %s "$WORK/f-$tag/run.cbor") bytes)"
     n=$((n + 1))
   done
@@ -23,9 +23,10 @@ done
 # The largest writer histories lockstep allows: 64 vehicles, a window of 128 periods. A writer
 # whose history mark is below that bound waits in dds_write inside its receive thread, which
 # processes the acknowledgements it waits for: the run stalls (it did with Cyclone's 30 kB).
-"$BIN/cfsim-launch" swarm/64 --isolate --window 128 --out "$WORK/d-swarm64" >/dev/null \
-  || fail "distributed swarm/64 --window 128"
-"$BIN/cfsim-launch" swarm/64 --fused --out "$WORK/f-swarm64" >/dev/null || fail "fused swarm/64"
+"$BIN/cfsim-launch" swarm/64 --isolate --window 128 --out "$WORK/d-swarm64" \
+  >"$WORK/d-swarm64.log" 2>&1 || fail_show "distributed swarm/64 --window 128"
+"$BIN/cfsim-launch" swarm/64 --fused --out "$WORK/f-swarm64" >"$WORK/f-swarm64.log" 2>&1 ||
+  fail_show "fused swarm/64"
 cmp "$WORK/d-swarm64/run.cbor" "$WORK/f-swarm64/run.cbor" \
-  || fail "swarm/64: fused log differs from the distributed log (window 128)"
+  || fail_show "swarm/64: fused log differs from the distributed log (window 128)"
 echo "swarm/64 window 128: fused == distributed ($(stat -c %s "$WORK/f-swarm64/run.cbor") bytes)"

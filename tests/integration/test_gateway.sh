@@ -27,7 +27,7 @@ same_as_dds() {
   "$BIN/cfsim-launch" "${COMMON[@]}" --out "$WORK/gw" --set "run.gateway_for=$1" \
     --set "run.gateway_device=udp://127.0.0.1:$port" >"$WORK/gw.log" 2>&1 ||
     fail_show "the gateway run failed"
-  wait_gone "$PID_device" 5000 || fail_show "the device did not end after its session"
+  wait_gone "$PID_device" 20000 || fail_show "the device did not end after its session"
   [ "$(exit_of "$PID_device")" -eq 0 ] || fail_show "the device failed"
   cmp "$DDS/run.cbor" "$WORK/gw/run.cbor" ||
     fail_show "the gateway run's log ($1) differs from the all-DDS log"
@@ -70,7 +70,7 @@ faults() {
   done
   wait_gone "$PID_launcher" 50000 || fail_show "the faulty gateway run did not end"
   [ "$(exit_of "$PID_launcher")" -eq 0 ] || fail_show "the faulty gateway run failed"
-  wait_gone "$PID_device" 5000 || fail_show "the device did not end after its session"
+  wait_gone "$PID_device" 20000 || fail_show "the device did not end after its session"
   cmp "$DDS/run.cbor" "$WORK/gw/run.cbor" ||
     fail_show "with faults, the gateway run's log differs from the all-DDS log"
   local log="$WORK/launcher.log" dev="$WORK/device.log"

@@ -5,7 +5,8 @@
 # observer reads all three for 3 s of a paced paper/lemniscate; the run's log stays that of a run
 # without it.
 . "$(dirname "$0")/lib.sh"
-"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/alone" >/dev/null 2>&1 || fail "run without observer"
+"$BIN/cfsim-launch" paper/lemniscate --out "$WORK/alone" >"$WORK/alone.log" 2>&1 ||
+  fail_show "run without observer"
 run="$WORK/run"
 track_pid_file "$run/pids"
 start launcher "$BIN/cfsim-launch" paper/lemniscate --realtime 2 --out "$run"
