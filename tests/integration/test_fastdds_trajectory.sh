@@ -10,7 +10,11 @@ TRAJ="$BIN/cfsim-fastdds-trajectory"
 "$BIN/cfsim-launch" paper/lemniscate --out "$WORK/cyclone" >"$WORK/cyclone.log" 2>&1 \
   || fail_show "all-Cyclone paper/lemniscate failed"
 
-start launch "$BIN/cfsim-launch" paper/lemniscate --external trajectory --out "$WORK/mixed"
+# Execution-only settings (not in the log): a loaded machine can keep a second vendor's start-up
+# and discovery past the default 20 s start timeout, and starve its liveliness beyond the
+# default 0.25 s lease (+ 1 s); both stay bounded.
+start launch "$BIN/cfsim-launch" paper/lemniscate --external trajectory --out "$WORK/mixed" \
+  --set run.start_timeout_s=60 --set run.lease_s=2
 wait_lines "$WORK/launch.log" 1 10000 || fail_show "the launcher said nothing"
 expect_in "$WORK/launch.log" "not starting 'trajectory'"
 [ -f "$WORK/mixed/scenario.yaml" ] || fail_show "no resolved scenario"
