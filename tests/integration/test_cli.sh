@@ -50,8 +50,9 @@ help_version_case() {
 # it must still come within 15 s, which tells a refusal from a launcher that started processes
 # and waited for the 20 s start timeout. On a machine that is not loaded, over 3 s fails.
 refuse() {
-  local want="$1" t0 ms rc attempt
+  local want="$1" t0 ms rc attempt what
   shift
+  what="$(printf '%.100s' "$*")" # the arguments, cut (one is 100000 characters long)
   for attempt in 1 2 3; do
     rc=0
     t0=$(now_ms)
@@ -62,11 +63,11 @@ refuse() {
     [ ! -e "$WORK/run" ] || fail "cfsim-launch $*: created the run directory of a refused run"
     [ "$(wc -l <"$WORK/err")" -eq 1 ] || fail "cfsim-launch $*: more than one line: $(cat "$WORK/err")"
     [ "$ms" -gt 3000 ] || return 0
-    [ "$ms" -le 15000 ] || fail "cfsim-launch ${*:0:3}: refused after $ms ms (at most 15 s even on a loaded machine)"
-    machine_loaded || fail "cfsim-launch ${*:0:3}: refused after $ms ms (bound 3 s; load average $(cut -d' ' -f1 /proc/loadavg) on $(nproc) cores)"
-    echo "note: cfsim-launch ${*:0:3}: refused after $ms ms on a loaded machine (load average $(cut -d' ' -f1 /proc/loadavg)); timed again"
+    [ "$ms" -le 15000 ] || fail "cfsim-launch $what: refused after $ms ms (at most 15 s even on a loaded machine)"
+    machine_loaded || fail "cfsim-launch $what: refused after $ms ms (bound 3 s; load average $(cut -d' ' -f1 /proc/loadavg) on $(nproc) cores)"
+    echo "note: cfsim-launch $what: refused after $ms ms on a loaded machine (load average $(cut -d' ' -f1 /proc/loadavg)); timed again"
   done
-  echo "note: cfsim-launch ${*:0:3}: over 3 s in 3 attempts on a loaded machine, each within 15 s"
+  echo "note: cfsim-launch $what: over 3 s in 3 attempts on a loaded machine, each within 15 s"
 }
 
 refusals_case() {
