@@ -26,6 +26,7 @@ Needs Debian's python3 with python3-numpy and a built (or installed) cfsim.
 import argparse
 import json
 import os
+import re
 import sys
 import tempfile
 import time
@@ -135,10 +136,13 @@ def fly_env(theta, sets, backend="lockstep"):
 
 def fly_crazyflie(theta, work):
     """The policy against cfsim-fakecf over CRTP, paced to the wall clock: episode 0 of the run
-    as started (a real Crazyflie flies once), through the low-level client."""
+    as started (a real Crazyflie flies once), through the low-level client. Prints how far the
+    run fell behind the wall clock (cfsim-crtp's figure): the Crazyflie flies on meanwhile, so a
+    stalled machine shows in the flight's error."""
+    run_dir = os.path.join(work, "crazyflie-run")
     with FakeCrazyflie(["--scenario", "policy/hover", "--set", "profile=paper2022",
                         "--max-seconds", "60"], output=os.path.join(work, "fakecf.log")) as fake:
-        with client.Env("policy/hover", rate_hz=RATE_HZ,
+        with client.Env("policy/hover", rate_hz=RATE_HZ, run_dir=run_dir,
                         sets=["object=crazyflie", "run.realtime=1", "run.lease_s=1",
                               "run.crazyflie_uri=" + fake.uri]) as env:
             raw, info = env.reset()
@@ -151,7 +155,11 @@ def fly_crazyflie(theta, work):
                 path.append((info["time"],) + tuple(raw[0:3]))
                 if done:
                     break
-        return path
+    behind = re.findall(r"behind the wall clock at most ([0-9.]+) ms",
+                        open(os.path.join(run_dir, "launcher.log")).read())
+    print("crazyflie flight: behind the wall clock at most %s ms" % (
+        behind[-1] if behind else "? (cfsim-crtp printed no figure)"))
+    return path
 
 
 def main():
