@@ -101,7 +101,8 @@ cfsim_integration_test(gym_env test_gym_env.sh 180)
 # Issue 21: a hover policy trained on the vector environment (numpy CEM, small budget), flown
 # from its file fused, in lockstep, on the ODE object and against cfsim-fakecf in real time.
 cfsim_integration_test(hover_policy test_hover_policy.sh 240)
-set_tests_properties(hover_policy PROPERTIES RUN_SERIAL TRUE)
+# 77: the Crazyflie flight fell behind the wall clock on a loaded machine each time (it says so)
+set_tests_properties(hover_policy PROPERTIES RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 set_tests_properties(late_joiner PROPERTIES RUN_SERIAL TRUE) # joins 2.5 s into a paced run
 # Issue 10: the example policy search learns a hover and flies it on the ODE object and, over
 # CRTP, against cfsim-fakecf (a small search budget; real time for the Crazyflie flight).
