@@ -23,29 +23,56 @@ static inline void cfs_cbor_advance(cfs_cbor_enc *e, size_t written) {
     e->len += written;
 }
 
-/* The head of an item: major type and its argument in the shortest form (RFC 8949 section 3),
- * as libcbor's encoders write it; inline because the log writes four per sample. */
-static inline void cfs_cbor_head(cfs_cbor_enc *e, unsigned major, uint64_t v) {
-  if (e->full) return;
-  unsigned char *p = e->buf + e->len;
-  size_t room = e->cap - e->len, n;
+/* Bytes of the head of an item whose argument is v (RFC 8949 section 3: the shortest form). */
+static inline size_t cfs_cbor_head_size(uint64_t v) {
+  return v < 24 ? 1 : v <= 0xff ? 2 : v <= 0xffff ? 3 : v <= 0xffffffffu ? 5 : 9;
+}
+
+/* Writes the head (major type, argument v in the shortest form, as libcbor's encoders write it)
+ * at p, which has room for cfs_cbor_head_size(v) bytes; returns that size. Unchecked: for a
+ * writer that has checked the room of a whole item at once (the log's samples). */
+static inline size_t cfs_cbor_put_head(unsigned char *p, unsigned major, uint64_t v) {
   unsigned char m = (unsigned char)(major << 5);
   if (v < 24) {
-    n = 1;
-    if (room < n) goto full;
     p[0] = (unsigned char)(m | v);
-  } else {
-    int bytes = v <= 0xff ? 1 : v <= 0xffff ? 2 : v <= 0xffffffffu ? 4 : 8;
-    n = 1 + (size_t)bytes;
-    if (room < n) goto full;
-    p[0] = (unsigned char)(m | (bytes == 1 ? 24 : bytes == 2 ? 25 : bytes == 4 ? 26 : 27));
-    for (int i = 0; i < bytes; i++)
-      p[1 + i] = (unsigned char)(v >> (8 * (bytes - 1 - i)));
+    return 1;
   }
-  e->len += n;
-  return;
-full:
-  e->full = true;
+  if (v <= 0xff) {
+    p[0] = (unsigned char)(m | 24);
+    p[1] = (unsigned char)v;
+    return 2;
+  }
+  if (v <= 0xffff) {
+    p[0] = (unsigned char)(m | 25);
+    p[1] = (unsigned char)(v >> 8);
+    p[2] = (unsigned char)v;
+    return 3;
+  }
+  int bytes = v <= 0xffffffffu ? 4 : 8;
+  p[0] = (unsigned char)(m | (bytes == 4 ? 26 : 27));
+  for (int i = 0; i < bytes; i++)
+    p[1 + i] = (unsigned char)(v >> (8 * (bytes - 1 - i)));
+  return 1 + (size_t)bytes;
+}
+
+/* A signed integer's major type (0, or 1 for a negative) and argument: CBOR negative integers
+ * store -1 - v, which, computed this way, cannot overflow. */
+static inline unsigned cfs_cbor_int_major(int64_t v) {
+  return v >= 0 ? 0 : 1;
+}
+static inline uint64_t cfs_cbor_int_arg(int64_t v) {
+  return v >= 0 ? (uint64_t)v : (uint64_t)(-(v + 1));
+}
+
+/* The head of an item, checked against the room left; inline because the log writes several
+ * per item. */
+static inline void cfs_cbor_head(cfs_cbor_enc *e, unsigned major, uint64_t v) {
+  if (e->full) return;
+  if (e->cap - e->len < cfs_cbor_head_size(v)) {
+    e->full = true;
+    return;
+  }
+  e->len += cfs_cbor_put_head(e->buf + e->len, major, v);
 }
 
 static inline void cfs_cbor_uint(cfs_cbor_enc *e, uint64_t v) {
@@ -53,11 +80,7 @@ static inline void cfs_cbor_uint(cfs_cbor_enc *e, uint64_t v) {
 }
 
 static inline void cfs_cbor_int(cfs_cbor_enc *e, int64_t v) {
-  /* CBOR negative integers store -1 - v; written this way it cannot overflow */
-  if (v >= 0)
-    cfs_cbor_head(e, 0, (uint64_t)v);
-  else
-    cfs_cbor_head(e, 1, (uint64_t)(-(v + 1)));
+  cfs_cbor_head(e, cfs_cbor_int_major(v), cfs_cbor_int_arg(v));
 }
 
 /* A float64 written directly (0xfb, big-endian bits), as cbor_encode_double does: the recorder

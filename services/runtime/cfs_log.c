@@ -1,6 +1,6 @@
 /* cfs_log: CBOR run log writer and reader (see cfs_log.h for the format).
  *
- * Writing encodes each item with cfs_cbor's encoders straight into a 2 MB buffer
+ * Writing encodes each item with cfs_cbor's encoders straight into a 256 kB buffer
  * that is written to the file whole items at a time: no allocation and no copy per sample. A
  * sample's values go out as one little-endian float64 array, the layout (field names and
  * counts) once per stream.
@@ -24,11 +24,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define LOG_IO_BUFFER (2u << 20)
+/* Small enough that mapping both buffers at open costs little (see log_buffer_alloc), large
+ * enough that a write(2) per buffer is cheap next to filling it. */
+#define LOG_IO_BUFFER (256u << 10)
 #define LOG_PAGE 4096u   /* the smallest page; a multiple of a disk's logical block */
 #define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
 #define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
@@ -269,35 +270,39 @@ typedef struct {
   int n_values;
 } log_values;
 
+/* A sample item, [stream, vehicle, tick step, 86(bytes)], written whole once its size is known:
+ * this runs for every sample, so its room is checked once, not per head. */
 static void encode_values(cfs_cbor_enc *e, const void *item) {
   const log_values *lv = item;
   size_t n_bytes = (size_t)lv->n_values * sizeof(double);
-  cfs_cbor_array(e, 4);
-  cfs_cbor_uint(e, lv->stream);
-  cfs_cbor_uint(e, lv->vehicle);
-  cfs_cbor_int(e, lv->tick_step);
-  cfs_cbor_tag(e, LOG_TAG_FLOAT64_LE);
-  cfs_cbor_bytes_start(e, n_bytes);
-  if (e->full || e->cap - e->len < n_bytes) {
+  uint64_t step = cfs_cbor_int_arg(lv->tick_step);
+  size_t size = 1 + cfs_cbor_head_size(lv->stream) + cfs_cbor_head_size(lv->vehicle) +
+                cfs_cbor_head_size(step) + cfs_cbor_head_size(LOG_TAG_FLOAT64_LE) +
+                cfs_cbor_head_size(n_bytes) + n_bytes;
+  if (e->full || e->cap - e->len < size) {
     e->full = true;
     return;
   }
-  put_le_doubles(e->buf + e->len, lv->values, lv->n_values);
-  e->len += n_bytes;
+  unsigned char *p = e->buf + e->len;
+  p += cfs_cbor_put_head(p, 4, 4);
+  p += cfs_cbor_put_head(p, 0, lv->stream);
+  p += cfs_cbor_put_head(p, 0, lv->vehicle);
+  p += cfs_cbor_put_head(p, cfs_cbor_int_major(lv->tick_step), step);
+  p += cfs_cbor_put_head(p, 6, LOG_TAG_FLOAT64_LE);
+  p += cfs_cbor_put_head(p, 2, n_bytes);
+  put_le_doubles(p, lv->values, lv->n_values);
+  e->len += size;
 }
 
 /* An I/O buffer with its pages mapped now, during set-up, not one fault at a time while the run
- * steps: on this project's VM a page fault costs about 10 us, and a one-vehicle run's whole log
- * fits one buffer (its 209 faults made recording cost +67 % of paper/lemniscate fused). The
- * kernel maps them all in one call (MADV_POPULATE_WRITE, Linux 5.14), ten times faster than a
- * fault per page; older kernels get the pages touched one by one (not memset(0): the compiler may
- * turn malloc and memset(0) into calloc, which maps nothing). Page-aligned, as O_DIRECT needs. */
+ * steps: on this project's VM the first write to a page costs 10 to 20 us, and a one-vehicle
+ * run's log is about 70 kB per simulated second (209 faults made recording cost +67 % of
+ * paper/lemniscate fused). Each page is written once: not memset(0), which the compiler may
+ * turn, with the malloc, into a calloc that maps nothing, and not MADV_POPULATE_WRITE, which
+ * maps the guest's page tables but leaves the hypervisor's first-touch fault to the run. */
 static unsigned char *log_buffer_alloc(size_t cap) {
-  void *p = NULL;
-  if (posix_memalign(&p, LOG_PAGE, cap) != 0) return NULL;
-#ifdef MADV_POPULATE_WRITE
-  if (madvise(p, cap, MADV_POPULATE_WRITE) == 0) return p;
-#endif
+  unsigned char *p = malloc(cap);
+  if (p == NULL) return NULL;
   volatile unsigned char *touch = p;
   for (size_t i = 0; i < cap; i += LOG_PAGE)
     touch[i] = 0;
@@ -549,7 +554,7 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
     return NULL;
   }
   w->path = strdup(path);
-  /* one write(2) per two megabytes: on a VM a system call costs as much as encoding dozens of
+  /* one write(2) per 256 kB: on a VM a system call costs as much as encoding dozens of
    * samples, and encoding straight into this buffer saves stdio's copy */
   w->out.cap = LOG_IO_BUFFER;
   w->out.buf = log_buffer_alloc(w->out.cap);
@@ -660,13 +665,9 @@ int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_
     return writer_fail(w, "sample %s at tick %lld: too far from tick %lld", st->topic,
                        (long long)tick, (long long)w->last_tick);
   log_values lv = {(uint64_t)st->number, vehicle, step, values, st->n_values};
-  /* the usual case, inline: room for the largest heads (35 bytes) and the values */
-  if (w->out.cap - w->out.len >= 35 + (size_t)st->n_values * sizeof(double)) {
-    w->out.full = false;
-    encode_values(&w->out, &lv);
-  } else if (writer_emit(w, encode_values, &lv) != 0) {
-    return -1;
-  }
+  w->out.full = false;
+  encode_values(&w->out, &lv); /* the usual case, inline */
+  if (w->out.full && writer_emit(w, encode_values, &lv) != 0) return -1;
   w->last_tick = tick;
   w->counts[st->count_index].count++;
   w->samples++;
@@ -710,6 +711,15 @@ int cfs_log_flush(cfs_log_writer *w) {
 
 uint64_t cfs_log_writer_bytes(const cfs_log_writer *w) {
   return w->handed + w->out.len;
+}
+
+int cfs_log_writer_fail(cfs_log_writer *w, const char *fmt, ...) {
+  char detail[LOG_MSG_LEN];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  return writer_fail(w, "%s", detail);
 }
 
 const char *cfs_log_writer_error(const cfs_log_writer *w) {

@@ -134,7 +134,7 @@ cfs_log_writer *cfs_log_writer_open(const char *path, const cfs_log_header *h, c
                                     size_t errlen);
 
 /* Appends one sample: to the stream of its topic, writer and field layout (declared in the log
- * before its first sample). Items are encoded straight into a 2 MB buffer; a full buffer goes to
+ * before its first sample). Items are encoded straight into a 256 kB buffer; a full buffer goes to
  * the writer's own thread, which writes it to the file while the caller fills the other one. A
  * write error shows at the next full buffer, flush or close. Returns 0, or -1 (message in
  * cfs_log_writer_error); after a failure every later call fails too. */
@@ -162,6 +162,11 @@ int cfs_log_flush(cfs_log_writer *w);
 
 /* Bytes handed to the file so far (the offset the next item will start at). */
 uint64_t cfs_log_writer_bytes(const cfs_log_writer *w);
+
+/* Fails the writer with a caller's message (printf format): cfs_log_writer_error returns it, and
+ * every later call fails. Returns -1. */
+int cfs_log_writer_fail(cfs_log_writer *w, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
 
 /* The last failure, "" if none. */
 const char *cfs_log_writer_error(const cfs_log_writer *w);

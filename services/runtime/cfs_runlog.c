@@ -67,7 +67,13 @@ int cfs_runlog_stream(cfs_log_writer *w, const cfs_type_info *t, const char *top
   const char *names[CFS_LOG_MAX_FIELDS];
   int counts[CFS_LOG_MAX_FIELDS];
   int n = t->n_fields < CFS_LOG_MAX_FIELDS ? t->n_fields : CFS_LOG_MAX_FIELDS + 1;
+  size_t at = n > 0 ? t->fields[0].offset : 0;
   for (int f = 0; f < n && f < CFS_LOG_MAX_FIELDS; f++) {
+    /* cfs_runlog_write copies the values in one piece */
+    if (t->fields[f].offset != at)
+      return cfs_log_writer_fail(w, "type %s: field %s is not right after the previous one",
+                                 t->name, t->fields[f].name);
+    at += (size_t)t->fields[f].count * sizeof(double);
     names[f] = t->fields[f].name;
     counts[f] = t->fields[f].count;
   }
@@ -75,13 +81,9 @@ int cfs_runlog_stream(cfs_log_writer *w, const cfs_type_info *t, const char *top
 }
 
 int cfs_runlog_write(cfs_log_writer *w, int stream, const cfs_type_info *t, const void *s) {
-  /* called for every logged sample: the fields' doubles side by side, nothing else copied */
-  double values[CFS_LOG_MAX_FIELDS * CFS_LOG_MAX_VALUES];
-  int n = 0;
-  for (int f = 0; f < t->n_fields && f < CFS_LOG_MAX_FIELDS; f++) {
-    int count = t->fields[f].count < CFS_LOG_MAX_VALUES ? t->fields[f].count : CFS_LOG_MAX_VALUES;
-    memcpy(values + n, (const char *)s + t->fields[f].offset, (size_t)count * sizeof values[0]);
-    n += count;
-  }
-  return cfs_log_write_values(w, stream, cfs_sample_vehicle(t, s), cfs_sample_tick(t, s), values);
+  /* called for every logged sample: the values lie side by side (cfs_runlog_stream checked),
+   * so the log copies them straight from the sample, in one piece */
+  const char *values = (const char *)s + (t->n_fields > 0 ? t->fields[0].offset : 0);
+  return cfs_log_write_values(w, stream, cfs_sample_vehicle(t, s), cfs_sample_tick(t, s),
+                              (const double *)(const void *)values);
 }

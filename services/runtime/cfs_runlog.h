@@ -32,12 +32,13 @@ int cfs_runlog_header_init(cfs_runlog_header *rh, const cfs_scenario *sc, const 
 void cfs_runlog_header_free(cfs_runlog_header *rh);
 
 /* The log stream of a typed topic (cfs_log_writer_stream with the IDL fields in order): a type
- * with more fields or values than a log sample holds is refused there. Returns it, or -1. */
+ * with more fields or values than a log sample holds is refused there, and so is one whose fields
+ * do not lie side by side (every cfsim type's do). Returns it, or -1. */
 int cfs_runlog_stream(cfs_log_writer *w, const cfs_type_info *t, const char *topic,
                       const char *writer);
 
-/* Writes a typed sample (vehicle and tick from it) to its stream. Returns 0 or -1 (message in
- * cfs_log_writer_error). */
+/* Writes a typed sample (vehicle and tick from it) to its stream, of the same type t. Returns 0 or
+ * -1 (message in cfs_log_writer_error). */
 int cfs_runlog_write(cfs_log_writer *w, int stream, const cfs_type_info *t, const void *sample);
 
 #endif

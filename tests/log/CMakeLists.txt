@@ -5,6 +5,11 @@ foreach(t test_cfs_log test_cfs_export test_cfs_topic_export)
   add_test(NAME ${t} COMMAND ${t})
   set_tests_properties(${t} PROPERTIES TIMEOUT 60 LABELS unit)
 endforeach()
+# the typed sample path (cfs_runlog), which needs the type tables
+add_executable(test_cfs_runlog test_cfs_runlog.c)
+target_link_libraries(test_cfs_runlog PRIVATE cfsim_runtime PkgConfig::CMOCKA)
+add_test(NAME test_cfs_runlog COMMAND test_cfs_runlog)
+set_tests_properties(test_cfs_runlog PROPERTIES TIMEOUT 60 LABELS unit)
 
 # docs/log-format.md's Python reader against cfsim-export, the topic export of a swarm, a cut log.
 add_test(NAME log_format_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_log_format.sh)

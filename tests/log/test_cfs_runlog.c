@@ -1,0 +1,121 @@
+/* cfs_runlog's sample path: every cfsim type's values lie side by side (cfs_runlog_write copies
+ * them in one piece), a type whose fields do not is refused with a message naming it, and a
+ * typed sample reads back field by field with every bit. */
+#include "log_fixture.h"
+
+#include "cfs_runlog.h"
+#include "cfsim.h"
+
+static void test_every_type_has_its_values_side_by_side(void **state) {
+  (void)state;
+  int n;
+  const cfs_type_info *types = cfs_types_all(&n);
+  assert_true(n > 0);
+  for (int k = 0; k < n; k++) {
+    const cfs_type_info *t = &types[k];
+    assert_true(t->n_fields > 0);
+    size_t at = t->fields[0].offset;
+    for (int f = 0; f < t->n_fields; f++) {
+      if (t->fields[f].offset != at)
+        fail_msg("%s.%s has a gap before it", t->name, t->fields[f].name);
+      at += (size_t)t->fields[f].count * sizeof(double);
+    }
+    assert_true(at <= t->size);
+  }
+}
+
+static cfs_log_writer *open_log(log_fixture *fx) {
+  static const cfs_log_topic topics[] = {{"state", "State", 5}};
+  cfs_log_header h = {.run_id = "",
+                      .scenario = "runlog",
+                      .seed = 1,
+                      .base_rate_hz = 1200,
+                      .end_tick = 10,
+                      .topics = topics,
+                      .n_topics = 1};
+  char err[256];
+  snprintf(fx->path, sizeof fx->path, "%s/run.cbor", fx->dir);
+  cfs_log_writer *w = cfs_log_writer_open(fx->path, &h, err, sizeof err);
+  if (w == NULL) fail_msg("%s", err);
+  return w;
+}
+
+typedef struct {
+  uint32_t vehicle;
+  int64_t tick;
+  double a[2];
+  int gap;
+  double b;
+} gapped;
+
+static void test_a_type_with_a_gap_is_refused(void **state) {
+  log_fixture *fx = *state;
+  static const cfs_field_desc fields[] = {{"a", offsetof(gapped, a), 2, -1, 1},
+                                          {"b", offsetof(gapped, b), 1, -1, 1}};
+  const cfs_type_info t = {
+      "Gapped", NULL, sizeof(gapped), offsetof(gapped, vehicle), offsetof(gapped, tick), fields, 2};
+  cfs_log_writer *w = open_log(fx);
+  assert_int_equal(cfs_runlog_stream(w, &t, "gapped", "maker"), -1);
+  const char *msg = cfs_log_writer_error(w);
+  assert_non_null(strstr(msg, "Gapped"));
+  assert_non_null(strstr(msg, "field b"));
+  cfs_log_trailer tr = {.exit = "completed"};
+  char err[256];
+  assert_int_equal(cfs_log_writer_close(w, &tr, err, sizeof err), -1); /* the failure stays */
+}
+
+static void test_a_state_reads_back_bit_for_bit(void **state) {
+  log_fixture *fx = *state;
+  const cfs_type_info *t = cfs_type_find("State");
+  assert_non_null(t);
+  cfsim_State s[2];
+  memset(s, 0, sizeof s);
+  for (int v = 0; v < 2; v++) {
+    double *d = s[v].pos_m; /* 16 values from pos_m to omega_rads: distinct bit patterns */
+    for (int i = 0; i < 16; i++)
+      d[i] = (v + 1) * (i - 7.5) / 3.0;
+    s[v].omega_rads[2] = -0.0;
+    cfs_sample_stamp(t, &s[v], (uint32_t)v * 300, 5 * (v + 1));
+  }
+  cfs_log_writer *w = open_log(fx);
+  int stream = cfs_runlog_stream(w, t, "state", "physics");
+  assert_true(stream >= 0);
+  for (int v = 0; v < 2; v++)
+    assert_int_equal(cfs_runlog_write(w, stream, t, &s[v]), 0);
+  cfs_log_trailer tr = {.exit = "completed"};
+  char err[256];
+  assert_int_equal(cfs_log_writer_close(w, &tr, err, sizeof err), 0);
+
+  cfs_log_header h;
+  cfs_log_reader *r = cfs_log_reader_open(fx->path, &h, err, sizeof err);
+  if (r == NULL) fail_msg("%s", err);
+  cfs_log_sample got;
+  for (int v = 0; v < 2; v++) {
+    assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 1);
+    assert_string_equal(got.topic, "state");
+    assert_string_equal(got.writer, "physics");
+    assert_int_equal(got.vehicle, v * 300);
+    assert_int_equal(got.tick, 5 * (v + 1));
+    assert_int_equal(got.n_fields, t->n_fields);
+    for (int f = 0; f < t->n_fields; f++) {
+      const cfs_log_field *lf = cfs_log_sample_field(&got, t->fields[f].name);
+      assert_non_null(lf);
+      assert_int_equal(lf->count, t->fields[f].count);
+      assert_memory_equal(lf->v, (const char *)&s[v] + t->fields[f].offset,
+                          (size_t)lf->count * sizeof(double));
+    }
+  }
+  assert_int_equal(cfs_log_reader_next(r, &got, err, sizeof err), 0);
+  cfs_log_reader_close(r);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_every_type_has_its_values_side_by_side),
+      cmocka_unit_test_setup_teardown(test_a_type_with_a_gap_is_refused, fixture_setup,
+                                      fixture_teardown),
+      cmocka_unit_test_setup_teardown(test_a_state_reads_back_bit_for_bit, fixture_setup,
+                                      fixture_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
