@@ -79,7 +79,7 @@ endif()
 foreach(dir
     services/runtime
     services/physics services/firmware services/controller services/sensors services/estimator
-    services/odemodel services/timemaster services/gateway services/crtp
+    services/odemodel services/timemaster services/gateway services/crtp services/mocap
     clients/trajectory clients/recorder clients/launcher clients/tools clients/client clients/fastdds
     sdk)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)

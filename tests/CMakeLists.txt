@@ -15,7 +15,7 @@ function(cfsim_unit_tests prefix timeout_s)
 endfunction()
 
 set(CFSIM_SKIP_TEST_DIRS "" CACHE STRING "test directories to leave out of this build tree")
-foreach(dir tree runtime model ode log integration validate firmware gateway crtp fuzz security sdk client launcher docs
+foreach(dir tree runtime model ode log integration validate firmware gateway crtp fuzz security sdk client launcher docs mocap
     registry)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST CFSIM_SKIP_TEST_DIRS)
     add_subdirectory(${dir})

@@ -29,4 +29,4 @@ target_link_libraries(cfsim-crtp PRIVATE cfsim_crtp_session cfsim_crtp_params cf
   cfsim_services cfsim_attitude_math Threads::Threads)
 add_executable(cfsim-fakecf fakecf_main.c)
 target_link_libraries(cfsim-fakecf PRIVATE cfsim_crtp_device cfsim_crtp_session cfsim_services
-  cfsim_runtime cfsim_firmware_model)
+  cfsim_runtime cfsim_firmware_model cfsim_mocap_model)

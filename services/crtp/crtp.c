@@ -468,3 +468,46 @@ int crtp_hl_reply_parse(const crtp_packet *p, crtp_hl_reply *out) {
   return 0;
 }
 
+int crtp_param_write_encode(crtp_packet *p, uint16_t id, uint8_t type, double value) {
+  uint8_t b[2 + 4];
+  crtp_put_u16(b, id);
+  size_t n = crtp_param_type_size(type);
+  const int is_float = (type & CRTP_PARAM_TYPE_MASK) == CRTP_PARAM_FLOAT;
+  if (is_float) {
+    crtp_put_f32(b + 2, (float)value);
+  } else {
+    static const struct {
+      uint8_t type;
+      double lo, hi;
+    } ints[] = {{CRTP_PARAM_INT8, INT8_MIN, INT8_MAX},    {CRTP_PARAM_UINT8, 0, UINT8_MAX},
+                {CRTP_PARAM_INT16, INT16_MIN, INT16_MAX}, {CRTP_PARAM_UINT16, 0, UINT16_MAX},
+                {CRTP_PARAM_INT32, INT32_MIN, INT32_MAX}, {CRTP_PARAM_UINT32, 0, UINT32_MAX}};
+    size_t i = 0;
+    while (i < sizeof ints / sizeof ints[0] && ints[i].type != (type & CRTP_PARAM_TYPE_MASK))
+      i++;
+    if (i == sizeof ints / sizeof ints[0] || !(value >= ints[i].lo && value <= ints[i].hi) ||
+        value != floor(value))
+      return -1;
+    const uint32_t u = value < 0 ? (uint32_t)(int32_t)value : (uint32_t)value;
+    for (size_t k = 0; k < n; k++)
+      b[2 + k] = (uint8_t)(u >> (8 * k));
+  }
+  crtp_packet_init(p, CRTP_PORT_PARAM, CRTP_CH_PARAM_WRITE, b, 2 + n);
+  return 0;
+}
+
+void crtp_ext_position_encode(crtp_packet *p, const float pos_m[3]) {
+  uint8_t b[12];
+  for (int k = 0; k < 3; k++)
+    crtp_put_f32(b + 4 * k, pos_m[k]);
+  crtp_packet_init(p, CRTP_PORT_LOCALIZATION, CRTP_LOC_EXT_POSITION, b, sizeof b);
+}
+
+void crtp_ext_pose_encode(crtp_packet *p, const float pos_m[3], const float quat_xyzw[4]) {
+  uint8_t b[1 + 7 * 4] = {CRTP_LOC_EXT_POSE};
+  for (int k = 0; k < 3; k++)
+    crtp_put_f32(b + 1 + 4 * k, pos_m[k]);
+  for (int k = 0; k < 4; k++)
+    crtp_put_f32(b + 13 + 4 * k, quat_xyzw[k]);
+  crtp_packet_init(p, CRTP_PORT_LOCALIZATION, CRTP_LOC_GENERIC, b, sizeof b);
+}

@@ -187,6 +187,19 @@ int crtp_param_read_parse(const crtp_packet *p, crtp_param_value *out);
 size_t crtp_param_type_size(uint8_t type);
 int crtp_param_value_decode(uint8_t type, const uint8_t *bytes, size_t avail, double *out);
 
+/* Param write (port 2 ch 2): [id u16, value] of the param's type; the firmware answers with
+ * the request itself once the value is set. Integer types up to 32 bits and float; -1 for a
+ * value the type cannot hold exactly or another type. */
+int crtp_param_write_encode(crtp_packet *p, uint16_t id, uint8_t type, double value);
+
+/* Localization (port 6), laid out as crtp_localization_service.h's packed structs:
+ * external position, channel 0: struct CrtpExtPosition {x, y, z f32 [m]}, 12 bytes;
+ * external pose, channel 1 (generic), type EXT_POSE (8) then struct CrtpExtPose
+ * {x, y, z [m], qx, qy, qz, qw f32}, 29 bytes. cflib's send_extpos / send_extpose. */
+enum { CRTP_LOC_EXT_POSITION = 0, CRTP_LOC_GENERIC = 1, CRTP_LOC_EXT_POSE = 8 };
+void crtp_ext_position_encode(crtp_packet *p, const float pos_m[3]);
+void crtp_ext_pose_encode(crtp_packet *p, const float pos_m[3], const float quat_xyzw[4]);
+
 /* Legacy setpoint (port 3 ch 0), 14 bytes: roll f32 [deg], pitch f32 [deg, + = nose up], yaw f32
  * [deg/s, + = clockwise in the default rate mode], thrust u16. */
 typedef struct {

@@ -84,11 +84,10 @@ enum {
   GEN_MANUAL = 11
 };
 
-enum { LOC_EXT_POSITION = 0, LOC_GENERIC = 1, LOC_EXT_POSITION_PACKED = 2 };
+enum { LOC_EXT_POSITION_PACKED = 2 }; /* channels 0 and 1: CRTP_LOC_* (crtp.h) */
 enum {
   LOC_GEN_EMERGENCY_STOP = 3,
   LOC_GEN_EMERGENCY_STOP_WATCHDOG = 4,
-  LOC_GEN_EXT_POSE = 8,
   LOC_GEN_EXT_POSE_PACKED = 9
 };
 
@@ -1311,7 +1310,7 @@ static void ext_position(crtp_device *d, const double p[3], double now_s) {
 
 static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) {
   const uint8_t *b = q->data;
-  if (q->channel == LOC_EXT_POSITION) { /* [x, y, z] floats */
+  if (q->channel == CRTP_LOC_EXT_POSITION) { /* [x, y, z] floats */
     if (q->len < 12) {
       d->n.malformed++;
       return;
@@ -1320,7 +1319,7 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
     ext_position(d, p, now_s);
     return;
   }
-  if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EXT_POSE) {
+  if (q->channel == CRTP_LOC_GENERIC && q->len >= 1 && b[0] == CRTP_LOC_EXT_POSE) {
     if (q->len < 29) { /* [8, x, y, z, qx, qy, qz, qw] */
       d->n.malformed++;
       return;
@@ -1342,13 +1341,13 @@ static void on_localization(crtp_device *d, const crtp_packet *q, double now_s) 
       }
     return;
   }
-  if (q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP) {
+  if (q->channel == CRTP_LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP) {
     d->locked_by_supervisor = 1; /* deprecated here, the supervisor port's emergency stop */
     return;
   }
   /* the watchdog keep-alive is taken as the supervisor port's: the watchdog is not modelled;
    * ranging, lighthouse and packed poses: no such hardware here */
-  if (!(q->channel == LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG))
+  if (!(q->channel == CRTP_LOC_GENERIC && q->len >= 1 && b[0] == LOC_GEN_EMERGENCY_STOP_WATCHDOG))
     d->n.ignored++;
 }
 

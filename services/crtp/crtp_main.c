@@ -15,7 +15,12 @@
  *     thrust until the first step: the thrust unlock), and zero thrust when the run's steps stop
  *     coming for crtp.watchdog_s; when the run ends (Stop, Abort, a signal) it streams zero
  *     thrust for crtp.zero_thrust_s, then the stop setpoint. No two packets go out closer than
- *     1 / crtp.max_send_hz: a new setpoint due sooner waits for that (in the link thread). */
+ *     1 / crtp.max_send_hz: a new setpoint due sooner waits for that (in the link thread);
+ *   - crtp.ext_pos = 1 or 2: the task also reads the `mocap` topic (services/mocap) and sends
+ *     each new frame as the firmware's external position (port 6 ch 0) or pose (ch 1, type 8),
+ *     after selecting the Kalman estimator at connect (stabilizer.estimator = 2), the path of a
+ *     ground station with a motion-capture system; setpoints go first, a frame takes the next
+ *     gap, and the keep-alive period counts setpoints only. */
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -46,6 +51,7 @@
 typedef struct {
   uint64_t steps, clamped_steps, clamped_fields, yaw_ignored, watchdog_trips, late_steps;
   uint64_t hl_replies, hl_refused;           /* high-level answers; those with a non-zero result */
+  uint64_t mocap_frames, mocap_sent;         /* new mocap frames; sent as port 6 (under mu) */
   uint8_t hl_refused_cmd, hl_refused_result; /* the last refusal */
   uint64_t sent, sent_new, sent_deferred;    /* all packets; new setpoints at once; after a wait */
   double behind_max_s, behind_max_at_s;      /* and the simulated time of that step */
@@ -76,15 +82,19 @@ typedef struct {
   int thread_started;
   pthread_mutex_t mu; /* held around every send, so the two threads' packets keep the rules */
   int high_level;     /* crtp.high_level: go_to from the Setpoint's target, no keep-alive stream */
+  int ext_pos;        /* crtp.ext_pos: 0, 1 position, 2 pose from the `mocap` topic */
   crtp_packet safe;   /* motors off: zero thrust (legacy), or the high-level stop */
   /* step -> link thread, under mu */
   crtp_packet cmd;
-  int cmd_pending, flying;         /* cmd_pending: a new setpoint not sent yet (min gap) */
+  int cmd_pending, flying; /* cmd_pending: a new setpoint not sent yet (min gap) */
+  crtp_packet loc;         /* the latest mocap frame as port 6, and not sent yet */
+  int loc_pending;
   double cmd_wall, cmd_stamp_wall; /* when the step gave it; wall time of its Setpoint's stamp */
   /* the link thread's, under mu: the step sends nothing once ending */
   int ending;
-  crtp_packet last_sent;
-  double last_send_wall;
+  crtp_packet last_sent; /* the last setpoint (or stop) sent */
+  double last_send_wall; /* of any packet: the min gap */
+  double last_sp_wall;   /* of the last setpoint: the keep-alive period */
   crtp_age setpoint_age; /* a new setpoint sent, from the wall time of its Setpoint's stamp */
   /* link thread -> step, under mu */
   crtp_pose pose;
@@ -95,7 +105,7 @@ typedef struct {
   double t0_wall;
   crtp_age pose_age; /* position block at the stamp it is published with */
   crtp_age pickup;   /* a new Setpoint's stamp to the step that takes it, simulated time */
-  int64_t last_sp_tick;
+  int64_t last_sp_tick, last_mocap_tick;
   crtp_counts n; /* watchdog_trips and sent* under mu */
 } crtp_object;
 
@@ -112,8 +122,21 @@ static int same_packet(const crtp_packet *a, const crtp_packet *b) {
 /* Under mu. A refused or failed send is a lost packet: the stream goes on, the next may pass. */
 static void send_locked(crtp_object *o, const crtp_packet *pk, double now) {
   o->last_send_wall = now;
-  o->last_sent = *pk;
+  if (pk->port != CRTP_PORT_LOCALIZATION) { /* a setpoint: the stream's and the watchdog's */
+    o->last_sent = *pk;
+    o->last_sp_wall = now;
+  }
   if (o->link.send(&o->link, pk) == 0) o->n.sent++;
+}
+
+/* Under mu: the latest mocap frame goes out unless the last packet was too recent (a new
+ * setpoint goes first). */
+static void send_loc_locked(crtp_object *o, double now) {
+  if (!o->loc_pending || o->ending || o->cmd_pending || now - o->last_send_wall < o->min_gap_s)
+    return;
+  send_locked(o, &o->loc, now);
+  o->n.mocap_sent++;
+  o->loc_pending = 0;
 }
 
 /* Under mu: an answer of the high-level commander, counted (a refusal is kept for the end). */
@@ -179,13 +202,16 @@ static void *link_thread(void *arg) {
       }
     }
     if (o->high_level && !o->flying) keep_alive = 0; /* nothing to stop before the flight */
-    double since = now - o->last_send_wall;
+    double since = now - o->last_send_wall, since_sp = now - o->last_sp_wall;
     if (o->cmd_pending) {
       if (since >= o->min_gap_s) o->n.sent_deferred++;
       send_new_locked(o, now);
-    } else if ((keep_alive && since >= o->stream_period_s) || (zero_due && since >= o->min_gap_s)) {
+    } else if (since >= o->min_gap_s &&
+               ((keep_alive && since_sp >= o->stream_period_s) || zero_due)) {
       send_locked(o, sp, now); /* the keep-alive, or the first zero thrust (high-level stop) */
       zero_due = 0;
+    } else {
+      send_loc_locked(o, now);
     }
     pthread_mutex_unlock(&o->mu);
   }
@@ -250,14 +276,6 @@ static int crazyflie_initial(void *self, const cfs_step_ctx *ctx, const void *co
   return 0;
 }
 
-static void sleep_until(double t) {
-  double d;
-  while ((d = t - cfs_now_s()) > 0) {
-    struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
-    nanosleep(&ts, NULL);
-  }
-}
-
 static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const *in,
                           void *const *out, char *err, size_t errlen) {
   crtp_object *o = self;
@@ -299,7 +317,27 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
   if (tick_s > 0 && sp->tick != o->last_sp_tick) /* a new Setpoint: how long it waited */
     age_add(&o->pickup, (double)(ctx->tick - sp->tick) * tick_s);
   o->last_sp_tick = sp->tick;
+  const cfsim_State *frame = o->ext_pos ? in[1] : NULL;
+  crtp_packet loc;
+  const int new_frame = frame && frame->tick != o->last_mocap_tick;
+  if (new_frame) { /* a new motion-capture frame: the Crazyflie's external position or pose */
+    o->last_mocap_tick = frame->tick;
+    float pos[3], quat[4];
+    for (int k = 0; k < 4; k++) {
+      if (k < 3) pos[k] = (float)frame->pos_m[k];
+      quat[k] = (float)frame->quat_xyzw[k];
+    }
+    if (o->ext_pos == 2)
+      crtp_ext_pose_encode(&loc, pos, quat);
+    else
+      crtp_ext_position_encode(&loc, pos);
+  }
   pthread_mutex_lock(&o->mu);
+  if (new_frame) {
+    o->loc = loc;
+    o->loc_pending = 1;
+    o->n.mocap_frames++;
+  }
   o->cmd = cmd;
   o->cmd_wall = now;
   o->flying = 1;
@@ -309,6 +347,7 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
     if (!o->ending && now - o->last_send_wall >= o->min_gap_s) o->n.sent_new++;
     send_new_locked(o, now);
   }
+  send_loc_locked(o, now); /* after a new setpoint, the link thread sends it at the gap */
   pthread_mutex_unlock(&o->mu);
   /* the outputs are stamped one period ahead: what has arrived by the wall-clock time of that
    * stamp is the pose at it */
@@ -316,7 +355,7 @@ static int crazyflie_step(void *self, const cfs_step_ctx *ctx, const void *const
   if (cfs_now_s() > stamp_wall)
     o->n.late_steps++;
   else
-    sleep_until(stamp_wall);
+    cfs_sleep_until(stamp_wall);
   crtp_pose pose;
   if (fresh_pose(o, &pose, ctx->tick, err, errlen) != 0) return -1;
   pthread_mutex_lock(&o->mu);
@@ -341,11 +380,13 @@ static void print_counts(crtp_object *o, const char *name) {
              "; log data %" PRIu64 " (bad %" PRIu64 "), other packets %" PRIu64
              ", malformed %lu; steps late %" PRIu64
              ", behind the wall clock at most %.1f ms (at %.3f s); high-level answers %" PRIu64
-             " (refused %" PRIu64 ", the last: command %u result %u)\n",
+             " (refused %" PRIu64 ", the last: command %u result %u); mocap frames %" PRIu64
+             " (sent as port 6 %" PRIu64 ")\n",
           name, o->link.uri, n.steps, n.sent, n.sent_new, n.sent_deferred, 1e3 * o->min_gap_s,
           n.clamped_steps, n.clamped_fields, n.yaw_ignored, n.watchdog_trips, s.pose.packets,
           s.bad_data, s.other_packets, o->link.malformed, n.late_steps, 1e3 * n.behind_max_s,
-          n.behind_max_at_s, n.hl_replies, n.hl_refused, n.hl_refused_cmd, n.hl_refused_result);
+          n.behind_max_at_s, n.hl_replies, n.hl_refused, n.hl_refused_cmd, n.hl_refused_result,
+          n.mocap_frames, n.mocap_sent);
   /* where the loop's delay is: the Crazyflie's log period, the task's grid, the link */
   fprintf(stderr,
           ME
@@ -399,6 +440,14 @@ int main(int argc, char **argv) {
     goto fail;
   }
   o->high_level = o->p.high_level == 1;
+  if (o->p.ext_pos != 0 && o->p.ext_pos != 1 && o->p.ext_pos != 2) {
+    snprintf(err, sizeof err,
+             "crtp.ext_pos must be 0 (none), 1 (external position) or 2 (external pose), got %g",
+             o->p.ext_pos);
+    goto fail;
+  }
+  o->ext_pos = (int)o->p.ext_pos;
+  o->last_mocap_tick = -1;
   if (o->high_level) {
     crtp_hl_stop_encode(&o->safe, 0);
   } else {
@@ -429,6 +478,18 @@ int main(int argc, char **argv) {
              "TOC %u (CRC 0x%08x); %d log blocks at %g ms\n",
           name, o->link.uri, CRTP_N_VARS, o->session.log_toc.count, o->session.log_toc.crc,
           o->session.param_toc.count, o->session.param_toc.crc, CRTP_N_BLOCKS, o->p.log_period_ms);
+  if (o->ext_pos && crtp_session_select_kalman(&o->session, err, sizeof err) != 0) {
+    char why[sizeof err];
+    snprintf(why, sizeof why, "refusing to fly on external positions: %s", err);
+    snprintf(err, sizeof err, "%s", why);
+    goto fail;
+  }
+  if (o->ext_pos)
+    fprintf(stderr,
+            ME " (%s): stabilizer.estimator = 2 (Kalman): each new `mocap` frame goes to the "
+               "Crazyflie as its external %s (port 6 channel %d)\n",
+            name, o->ext_pos == 2 ? "pose" : "position",
+            o->ext_pos == 2 ? CRTP_LOC_GENERIC : CRTP_LOC_EXT_POSITION);
   for (int i = 0; i < o->session.n_gains; i++)
     fprintf(stderr, ME " (%s): gain %s = %.9g\n", name, o->session.gain_name[i],
             o->session.gain[i]);
@@ -451,8 +512,8 @@ int main(int argc, char **argv) {
   p.n_tasks = 1;
   p.tasks[0] = (cfs_task){.name = "crtp",
                           .rate_hz = rate,
-                          .n_in = 1,
-                          .in = {{"setpoint", "Setpoint", 0}},
+                          .n_in = o->ext_pos ? 2 : 1,
+                          .in = {{"setpoint", "Setpoint", 0}, {"mocap", "State", 0}},
                           .n_out = 2,
                           .out = {{"state", "State", 1}, {"attitude", "Attitude", 1}},
                           .step = crazyflie_step,

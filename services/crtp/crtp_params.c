@@ -42,6 +42,12 @@ static const cfs_param_def defs[] = {
      * new point, with that goal's velocity and acceleration, so the path stays smooth */
     P(hl_go_to_s, "crtp.hl_go_to_s", 0.1, (0.01, 60),
       "duration of each high-level go_to (crtp.high_level = 1), s"),
+    /* the motion-capture path of a ground station (cflib's send_extpos / send_extpose): every
+     * new frame of the `mocap` topic goes to the Crazyflie, which then flies on it (its Kalman
+     * estimator is selected at connect) */
+    P(ext_pos, "crtp.ext_pos", 0, (0, 2),
+      "0: no external position; 1: each new `mocap` frame sent as the external position "
+      "(port 6 ch 0); 2: as the external pose (port 6 ch 1: position and quaternion)"),
 };
 
 const cfs_param_table crtp_param_table = {"crtp", defs, sizeof defs / sizeof defs[0],

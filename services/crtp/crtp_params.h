@@ -19,6 +19,7 @@ typedef struct {
   double data_timeout_s;    /* no log data for this long fails the step */
   double high_level;        /* 1: the Setpoint's target as high-level go_to, not legacy RPYT */
   double hl_go_to_s;        /* duration of each go_to (the planner's time to reach the target) */
+  double ext_pos;           /* 0: none; 1: each mocap frame as the external position; 2: pose */
 } crtp_params;
 
 extern const cfs_param_table crtp_param_table;

@@ -181,6 +181,11 @@ static int read_tocs(crtp_session *s, char *err, size_t errlen) {
       snprintf(err, errlen, "%s: malformed reply to %s", s->link->uri, what);
       return -1;
     }
+    if (strcmp(item.group, "stabilizer") == 0 && strcmp(item.name, "estimator") == 0) {
+      s->have_estimator = 1;
+      s->estimator_id = item.id;
+      s->estimator_type = item.type;
+    }
     if (!is_gain(item.name) || s->n_gains == CRTP_MAX_GAINS) continue;
     crtp_param_value pv;
     snprintf(what, sizeof what, "the read of param %s.%s", item.group, item.name);
@@ -265,4 +270,26 @@ int crtp_session_connect(crtp_session *s, crtp_link *link, double timeout_s, uns
   s->timeout_s = timeout_s;
   if (read_tocs(s, err, errlen) != 0) return -1;
   return start_blocks(s, period_ms, err, errlen);
+}
+
+/* param write: the request back (the same id and value) */
+static int same_write(const crtp_packet *q, const crtp_packet *r) {
+  return r->port == q->port && r->channel == q->channel && r->len == q->len &&
+         memcmp(r->data, q->data, q->len) == 0;
+}
+
+int crtp_session_select_kalman(crtp_session *s, char *err, size_t errlen) {
+  enum { KALMAN = 2 };
+  crtp_packet q, r;
+  if (!s->have_estimator) {
+    snprintf(err, errlen, "%s: the param TOC has no stabilizer.estimator", s->link->uri);
+    return -1;
+  }
+  if (crtp_param_write_encode(&q, s->estimator_id, s->estimator_type, KALMAN) != 0) {
+    snprintf(err, errlen, "%s: stabilizer.estimator has type 0x%02x, not an integer", s->link->uri,
+             s->estimator_type);
+    return -1;
+  }
+  return request(s, &q, same_write, &r, "the write of stabilizer.estimator = 2 (Kalman)", err,
+                 errlen);
 }

@@ -56,6 +56,9 @@ typedef struct {
   double gain[CRTP_MAX_GAINS];
   crtp_pose pose;
   uint64_t bad_data, other_packets, resent;
+  int have_estimator; /* the param TOC's stabilizer.estimator: its id and type */
+  uint16_t estimator_id;
+  uint8_t estimator_type;
 } crtp_session;
 
 /* Connects: log TOC (every item), the variables above, param TOC and every gain (*_kp, *_ki,
@@ -64,6 +67,12 @@ typedef struct {
  * within timeout_s. 0, or -1 with err saying which step did not answer or what was refused. */
 int crtp_session_connect(crtp_session *s, crtp_link *link, double timeout_s, unsigned period_ms,
                          char *err, size_t errlen);
+
+/* After connect: stabilizer.estimator written 2, the firmware's Kalman filter (the one of its
+ * estimators that reads external positions, as cflib's motion-capture examples select it), and
+ * the Crazyflie's answer (the request back) awaited as every connect request is. 0, or -1 with
+ * err (no such param, no answer). */
+int crtp_session_select_kalman(crtp_session *s, char *err, size_t errlen);
 
 /* A packet from the Crazyflie: log data goes into s->pose (1), anything else is counted (0);
  * malformed log data returns -1 (counted). */

@@ -38,6 +38,7 @@
 #include "fw_params.h"
 #include "fw_stabilizer.h"
 #include "gw_udp.h"
+#include "mocap.h"
 
 #define ME "cfsim-fakecf"
 #define DEFAULT_SCENARIO "firmware/hover"
@@ -87,6 +88,11 @@ typedef struct {
   fake_counts n;
   fake_age behind;  /* the firmware step after its model time on the wall clock (pacing) */
   fake_age log_age; /* log data sent after the wall time of the model step it is of */
+  /* --mocap: the room's motion-capture system, frames of the plant's true pose */
+  int mocap_fd;
+  double mocap_period_s, mocap_next_s; /* the device's clock */
+  uint32_t mocap_frame;
+  uint64_t mocap_sent;
 } fakecf;
 
 static volatile sig_atomic_t got_signal;
@@ -116,6 +122,17 @@ static void send_packet(void *ctx, const crtp_packet *p) {
 /* The device's clock: s since power-on. */
 static double dev_now(const fakecf *f, double wall) {
   return wall - f->start_wall;
+}
+
+/* --mocap: a frame of the true pose when one is due (a motion-capture system watching the
+ * vehicle, at its own rate on the wall clock; a lost frame is not sent again). */
+static void mocap_frame(fakecf *f, double now_s, const double pos_m[3], const double quat_xyzw[4]) {
+  if (f->mocap_fd < 0 || now_s < f->mocap_next_s) return;
+  uint8_t b[MOCAP_FRAME_BYTES];
+  mocap_frame_encode(f->mocap_frame++, pos_m, quat_xyzw, b);
+  if (gw_udp_send(f->mocap_fd, b, sizeof b, NULL) == 0) f->mocap_sent++;
+  f->mocap_next_s += f->mocap_period_s;
+  if (f->mocap_next_s <= now_s) f->mocap_next_s = now_s + f->mocap_period_s; /* fell behind */
 }
 
 /* ---- what the adapter watches on the way in ------------------------------------------------- */
@@ -200,14 +217,6 @@ static void send_logs(fakecf *f, double data_wall) {
       age_add(&f->log_age, cfs_now_s() - data_wall);
 }
 
-static void sleep_until(double t) {
-  double d;
-  while ((d = t - cfs_now_s()) > 0) {
-    struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
-    nanosleep(&ts, NULL);
-  }
-}
-
 /* Does the commander ask for the motors to run? */
 static int wants_thrust(const fakecf *f) {
   const crtp_device *d = &f->dev;
@@ -241,6 +250,8 @@ static void wait_on_pad(fakecf *f) {
       v[CDV_EST_X + k] = est[k];
     fw_setpoint sp;
     crtp_device_setpoint(&f->dev, ++f->pad_tick, now, est, zero, 0.0, &sp);
+    const double level[4] = {0, 0, 0, 1};
+    mocap_frame(f, now, f->start_pos_m, level);
     send_logs(f, cfs_now_s());
     if (wants_thrust(f)) {
       f->flying = 1;
@@ -258,7 +269,7 @@ static double pace(fakecf *f, const cfs_step_ctx *ctx) {
     f->t0_wall = cfs_now_s() - (double)ctx->index * ctx->dt_s;
   }
   const double tick_wall = f->t0_wall + (double)ctx->index * ctx->dt_s;
-  sleep_until(tick_wall);
+  cfs_sleep_until(tick_wall);
   age_add(&f->behind, cfs_now_s() - tick_wall);
   serve(f, 0);
   return tick_wall;
@@ -355,6 +366,7 @@ static int firmware_step(void *self, const cfs_step_ctx *ctx, const void *const 
     if (o.motor_ratio[k] > 0) f->dev.flying = 1;
   }
   fw_vars(f, st, &sin, &o);
+  mocap_frame(f, now, st->pos_m, st->quat_xyzw);
   send_logs(f, tick_wall);
   return flight_over(f, err, errlen);
 }
@@ -384,6 +396,7 @@ static int bridge_step(void *self, const cfs_step_ctx *ctx, const void *const *i
   const cfsim_State *st = in[0];
   paper_vars(f, st, in[1], in[2]);
   const double tick_wall = pace(f, ctx), now = dev_now(f, tick_wall);
+  mocap_frame(f, now, st->pos_m, st->quat_xyzw);
   fw_setpoint sp;
   crtp_device_setpoint(&f->dev, (uint64_t)ctx->index + 1, now, st->pos_m, st->vel_ms,
                        f->dev.vars[CDV_EST_YAW], &sp);
@@ -499,19 +512,22 @@ static int next_flight(fakecf *f, cfs_participant *parts, int n_model, const cha
 
 int main(int argc, char **argv) {
   const char *listen = NULL, *events = NULL, *refuse = NULL, *max_arg = NULL, *period_arg = NULL,
-             *linger_arg = NULL, *flights_arg = NULL;
+             *linger_arg = NULL, *flights_arg = NULL, *mocap_arg = NULL, *mocap_hz_arg = NULL;
   const cfs_cli_option own[] = {{"listen", 1, &listen},
                                 {"events", 1, &events},
                                 {"refuse-log", 0, &refuse},
                                 {"max-seconds", 1, &max_arg},
                                 {"log-period-ms", 1, &period_arg},
                                 {"linger-s", 1, &linger_arg},
-                                {"flights", 1, &flights_arg}};
+                                {"flights", 1, &flights_arg},
+                                {"mocap", 1, &mocap_arg},
+                                {"mocap-hz", 1, &mocap_hz_arg}};
   const cfs_cli cli = {
       ME,
       "--listen udp://A.B.C.D:PORT [--scenario NAME|FILE] [--set key=value]...\n"
       "                    [--events FILE] [--refuse-log] [--max-seconds S]\n"
       "                    [--log-period-ms MS] [--linger-s S] [--flights N]\n"
+      "                    [--mocap udp://A.B.C.D:PORT [--mocap-hz HZ]]\n"
       "  A Crazyflie stand-in over CRTP/UDP flying the scenario's white-box model in real\n"
       "  time (default scenario " DEFAULT_SCENARIO ": the cf2firmware profile, resting on the\n"
       "  floor); a flight is ended by the stop setpoint, a high-level landing or the\n"
@@ -519,8 +535,10 @@ int main(int argc, char **argv) {
       "  (default 1; 0: until a signal), each from the start position, the device staying\n"
       "  powered between them. --refuse-log refuses log blocks. --log-period-ms streams\n"
       "  every log block at MS whatever the host asked (cflib's START is in 10 ms units): to\n"
-      "  measure what the 10 ms log period costs the loop.\n",
-      own, 7, 0};
+      "  measure what the 10 ms log period costs the loop. --mocap: a motion-capture system\n"
+      "  watching the vehicle sends frames of its true pose there at HZ (100; the frame\n"
+      "  datagram of services/mocap/mocap.h), for cfsim-mocap's UDP source.\n",
+      own, 9, 0};
   /* no --scenario: the firmware profile's hover scenario */
   int has_scenario = 0;
   for (int i = 1; i < argc; i++)
@@ -544,8 +562,11 @@ int main(int argc, char **argv) {
   char *flights_end = NULL;
   long n_flights = flights_arg ? strtol(flights_arg, &flights_end, 10) : 1;
   if (flights_arg && (*flights_end != '\0' || n_flights < 0)) n_flights = -1;
+  char *mocap_hz_end = NULL;
+  double mocap_hz = mocap_hz_arg ? strtod(mocap_hz_arg, &mocap_hz_end) : 100;
+  if (mocap_hz_arg && *mocap_hz_end != '\0') mocap_hz = -1;
   if (!listen || !(max_seconds > 0) || !(log_period_ms >= 0 && log_period_ms <= 2550) ||
-      !(linger_s >= 0 && linger_s <= 60) || n_flights < 0) {
+      !(linger_s >= 0 && linger_s <= 60) || n_flights < 0 || !(mocap_hz >= 1 && mocap_hz <= 1000)) {
     cfs_cli_usage(&cli);
     cfs_scenario_free(&sc);
     return CFS_EXIT_USAGE;
@@ -554,6 +575,8 @@ int main(int argc, char **argv) {
   static fakecf fake;
   fakecf *f = &fake;
   f->fd = -1;
+  f->mocap_fd = -1;
+  f->mocap_period_s = 1.0 / mocap_hz;
   f->refuse_log = refuse != NULL;
   f->log_period_ms = log_period_ms;
   f->start_wall = cfs_now_s();
@@ -675,6 +698,16 @@ int main(int argc, char **argv) {
   if (gw_udp_parse(listen, &f->listen, err, sizeof err) != 0 ||
       (f->fd = gw_udp_bind(&f->listen, err, sizeof err)) < 0)
     goto out;
+  if (mocap_arg) {
+    gw_udp_addr to;
+    if (gw_udp_parse(mocap_arg, &to, err, sizeof err) != 0 ||
+        (f->mocap_fd = gw_udp_connect(&to, err, sizeof err)) < 0) {
+      char why[sizeof err];
+      snprintf(why, sizeof why, "--mocap %s: %s", mocap_arg, err);
+      snprintf(err, sizeof err, "%s", why);
+      goto out;
+    }
+  }
   if (events && !(f->events = fopen(events, "w"))) {
     snprintf(err, sizeof err, "--events %s: %s", events, strerror(errno));
     goto out;
@@ -721,6 +754,9 @@ int main(int argc, char **argv) {
               ME ": %" PRIu64 " steps had a setpoint the paper2022 model cannot fly "
                  "(position or velocity control): motors off\n",
               f->n.unflyable);
+    if (f->mocap_fd >= 0)
+      fprintf(stderr, ME ": motion capture: %" PRIu64 " frames of the true pose sent to %s\n",
+              f->mocap_sent, mocap_arg);
     if (f->dev.have_extpos)
       fprintf(stderr,
               ME ": external position: %" PRIu64 " firmware steps on it, %" PRIu64
@@ -750,6 +786,7 @@ out:
   for (int i = 0; i < n_parts && i < n_model; i++)
     cfs_participant_destroy(&parts[i]);
   if (f->fd >= 0) close(f->fd);
+  if (f->mocap_fd >= 0) close(f->mocap_fd);
   if (f->events) fclose(f->events);
   cfs_scenario_free(&sc);
   return rc;

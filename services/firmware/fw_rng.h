@@ -15,7 +15,11 @@
 #include <stdint.h>
 
 /* Independent noise streams of one vehicle. */
-typedef enum { FW_RNG_STREAM_GYRO = 1, FW_RNG_STREAM_ACCEL = 2 } fw_rng_stream;
+typedef enum {
+  FW_RNG_STREAM_GYRO = 1,
+  FW_RNG_STREAM_ACCEL = 2,
+  FW_RNG_STREAM_MOCAP = 3 /* the motion-capture sensor (services/mocap) */
+} fw_rng_stream;
 
 typedef struct {
   uint64_t seed;    /* the run's seed */

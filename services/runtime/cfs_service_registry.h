@@ -39,7 +39,8 @@
   X(odemodel,   CFS_IN_ODE,      replaceable,                                                      \
     (odemodel_service_create, odemodel_service_create), kooi_ode)                                  \
   X(trajectory, CFS_IN_NONE,     replaceable,                                                      \
-    (trajectory_service_create, trajectory_service_create), trajectory, fw_position, fw_trajectory)
+    (trajectory_service_create, trajectory_service_create), trajectory, fw_position, fw_trajectory) \
+  X(mocap,      CFS_IN_NONE,     replaceable, (mocap_service_create, mocap_service_create), mocap)
 /* clang-format on */
 
 /* CFS_IF_REPLACEABLE(flag, x...): x for a replaceable service, nothing for a fixed one. */

@@ -40,6 +40,20 @@ def decode_up(port, ch, data):
         if len(data) != 12:
             return {"kind": "bad", "why": "external position of %d bytes" % len(data)}
         return dict(kind="ext_position", **dict(zip("xyz", struct.unpack("<fff", data))))
+    if port == 6 and ch == 1:  # genericLocHandle: the type byte, then its struct
+        if data[:1] != b"\x08":
+            return {"kind": "bad", "why": "localization generic type %s not one cfsim-crtp may "
+                    "send" % (data[0] if data else None)}
+        if len(data) - 1 != 28:  # crtp_localization_service.h: struct CrtpExtPose
+            return {"kind": "bad", "why": "external pose of %d bytes after the type, the "
+                    "firmware's struct has 28" % (len(data) - 1)}
+        return dict(kind="ext_pose", **dict(zip(["x", "y", "z", "qx", "qy", "qz", "qw"],
+                                                struct.unpack("<7f", data[1:]))))
+    if port == 2 and ch == 2:  # param_logic.c paramWriteProcess: [id u16, value of its type]
+        if len(data) < 3:
+            return {"kind": "bad", "why": "param write of %d bytes" % len(data)}
+        return {"kind": "param_write", "id": struct.unpack("<H", data[:2])[0],
+                "value": list(data[2:])}
     if port == 3 and ch == 0:  # crtp_commander_rpyt.c: struct CommanderCrtpLegacyValues
         if len(data) != 14:
             return {"kind": "bad", "why": "legacy setpoint of %d bytes" % len(data)}
@@ -51,6 +65,13 @@ def decode_up(port, ch, data):
 
 
 def decode_down(port, ch, data):
+    if port == 2 and ch == 2:  # the firmware's answer to a write: the request back
+        return {"kind": "param_written", "id": struct.unpack("<H", data[:2])[0] if len(data) >= 2
+                else None, "value": list(data[2:])}
+    if port == 2 and ch == 0 and data[:1] == b"\x02" and len(data) > 4:  # TOC item v2
+        group, name = data[4:].split(b"\x00")[:2]
+        return {"kind": "param_item", "id": struct.unpack("<H", data[1:3])[0], "type": data[3],
+                "name": group.decode() + "." + name.decode()}
     if port == 8:  # crtpCommanderHighLevelTask: p.data[3] = ret; p.size = 4
         if len(data) != 4:
             return {"kind": "bad", "why": "high-level answer of %d bytes" % len(data)}

@@ -283,14 +283,58 @@ static void test_param_read(void **state) {
   assert_int_equal(crtp_param_value_decode(CRTP_PARAM_DOUBLE, pv.value, pv.value_len, &v), -1);
 }
 
+/* port 6 as crtp_localization_service.h lays it out (cflib's struct.pack '<fff' and
+ * '<Bfffffff'), and a param write [id u16, value] */
+static void test_localization_and_param_write(void **state) {
+  (void)state;
+  crtp_packet p;
+  const float pos[3] = {1.0f, -2.0f, 0.5f}, quat[4] = {0.0f, 0.0f, 0.5f, 0.8660254f};
+  crtp_ext_position_encode(&p, pos);
+  assert_int_equal(p.port, 6);
+  assert_int_equal(p.channel, 0);
+  assert_int_equal(p.len, 12);
+  const uint8_t pos_bytes[12] = {0, 0, 0x80, 0x3F, 0, 0, 0, 0xC0, 0, 0, 0, 0x3F};
+  assert_memory_equal(p.data, pos_bytes, 12);
+  crtp_ext_pose_encode(&p, pos, quat);
+  assert_int_equal(p.channel, 1);
+  assert_int_equal(p.len, 29);
+  assert_int_equal(p.data[0], 8); /* EXT_POSE */
+  assert_memory_equal(p.data + 1, pos_bytes, 12);
+  float f;
+  memcpy(&f, p.data + 13 + 8, 4); /* qz */
+  assert_true(f == 0.5f);
+  memcpy(&f, p.data + 13 + 12, 4); /* qw */
+  assert_true(f == 0.8660254f);
+  assert_int_equal(crtp_param_write_encode(&p, 0x0138, CRTP_PARAM_UINT8 | 0x20, 2), 0);
+  const uint8_t w[3] = {0x38, 0x01, 2};
+  assert_int_equal(p.port, 2);
+  assert_int_equal(p.channel, 2);
+  assert_int_equal(p.len, 3);
+  assert_memory_equal(p.data, w, 3);
+  assert_int_equal(crtp_param_write_encode(&p, 1, CRTP_PARAM_INT16, -2), 0);
+  const uint8_t w16[4] = {1, 0, 0xFE, 0xFF};
+  assert_memory_equal(p.data, w16, 4);
+  /* what the type cannot hold is refused */
+  assert_int_equal(crtp_param_write_encode(&p, 1, CRTP_PARAM_UINT8, 256), -1);
+  assert_int_equal(crtp_param_write_encode(&p, 1, CRTP_PARAM_UINT8, 1.5), -1);
+  assert_int_equal(crtp_param_write_encode(&p, 1, CRTP_PARAM_DOUBLE, 1), -1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_header),      cmocka_unit_test(test_decode_rejects),
-      cmocka_unit_test(test_rpyt_layout), cmocka_unit_test(test_rpyt_limits),
-      cmocka_unit_test(test_stop),        cmocka_unit_test(test_crc32),
-      cmocka_unit_test(test_log_values),  cmocka_unit_test(test_log_data_block),
-      cmocka_unit_test(test_toc),         cmocka_unit_test(test_log_control),
-      cmocka_unit_test(test_param_read),  cmocka_unit_test(test_high_level),
+      cmocka_unit_test(test_header),
+      cmocka_unit_test(test_decode_rejects),
+      cmocka_unit_test(test_rpyt_layout),
+      cmocka_unit_test(test_rpyt_limits),
+      cmocka_unit_test(test_stop),
+      cmocka_unit_test(test_crc32),
+      cmocka_unit_test(test_localization_and_param_write),
+      cmocka_unit_test(test_log_values),
+      cmocka_unit_test(test_log_data_block),
+      cmocka_unit_test(test_toc),
+      cmocka_unit_test(test_log_control),
+      cmocka_unit_test(test_param_read),
+      cmocka_unit_test(test_high_level),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

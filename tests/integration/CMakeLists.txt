@@ -68,6 +68,10 @@ cfsim_integration_test(crtp_safety test_crtp_safety.sh 150)
 cfsim_integration_test(crtp_high_level test_crtp_high_level.sh 120)
 # 77: the flight fell behind the wall clock, so its tracking was not judged (the test says so)
 set_tests_properties(crtp_high_level PROPERTIES SKIP_RETURN_CODE 77)
+# Issue 18: the external-pose path of object crazyflie from a motion-capture system, decoded as
+# the firmware reads it, and the flight on it.
+cfsim_integration_test(crtp_mocap test_crtp_mocap.sh 120)
+set_tests_properties(crtp_mocap PROPERTIES SKIP_RETURN_CODE 77)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
@@ -84,7 +88,7 @@ cfsim_integration_test(secure_dds test_secure.sh 240)
 # so a neighbouring test cannot starve them on a 2-core machine.
 set_tests_properties(runtime_kill9 fault_injection contention_soak signals multihost_namespaces
                      gateway_realtime crtp_realtime
-                     crtp_safety crtp_high_level
+                     crtp_safety crtp_high_level crtp_mocap
                      PROPERTIES RUN_SERIAL TRUE)
 
 # Issue 7: external DDS clients on Fast DDS (clients/fastdds; built when Fast DDS is found).

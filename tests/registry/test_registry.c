@@ -95,6 +95,9 @@ static void every_table_a_service_reads_is_listed(void **state) {
   create_lineup("paper/line", fw_ode);
   create_lineup("firmware/hover", NULL);
   create_lineup("firmware/hover", fw_paper_client);
+  static const char *const paper_profile[] = {"profile=paper2022", NULL};
+  create_lineup("firmware/mocap", NULL); /* the motion-capture client, both profiles */
+  create_lineup("firmware/mocap", paper_profile);
   size_t n;
   const cfs_service *const *services = cfs_services_all(&n);
   for (size_t s = 0; s < n; s++)

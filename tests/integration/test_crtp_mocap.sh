@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# Issue 18: `object: crazyflie` with crtp.ext_pos = 2 flies the Crazyflie on a motion-capture
+# system, the path of a ground station: cfsim-fakecf's plant is the room's truth and its --mocap
+# sends frames of it (100 Hz) to cfsim-mocap's UDP source, which writes the `mocap` topic
+# (logged) with a 0.3 m origin offset in x (a motion-capture frame that is not the world's);
+# cfsim-crtp sends each new frame to the Crazyflie as its external pose, through a relay
+# (tests/crtp/fw_layout_proxy.py) that decodes every packet with the firmware's packed struct
+# layouts, not cfsim's codec. firmware/mocap: hover at (0, 0, 0.5) with the high-level commander.
+#  - at connect the host writes stabilizer.estimator = 2 (the Kalman filter, the firmware's only
+#    estimator that reads external positions) by its TOC id, and the Crazyflie answers the write;
+#  - every port 6 packet is an external pose of exactly struct CrtpExtPose after the type byte
+#    8, no external position, nothing malformed; each one is a logged `mocap` sample (position
+#    and quaternion as f32), in the log's order, nearly all samples are sent, about 10 ms apart;
+#  - the flight uses them: the Crazyflie's own estimate (the logged `state`) is the mocap frame
+#    (within 2 cm), not the truth 0.3 m away, and it holds the estimate at the target, so the
+#    vehicle itself (the frames less the offset) hovers 0.3 m off in x.
+# The flight is judged only when the run kept within 300 ms of the wall clock; further behind it
+# exits 77 (skipped). crtp.watchdog_s = 1, crtp.data_timeout_s = 5 as in crtp_high_level.
+. "$(dirname "$0")/lib.sh"
+
+dev_port=$(free_port)
+relay_port=$(free_port)
+mocap_port=$(free_port)
+start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60 \
+  --mocap "udp://127.0.0.1:$mocap_port"
+start relay python3 "$SRC/tests/crtp/fw_layout_proxy.py" "$relay_port" "$dev_port" \
+  "$WORK/packets.jsonl" 60
+"$BIN/cfsim-launch" firmware/mocap --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
+  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$relay_port" \
+  --set crtp.high_level=1 --set crtp.hl_go_to_s=0.25 --set crtp.watchdog_s=1 \
+  --set crtp.data_timeout_s=5 --set crtp.ext_pos=2 --set "mocap.udp_port=$mocap_port" \
+  --set mocap.offset_x_m=0.3 \
+  >"$WORK/cf.log" 2>&1 || fail_show "the motion-capture crazyflie run failed"
+wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
+wait_gone "$PID_relay" 6000 || fail_show "the relay did not end after the stop setpoint"
+grep -E "cfsim-crtp \(|cfsim-mocap" "$WORK/cf.log" | grep -v " gain "
+cat "$WORK/fakecf.log"
+expect_in "$WORK/fakecf.log" "cfsim-fakecf: flight over (stop setpoint)"
+expect_in "$WORK/cf.log" "stabilizer.estimator = 2 (Kalman)"
+"$BIN/cfsim-export" "$WORK/cf" --topic mocap --csv "$WORK/mocap.csv" >/dev/null ||
+  fail "export mocap"
+"$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
+behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1)"
+rc=0
+python3 - "$WORK/packets.jsonl" "$WORK/mocap.csv" "$WORK/st.csv" "${behind:-0}" <<'PY' || rc=$?
+import bisect, csv, json, struct, sys
+LOADED_BEHIND_MS, OFFSET_X, TARGET = 300, 0.3, (0.0, 0.0, 0.5)
+recs = [json.loads(l) for l in open(sys.argv[1])]
+up = [r for r in recs if r["dir"] == "up"]
+problems = ["%s: %s" % (r["dir"], r["why"]) for r in recs if r["kind"] == "bad"]
+# the Kalman filter selected by its TOC id, and the write answered
+ids = {r["name"]: r["id"] for r in recs if r["kind"] == "param_item"}
+writes = [r for r in up if r["kind"] == "param_write"]
+answers = [r for r in recs if r["kind"] == "param_written"]
+want = {"id": ids.get("stabilizer.estimator"), "value": [2]}
+if [{"id": r["id"], "value": r["value"]} for r in writes] != [want]:
+    problems.append("param writes %s, expected stabilizer.estimator (id %s) = 2 only" % (
+        writes, want["id"]))
+if not any(r["id"] == want["id"] and r["value"] == [2] for r in answers):
+    problems.append("the write of stabilizer.estimator was not answered")
+# every external pose is a logged mocap frame, in order
+poses = [r for r in up if r["kind"] == "ext_pose"]
+if any(r["kind"] == "ext_position" for r in up):
+    problems.append("external positions sent with crtp.ext_pos = 2")
+f32 = lambda v: struct.unpack("<f", struct.pack("<f", float(v)))[0]
+KEYS = ["pos_x_m", "pos_y_m", "pos_z_m", "quat_x", "quat_y", "quat_z", "quat_w"]
+mc = list(csv.DictReader(open(sys.argv[2])))
+frames = [tuple(f32(r[k]) for k in KEYS) for r in mc]
+sent = [tuple(r[k] for k in ("x", "y", "z", "qx", "qy", "qz", "qw")) for r in poses]
+at, unmatched = 0, 0
+for p in sent:  # a subsequence of the log's frames
+    look = at
+    while look < len(frames) and frames[look] != p:
+        look += 1
+    if look == len(frames):
+        unmatched += 1
+    else:
+        at = look + 1
+print("%d mocap frames logged, %d external poses sent, %d not a logged frame in order" % (
+    len(frames), len(sent), unmatched))
+if unmatched:
+    problems.append("%d external poses are no logged mocap frame in order" % unmatched)
+if len(sent) < 0.95 * len(frames):
+    problems.append("only %d of %d mocap frames were sent" % (len(sent), len(frames)))
+gaps = sorted(b["t"] - a["t"] for a, b in zip(poses, poses[1:]))
+median = gaps[len(gaps) // 2] if gaps else 0
+print("external poses %.1f ms apart (median)" % (1e3 * median))
+if not 0.008 <= median <= 0.012:
+    problems.append("external poses %.1f ms apart, the frames are 10 ms apart" % (1e3 * median))
+# the flight: the estimate is the frame, the vehicle hovers the offset away from the target
+st = list(csv.DictReader(open(sys.argv[3])))
+mt = [float(r["time_s"]) for r in mc]
+def frame_at(t, k):
+    return float(mc[max(bisect.bisect_right(mt, t) - 1, 0)][KEYS[k]])
+hover = [r for r in st if float(r["time_s"]) >= 3.0]
+judged = float(sys.argv[4]) <= LOADED_BEHIND_MS
+for k in range(3):
+    est = [float(r["pos_%s_m" % "xyz"[k]]) for r in hover]
+    fr = [frame_at(float(r["time_s"]), k) for r in hover]
+    truth = [f - (OFFSET_X if k == 0 else 0.0) for f in fr]
+    d = sum(abs(a - b) for a, b in zip(est, fr)) / len(est)
+    m_est, m_truth = sum(est) / len(est), sum(truth) / len(truth)
+    print("%s: estimate %.3f m (target %.2f), mean |estimate - frame| %.4f m, vehicle %.3f m" % (
+        "xyz"[k], m_est, TARGET[k], d, m_truth))
+    if judged and d > 0.02:
+        problems.append("%s: the estimate is not the motion-capture frame" % "xyz"[k])
+    if judged and abs(m_est - TARGET[k]) > 0.05:
+        problems.append("%s: the estimate does not hold the target" % "xyz"[k])
+    if judged and abs(m_truth - (TARGET[k] - (OFFSET_X if k == 0 else 0.0))) > 0.05:
+        problems.append("%s: the vehicle is not where the frames put it" % "xyz"[k])
+if not judged:
+    print("flight not judged: the run fell behind the wall clock by up to %s ms" % sys.argv[4])
+for p in problems:
+    print("PROBLEM:", p)
+sys.exit(1 if problems else (0 if judged else 77))
+PY
+if [ "$rc" -eq 77 ]; then
+  echo "SKIP: packets as the firmware reads them, but the flight ran on a loaded machine"
+  exit 77
+fi
+[ "$rc" -eq 0 ] || fail_show "see above"
+echo "PASS: motion capture through the gateway as the firmware reads it"
