@@ -10,7 +10,9 @@
 #    estimator that reads external positions) by its TOC id, and the Crazyflie answers the write;
 #  - every port 6 packet is an external pose of exactly struct CrtpExtPose after the type byte
 #    8, no external position, nothing malformed; each one is a logged `mocap` sample (position
-#    and quaternion as f32), in the log's order, nearly all samples are sent, about 10 ms apart;
+#    and quaternion as f32), in the log's order, about 10 ms apart, and nearly all samples are
+#    sent when the run's steps were on time (at most 2 % late: a run catching up replaces a
+#    frame not yet sent by a newer one);
 #  - the flight uses them: the Crazyflie's own estimate (the logged `state`) is the mocap frame
 #    (within 2 cm), not the truth 0.3 m away, and it holds the estimate at the target, so the
 #    vehicle itself (the frames less the offset) hovers 0.3 m off in x.
@@ -41,8 +43,11 @@ expect_in "$WORK/cf.log" "stabilizer.estimator = 2 (Kalman)"
   fail "export mocap"
 "$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
 behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1)"
+steps="$(sed -n 's/.*crazyflie -> [^)]*): \([0-9]*\) steps.*/\1/p' "$WORK/cf.log" | head -n 1)"
+late="$(sed -n 's/.*steps late \([0-9]*\),.*/\1/p' "$WORK/cf.log" | head -n 1)"
 rc=0
-python3 - "$WORK/packets.jsonl" "$WORK/mocap.csv" "$WORK/st.csv" "${behind:-0}" <<'PY' || rc=$?
+python3 - "$WORK/packets.jsonl" "$WORK/mocap.csv" "$WORK/st.csv" "${behind:-0}" "${steps:-0}" \
+  "${late:-0}" <<'PY' || rc=$?
 import bisect, csv, json, struct, sys
 LOADED_BEHIND_MS, OFFSET_X, TARGET = 300, 0.3, (0.0, 0.0, 0.5)
 recs = [json.loads(l) for l in open(sys.argv[1])]
@@ -80,8 +85,13 @@ print("%d mocap frames logged, %d external poses sent, %d not a logged frame in 
     len(frames), len(sent), unmatched))
 if unmatched:
     problems.append("%d external poses are no logged mocap frame in order" % unmatched)
-if len(sent) < 0.95 * len(frames):
+# a frame not sent yet is replaced by a newer one (the newest is what an estimator wants): on
+# time, nearly every frame goes out; a run catching up (late steps back to back) sends fewer
+steps, late = int(sys.argv[5]), int(sys.argv[6])
+if late <= 0.02 * steps and len(sent) < 0.95 * len(frames):
     problems.append("only %d of %d mocap frames were sent" % (len(sent), len(frames)))
+if late > 0.02 * steps:
+    print("frames sent not judged: %d of %d steps were late (catching up)" % (late, steps))
 gaps = sorted(b["t"] - a["t"] for a, b in zip(poses, poses[1:]))
 median = gaps[len(gaps) // 2] if gaps else 0
 print("external poses %.1f ms apart (median)" % (1e3 * median))
