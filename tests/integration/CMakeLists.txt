@@ -72,6 +72,7 @@ set_tests_properties(crtp_high_level PROPERTIES SKIP_RETURN_CODE 77)
 # the firmware reads it, and the flight on it.
 cfsim_integration_test(crtp_mocap test_crtp_mocap.sh 120)
 set_tests_properties(crtp_mocap PROPERTIES SKIP_RETURN_CODE 77)
+cfsim_integration_test(mocap_identity test_mocap_identity.sh 120)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
 cfsim_integration_test(signals test_signals.sh 60)
