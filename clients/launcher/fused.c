@@ -55,7 +55,9 @@ int launch_fused(const launch_run *r) {
                    rc == CFS_EXIT_OK ? "completed" : "aborted",
                    rc == CFS_EXIT_OK ? "completed" : err,
                    1,
-                   res.cpu_s};
+                   res.cpu_s,
+                   res.stepping_cpu_s,
+                   res.log_close_s};
   if (cfs_summary_write(r->summary, &s) != 0) fprintf(stderr, ME ": cannot write %s\n", r->summary);
 out:
   for (int i = 0; i < n; i++)

@@ -8,7 +8,9 @@ paper/lemniscate distributed with window 1 and with the default window, fused in
 the DDS floor (ddsperf ping-pong on the same loopback configuration) and how many one-way
 latencies a physics step costs, the swarms swarm/4, swarm/16, swarm/64 distributed, swarm/16
 and swarm/64 fused with and without the log, what recording costs (wall time with the log over
-the time without it, and for fused runs the stepping's CPU time, the two measured interleaved) and the log's bytes per simulated second, per service the peak RSS and the CPU time
+the time without it, and for fused runs the stepping's CPU time, every thread and the stepping
+thread alone, the two measured interleaved, and the time closing the log takes after the
+stepping) and the log's bytes per simulated second, per service the peak RSS and the CPU time
 per simulated second, and the vector environment's environment steps per second
 (cfsim.make_vec at 1, 64 and 1024 environments, both profiles; --vec-only measures only that).
 Writes JSON (default
@@ -210,6 +212,11 @@ def main():
                 # fused runs: CPU seconds of the stepping (every thread), the median run's
                 "cpu_time_s": summary.get("cpu_time_s"),
                 "cpu_time_s_all": sorted(r[0].get("cpu_time_s") or 0 for r in rs),
+                # the stepping thread alone (the log's encoding, not its writing thread), and
+                # closing the log after the stepping (its last buffer, the trailer, fsync)
+                "stepping_thread_cpu_time_s_all": sorted(
+                    r[0].get("stepping_thread_cpu_time_s") or 0 for r in rs),
+                "log_close_s_all": sorted(r[0].get("log_close_s") or 0 for r in rs),
                 "log_bytes_per_sim_s": log_bytes / summary["sim_time_s"] if log_bytes else None,
                 "processes": {p["name"]: {"max_rss_kb": p["max_rss_kb"],
                                           "cpu_s_per_sim_s": (p["user_s"] + p["sys_s"]) /
@@ -252,6 +259,15 @@ def main():
             if cw and cn and cw[len(cw) // 2] > 0 and cn[len(cn) // 2] > 0:
                 result["recording_cost"][base]["extra_cpu_time_pct"] = 100.0 * (
                     cw[len(cw) // 2] / cn[len(cn) // 2] - 1.0)
+            # of that, the stepping thread's own share (encoding); the rest is the writing thread
+            sw = with_log.get("stepping_thread_cpu_time_s_all") or []
+            sn = without.get("stepping_thread_cpu_time_s_all") or []
+            if sw and sn and sw[len(sw) // 2] > 0 and sn[len(sn) // 2] > 0:
+                result["recording_cost"][base]["extra_stepping_thread_cpu_pct"] = 100.0 * (
+                    sw[len(sw) // 2] / sn[len(sn) // 2] - 1.0)
+            lc = with_log.get("log_close_s_all") or []
+            if lc and lc[len(lc) // 2] > 0:
+                result["recording_cost"][base]["log_close_ms"] = 1e3 * lc[len(lc) // 2]
 
     rtt_us = ddsperf_floor(src, work)
     steps = dflt["ticks"] / (dflt["base_rate_hz"] / 240)
@@ -279,6 +295,10 @@ def main():
         print(f"{label:42s} {r['real_time_factor']:9.1f} {r['wall_time_s']:8.3f} {per_s}")
     for base, c in result["recording_cost"].items():
         cpu = (f", {c['extra_cpu_time_pct']:+.0f} % CPU time" if "extra_cpu_time_pct" in c else "")
+        if "extra_stepping_thread_cpu_pct" in c:
+            cpu += f" ({c['extra_stepping_thread_cpu_pct']:+.0f} % on the stepping thread)"
+        if "log_close_ms" in c:
+            cpu += f", closing the log {c['log_close_ms']:.1f} ms after the stepping"
         print(f"recording, {base}: RTF {c['rtf_with_log']:.1f} with the log, "
               f"{c['rtf_without_log']:.1f} without: {c['extra_wall_time_pct']:+.0f} % wall time"
               f"{cpu}, {c['log_bytes_per_sim_s'] / 1e3:.1f} kB per simulated second")

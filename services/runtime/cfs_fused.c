@@ -174,9 +174,9 @@ static int log_tick(fused *f, const int *sorted, const int *streams, cfs_log_wri
 
 /* CPU seconds of every thread of this process: what recording costs whatever else runs on the
  * machine (wall time on a loaded machine mostly measures the other processes). */
-static double process_cpu_s(void) {
+static double cpu_s(clockid_t clock) {
   struct timespec ts;
-  return clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) == 0 ? ts.tv_sec + ts.tv_nsec * 1e-9 : 0;
+  return clock_gettime(clock, &ts) == 0 ? ts.tv_sec + ts.tv_nsec * 1e-9 : 0;
 }
 
 static int run(fused *f, cfs_log_writer *log, int64_t end, char *err, size_t errlen) {
@@ -240,10 +240,14 @@ int cfs_exec_fused(cfs_participant *parts, int n_parts, const cfs_scenario *sc,
     cfs_runlog_header_free(&rh);
     if (!log) goto done;
   }
-  double t0 = cfs_now_s(), cpu0 = process_cpu_s();
+  /* the stepping thread's own CPU time apart: what the log's encoding costs the stepping, the
+   * rest of cpu_s is the log's writing thread */
+  double t0 = cfs_now_s(), cpu0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
+  double step0 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
   rc = run(f, log, end, err, errlen);
   res->wall_s = cfs_now_s() - t0;
-  res->cpu_s = process_cpu_s() - cpu0;
+  res->cpu_s = cpu_s(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
+  res->stepping_cpu_s = cpu_s(CLOCK_THREAD_CPUTIME_ID) - step0;
 done:
   if (log) {
     cfs_log_trailer t;
@@ -254,10 +258,12 @@ done:
       snprintf(t.exit, sizeof t.exit, "aborted: %s", err);
     t.last_complete_tick = rc == 0 ? res->end_tick : -1;
     char cerr[512];
+    double close0 = cfs_now_s();
     if (cfs_log_writer_close(log, &t, cerr, sizeof cerr) != 0 && rc == 0) {
       snprintf(err, errlen, "%s", cerr);
       rc = -1;
     }
+    res->log_close_s = cfs_now_s() - close0;
   }
   free_fused(f);
   return rc;

@@ -392,6 +392,9 @@ int cfs_summary_write(const char *path, const cfs_summary *s) {
   fprintf(f, "  \"sim_time_s\": %.6f,\n  \"wall_time_s\": %.6f,\n", sim, s->wall_s);
   fprintf(f, "  \"real_time_factor\": %.3f,\n", s->wall_s > 0 ? sim / s->wall_s : 0.0);
   if (s->cpu_s > 0) fprintf(f, "  \"cpu_time_s\": %.6f,\n", s->cpu_s);
+  if (s->stepping_cpu_s > 0)
+    fprintf(f, "  \"stepping_thread_cpu_time_s\": %.6f,\n", s->stepping_cpu_s);
+  if (s->log_close_s > 0) fprintf(f, "  \"log_close_s\": %.6f,\n", s->log_close_s);
   fprintf(f, "  \"participants\": %d,\n  \"window_ticks\": %lld,\n  \"exit\": ", s->participants,
           (long long)s->window_ticks);
   json_string(f, s->exit);

@@ -143,8 +143,10 @@ typedef struct {
   int64_t window_ticks;
   const char *exit; /* "completed" or "aborted" */
   const char *reason;
-  uint32_t episodes; /* episodes run (1 without resets) */
-  double cpu_s;      /* fused: CPU time of the stepping, all threads (0: not measured) */
+  uint32_t episodes;     /* episodes run (1 without resets) */
+  double cpu_s;          /* fused: CPU time of the stepping, all threads (0: not measured) */
+  double stepping_cpu_s; /* fused: CPU time of the stepping thread alone (0: not measured) */
+  double log_close_s;    /* fused: wall time of closing the log, after the stepping (0: none) */
 } cfs_summary;
 int cfs_summary_write(const char *path, const cfs_summary *s);
 
