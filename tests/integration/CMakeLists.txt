@@ -70,8 +70,13 @@ cfsim_integration_test(crtp_high_level test_crtp_high_level.sh 120)
 set_tests_properties(crtp_high_level PROPERTIES SKIP_RETURN_CODE 77)
 # Issue 18: the external-pose path of object crazyflie from a motion-capture system, decoded as
 # the firmware reads it, and the flight on it.
-cfsim_integration_test(crtp_mocap test_crtp_mocap.sh 120)
-set_tests_properties(crtp_mocap PROPERTIES SKIP_RETURN_CODE 77)
+foreach(mode pose position)
+  add_test(NAME crtp_mocap_${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_crtp_mocap.sh ${mode})
+  set_tests_properties(crtp_mocap_${mode} PROPERTIES TIMEOUT 120 LABELS integration
+    ENVIRONMENT "CFSIM_BIN=${CFSIM_BIN_DIR};CFSIM_SRC=${CMAKE_SOURCE_DIR}"
+    SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endforeach()
 cfsim_integration_test(mocap_identity test_mocap_identity.sh 120)
 
 # Issue 9: signals stop every process within 2 s and leave a closed log.
@@ -89,7 +94,7 @@ cfsim_integration_test(secure_dds test_secure.sh 240)
 # so a neighbouring test cannot starve them on a 2-core machine.
 set_tests_properties(runtime_kill9 fault_injection contention_soak signals multihost_namespaces
                      gateway_realtime crtp_realtime
-                     crtp_safety crtp_high_level crtp_mocap
+                     crtp_safety crtp_high_level
                      PROPERTIES RUN_SERIAL TRUE)
 
 # Issue 7: external DDS clients on Fast DDS (clients/fastdds; built when Fast DDS is found).
