@@ -20,7 +20,8 @@
 #    steps were on time (at most 2 % late: a run catching up replaces a frame not yet sent by a
 #    newer one);
 #  - the flight uses them: the Crazyflie's own estimate (the logged `state`) is the mocap frame
-#    (their mean difference within 2 cm), not the truth 0.3 m away, and it holds the estimate at
+#    (their mean difference within 5 cm: below 0.1 mm on an idle machine, a few cm when a
+#    loaded machine makes the legacy loop sway), not the truth 0.3 m away, and it holds the estimate at
 #    the target, so the vehicle itself (the frames less the offset) hovers 0.3 m off in x.
 # The flight is judged only when the run kept within 300 ms of the wall clock; further behind it
 # exits 77 (skipped). crtp.watchdog_s = 1, crtp.data_timeout_s = 5 as in crtp_high_level.
@@ -130,7 +131,7 @@ for k in range(3):
     m_est, m_truth = sum(est) / len(est), sum(truth) / len(truth)
     print("%s: estimate %.3f m (target %.2f), estimate - frame %.4f m mean (RMS %.4f), "
           "vehicle %.3f m" % ("xyz"[k], m_est, TARGET[k], d, rms, m_truth))
-    if judged and abs(d) > 0.02:
+    if judged and abs(d) > 0.05:  # 0.3 m if the estimate were the truth
         problems.append("%s: the estimate is not the motion-capture frame" % "xyz"[k])
     if judged and abs(m_est - TARGET[k]) > 0.05:
         problems.append("%s: the estimate does not hold the target" % "xyz"[k])
