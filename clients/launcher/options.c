@@ -44,6 +44,12 @@ static int usage_error(const char *message) {
   return CFS_EXIT_USAGE;
 }
 
+/* One more --set, with the option it came from (--set, --window, --realtime) for its errors. */
+static void add_set(launch_options *o, const char *where, char *set) {
+  o->set_where[o->n_sets] = where;
+  o->sets[o->n_sets++] = set;
+}
+
 int launch_options_parse(launch_options *o, int argc, char **argv) {
   memset(o, 0, sizeof *o);
   static const struct option opts[] = {{"out", required_argument, 0, 'o'},
@@ -68,18 +74,15 @@ int launch_options_parse(launch_options *o, int argc, char **argv) {
       o->out_dir = optarg;
       break;
     case 's':
-      o->set_where[o->n_sets] = "--set";
-      o->sets[o->n_sets++] = optarg;
+      add_set(o, "--set", optarg);
       break;
     case 'w':
       snprintf(o->window_set, sizeof o->window_set, "run.window=%s", optarg);
-      o->set_where[o->n_sets] = "--window";
-      o->sets[o->n_sets++] = o->window_set;
+      add_set(o, "--window", o->window_set);
       break;
     case 'r':
       snprintf(o->realtime_set, sizeof o->realtime_set, "run.realtime=%s", optarg);
-      o->set_where[o->n_sets] = "--realtime";
-      o->sets[o->n_sets++] = o->realtime_set;
+      add_set(o, "--realtime", o->realtime_set);
       break;
     case 'i':
       o->isolate = 1;
