@@ -18,7 +18,7 @@
 #    flight is printed, not judged, and flown again (at most ATTEMPTS times); if none could be
 #    judged the test says so and exits 77 (ctest: skipped, never passed). Not all of a loaded
 #    machine's late answers show as a wait of the device (the gateway waits too, and the
-#    loopback slows), hence the margin (measured: up to 9 % of the outputs);
+#    loopback slows), hence the margin (measured: up to 17 % of the outputs at load 5-35);
 #  - else the device or the gateway is slow, and the test fails: a device holding every answer
 #    2 ms does, on a loaded machine or not; on a machine that did not keep the device waiting,
 #    any late flight does.
