@@ -30,7 +30,7 @@
 /* Small enough that mapping both buffers at open costs little (see log_buffer_alloc), large
  * enough that a write(2) per buffer is cheap next to filling it. */
 #define LOG_IO_BUFFER (256u << 10)
-#define LOG_PAGE 4096u   /* the smallest page; a multiple of a disk's logical block */
+#define LOG_PAGE 4096u   /* the smallest page size */
 #define LOG_MAX_DEPTH 16 /* cfsim items nest 4 deep; deeper means garbage */
 #define LOG_MAX_KEYS 16  /* keys indexed per map; more are ignored */
 #define LOG_MSG_LEN 512
@@ -312,8 +312,9 @@ static unsigned char *log_buffer_alloc(size_t cap) {
 /* ---- the writing thread: the file's write(2) calls happen off the stepping thread ----
  *
  * Two buffers: the caller encodes into one while the thread hands the other to the kernel (on
- * this project's VM copying into the page cache costs three times the encoding). A full buffer
- * is swapped for the written one; cfs_log_flush and close wait until everything is written. */
+ * this project's VM copying into the page cache costs more CPU than the encoding: 15 ms against
+ * 10 ms for fused swarm/64's 54 MB). A full buffer is swapped for the written one;
+ * cfs_log_flush and close wait until everything is written. */
 
 typedef struct {
   pthread_t thread;
@@ -666,7 +667,7 @@ int cfs_log_write_values(cfs_log_writer *w, int stream, uint32_t vehicle, int64_
                        (long long)tick, (long long)w->last_tick);
   log_values lv = {(uint64_t)st->number, vehicle, step, values, st->n_values};
   w->out.full = false;
-  encode_values(&w->out, &lv); /* the usual case, inline */
+  encode_values(&w->out, &lv); /* the usual case: it fits */
   if (w->out.full && writer_emit(w, encode_values, &lv) != 0) return -1;
   w->last_tick = tick;
   w->counts[st->count_index].count++;
