@@ -780,6 +780,20 @@ static void param_bytes(const crtp_device *d, int i, uint8_t *out) {
   }
 }
 
+static void param_store(crtp_device *d, int i, double v) {
+  crtp_device_param *p = &d->param[i];
+  if (p->target)
+    *p->target = v;
+  else
+    p->value = v;
+}
+
+/* The estimate fed by external positions forgets them (crtp_device_ext_position). */
+static void kalman_init(crtp_device *d) {
+  d->have_extpos = d->have_extpose = 0;
+  param_store(d, CDP_KALMAN_RESET, 0);
+}
+
 static void param_set_bytes(crtp_device *d, int i, const uint8_t *b) {
   double v;
   switch (param_toc[i].type & CRTP_PARAM_TYPE_MASK) {
@@ -795,12 +809,15 @@ static void param_set_bytes(crtp_device *d, int i, const uint8_t *b) {
   default:
     v = b[0];
   }
-  crtp_device_param *p = &d->param[i];
-  if (p->target)
-    *p->target = v;
-  else
-    p->value = v;
+  const double before = crtp_device_param_value(d, i);
+  param_store(d, i, v);
   if (i == CDP_STAB_CONTROLLER && v != 0 && v != 1) d->n.controller_writes++; /* PID only */
+  /* the Kalman filter starts afresh when it is switched to, and when kalman.resetEstimation is
+   * set while it runs (its task clears the flag; set under another estimator, the flag waits) */
+  const int kalman = crtp_device_param_value(d, CDP_STAB_ESTIMATOR) == CRTP_ESTIMATOR_KALMAN;
+  if ((i == CDP_STAB_ESTIMATOR && kalman && before != CRTP_ESTIMATOR_KALMAN) ||
+      (kalman && crtp_device_param_value(d, CDP_KALMAN_RESET) != 0))
+    kalman_init(d);
 }
 
 static int param_lookup(const char *group, const char *name) {

@@ -18,7 +18,8 @@
  *     1 / crtp.max_send_hz: a new setpoint due sooner waits for that (in the link thread);
  *   - crtp.ext_pos = 1 or 2: the task also reads the `mocap` topic (services/mocap) and sends
  *     each new frame as the firmware's external position (port 6 ch 0) or pose (ch 1, type 8),
- *     after selecting the Kalman estimator at connect (stabilizer.estimator = 2), the path of a
+ *     after selecting the Kalman estimator at connect (stabilizer.estimator = 2, then
+ *     kalman.resetEstimation = 1), the path of a
  *     ground station with a motion-capture system; setpoints go first, a frame takes the next
  *     gap, and the keep-alive period counts setpoints only. */
 #include <errno.h>
@@ -486,8 +487,9 @@ int main(int argc, char **argv) {
   }
   if (o->ext_pos)
     fprintf(stderr,
-            ME " (%s): stabilizer.estimator = 2 (Kalman): each new `mocap` frame goes to the "
-               "Crazyflie as its external %s (port 6 channel %d)\n",
+            ME
+            " (%s): stabilizer.estimator = 2 (Kalman), reset: each new `mocap` frame goes to the "
+            "Crazyflie as its external %s (port 6 channel %d)\n",
             name, o->ext_pos == 2 ? "pose" : "position",
             o->ext_pos == 2 ? CRTP_LOC_GENERIC : CRTP_LOC_EXT_POSITION);
   for (int i = 0; i < o->session.n_gains; i++)

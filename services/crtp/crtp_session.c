@@ -186,6 +186,11 @@ static int read_tocs(crtp_session *s, char *err, size_t errlen) {
       s->estimator_id = item.id;
       s->estimator_type = item.type;
     }
+    if (strcmp(item.group, "kalman") == 0 && strcmp(item.name, "resetEstimation") == 0) {
+      s->have_kalman_reset = 1;
+      s->kalman_reset_id = item.id;
+      s->kalman_reset_type = item.type;
+    }
     if (!is_gain(item.name) || s->n_gains == CRTP_MAX_GAINS) continue;
     crtp_param_value pv;
     snprintf(what, sizeof what, "the read of param %s.%s", item.group, item.name);
@@ -290,6 +295,17 @@ int crtp_session_select_kalman(crtp_session *s, char *err, size_t errlen) {
              s->estimator_type);
     return -1;
   }
-  return request(s, &q, same_write, &r, "the write of stabilizer.estimator = 2 (Kalman)", err,
-                 errlen);
+  if (request(s, &q, same_write, &r, "the write of stabilizer.estimator = 2 (Kalman)", err,
+              errlen) != 0)
+    return -1;
+  if (!s->have_kalman_reset) {
+    snprintf(err, errlen, "%s: the param TOC has no kalman.resetEstimation", s->link->uri);
+    return -1;
+  }
+  if (crtp_param_write_encode(&q, s->kalman_reset_id, s->kalman_reset_type, 1) != 0) {
+    snprintf(err, errlen, "%s: kalman.resetEstimation has type 0x%02x, not an integer",
+             s->link->uri, s->kalman_reset_type);
+    return -1;
+  }
+  return request(s, &q, same_write, &r, "the write of kalman.resetEstimation = 1", err, errlen);
 }

@@ -59,6 +59,9 @@ typedef struct {
   int have_estimator; /* the param TOC's stabilizer.estimator: its id and type */
   uint16_t estimator_id;
   uint8_t estimator_type;
+  int have_kalman_reset; /* the param TOC's kalman.resetEstimation: its id and type */
+  uint16_t kalman_reset_id;
+  uint8_t kalman_reset_type;
 } crtp_session;
 
 /* Connects: log TOC (every item), the variables above, param TOC and every gain (*_kp, *_ki,
@@ -69,9 +72,12 @@ int crtp_session_connect(crtp_session *s, crtp_link *link, double timeout_s, uns
                          char *err, size_t errlen);
 
 /* After connect: stabilizer.estimator written 2, the firmware's Kalman filter (the one of its
- * estimators that reads external positions, as cflib's motion-capture examples select it), and
- * the Crazyflie's answer (the request back) awaited as every connect request is. 0, or -1 with
- * err (no such param, no answer). */
+ * estimators that reads external positions, as cflib's motion-capture examples select it), then
+ * kalman.resetEstimation written 1, each answer (the request back) awaited as every connect
+ * request is. The reset matters when the Crazyflie already ran the Kalman filter (a switch
+ * initialises it, writing the same estimator again does not): the filter starts from the first
+ * frames, not from where an earlier flight left it; the firmware clears the flag itself.
+ * 0, or -1 with err (no such param, no answer). */
 int crtp_session_select_kalman(crtp_session *s, char *err, size_t errlen);
 
 /* A packet from the Crazyflie: log data goes into s->pose (1), anything else is counted (0);

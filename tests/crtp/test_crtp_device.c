@@ -678,12 +678,31 @@ static void test_localization_and_supervisor(void **state) {
    * filter drops position measurements) and while it is fresh */
   double pos[3] = {0, 0, 0};
   assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 0);
+  /* kalman.resetEstimation set under the complementary filter waits for the Kalman filter */
+  const uint8_t reset[] = {CDP_KALMAN_RESET & 0xFF, CDP_KALMAN_RESET >> 8, 1};
+  ask(&d, 2, 2, reset, sizeof reset, 3.0);
+  assert_true(crtp_device_param_value(&d, CDP_KALMAN_RESET) == 1);
+  /* the switch initialises the Kalman filter: it starts from the frames that come after it
+   * (and clears the waiting reset) */
   const uint8_t kalman[] = {CDP_STAB_ESTIMATOR & 0xFF, CDP_STAB_ESTIMATOR >> 8,
                             CRTP_ESTIMATOR_KALMAN};
   ask(&d, 2, 2, kalman, sizeof kalman, 3.0);
+  assert_true(crtp_device_param_value(&d, CDP_KALMAN_RESET) == 0);
+  assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 0);
+  assert_int_equal(ask(&d, 6, 0, b, 12, 3.0), 0);
   assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 1);
   assert_true(pos[0] == 1.5 && pos[1] == -0.5 && pos[2] == 0.25);
   assert_int_equal(crtp_device_ext_position(&d, 3.0 + CRTP_EXTPOS_FRESH_S, pos), 0);
+  /* writing the estimator it already runs initialises nothing */
+  ask(&d, 2, 2, kalman, sizeof kalman, 3.0);
+  assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 1);
+  /* a reset while it runs: the frames so far are forgotten, the flag reads 0 again (the
+   * firmware's Kalman task clears it), the answer is the request back */
+  n_replies = 0;
+  ask(&d, 2, 2, reset, sizeof reset, 3.0);
+  assert_reply(0, 2, 2, reset, sizeof reset);
+  assert_true(crtp_device_param_value(&d, CDP_KALMAN_RESET) == 0);
+  assert_int_equal(crtp_device_ext_position(&d, 3.05, pos), 0);
   /* the pose (generic channel, type 8): position and quaternion */
   uint8_t pose[29] = {8};
   const float pv[7] = {0.1f, 0.2f, 0.3f, 0.0f, 0.0f, 0.7071068f, 0.7071068f};

@@ -12,7 +12,8 @@
 # that decodes every packet with the firmware's packed struct layouts, not cfsim's codec.
 # firmware/mocap: hover at (0, 0, 0.5).
 #  - at connect the host writes stabilizer.estimator = 2 (the Kalman filter, the firmware's only
-#    estimator that reads external positions) by its TOC id, and the Crazyflie answers the write;
+#    estimator that reads external positions), then kalman.resetEstimation = 1 (the filter
+#    starts from the frames), each by its TOC id, and the Crazyflie answers both writes;
 #  - every port 6 packet is an external pose of exactly struct CrtpExtPose after the type byte
 #    8 (position: an external position of exactly struct CrtpExtPosition), nothing else, nothing
 #    malformed; each one is a logged `mocap` sample (position, and the quaternion for a pose, as
@@ -70,12 +71,14 @@ problems = ["%s: %s" % (r["dir"], r["why"]) for r in recs if r["kind"] == "bad"]
 ids = {r["name"]: r["id"] for r in recs if r["kind"] == "param_item"}
 writes = [r for r in up if r["kind"] == "param_write"]
 answers = [r for r in recs if r["kind"] == "param_written"]
-want = {"id": ids.get("stabilizer.estimator"), "value": [2]}
-if [{"id": r["id"], "value": r["value"]} for r in writes] != [want]:
-    problems.append("param writes %s, expected stabilizer.estimator (id %s) = 2 only" % (
-        writes, want["id"]))
-if not any(r["id"] == want["id"] and r["value"] == [2] for r in answers):
-    problems.append("the write of stabilizer.estimator was not answered")
+want = [{"id": ids.get("stabilizer.estimator"), "value": [2]},
+        {"id": ids.get("kalman.resetEstimation"), "value": [1]}]
+if [{"id": r["id"], "value": r["value"]} for r in writes] != want:
+    problems.append("param writes %s, expected only stabilizer.estimator (id %s) = 2, then "
+                    "kalman.resetEstimation (id %s) = 1" % (writes, want[0]["id"], want[1]["id"]))
+for w, name in zip(want, ("stabilizer.estimator", "kalman.resetEstimation")):
+    if not any(r["id"] == w["id"] and r["value"] == w["value"] for r in answers):
+        problems.append("the write of %s was not answered" % name)
 # every external pose (position) is a logged mocap frame, in order
 pose = sys.argv[7] == "pose"
 kind, other = ("ext_pose", "ext_position") if pose else ("ext_position", "ext_pose")
