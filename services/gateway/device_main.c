@@ -33,6 +33,11 @@
  * running: the kernel's schedstat) is counted as kept waiting by the machine. A fifth of the
  * 0.83 ms the gateway gives an answer at 1200 Hz: a wait this long can make it miss its tick. */
 #define CPU_WAITED_NS 200000
+/* real time: an answer that took the device longer than this to make and send, waits for a CPU
+ * not counted, is counted as slow: a step costs microseconds, and the gateway gives an answer
+ * 0.83 ms at 1200 Hz. This tells a slow device from a loaded machine (or a late network),
+ * which makes answers late without making them slow to make. */
+#define SLOW_ANSWER_NS 500000
 
 /* Faults injected into the answers for tests: every n-th answer (0 = never) is dropped, sent
  * twice, cut short (garbled), held back, or preceded by the task's previous answer. */
@@ -92,6 +97,7 @@ typedef struct {
   int schedstat_fd;
   int64_t cpu_wait_ns0, cpu_wait_mark_ns;
   uint64_t answers_kept_waiting;
+  uint64_t answers_slow; /* real time: answers slow to make and send (SLOW_ANSWER_NS) */
   device_counts n, total;
   /* buffers */
   double *store, *values;
@@ -251,6 +257,11 @@ static void end_session(device *d, const char *why) {
                  " on those of the step before (late inputs)\n",
               d->role, d->p.tasks[k].name, d->age_steps[k][0], d->age_steps[k][1]);
     int64_t wait_ns = cpu_wait_ns(d);
+    if (d->realtime > 0)
+      fprintf(stderr,
+              ME " (%s): %" PRIu64 " of %" PRIu64 " answers took over %.1f ms to make and send, "
+                 "waits for a CPU not counted (a slow device)\n",
+              d->role, d->answers_slow, d->n.answers, 1e-6 * SLOW_ANSWER_NS);
     if (d->realtime > 0 && wait_ns >= 0 && d->cpu_wait_ns0 >= 0)
       fprintf(stderr,
               ME " (%s): waited for a CPU %.1f ms in the session; %" PRIu64 " of %" PRIu64
@@ -328,6 +339,7 @@ static void on_hello(device *d, const gw_wire_msg *m, const struct sockaddr_in *
   d->t0 = 0;
   d->cpu_wait_ns0 = d->cpu_wait_mark_ns = cpu_wait_ns(d);
   d->answers_kept_waiting = 0;
+  d->answers_slow = 0;
   for (int k = 0; k < CFS_MAX_TASKS; k++) {
     d->have_input[k] = 0;
     d->rt_steps[k] = 0;
@@ -520,12 +532,16 @@ static double run_due(device *d) {
         cfs_step_ctx ctx = {d->input_tick[k], (int64_t)d->rt_steps[k]++,
                             1.0 / d->p.tasks[k].rate_hz, d->n_vehicles, d->p.tasks[k].task_ctx};
         char why[GW_WIRE_TEXT_LEN];
+        const double made_from = cfs_now_s();
+        const int64_t waited_from = cpu_wait_ns(d);
         if (run_step(d, k, &ctx, 0, ++d->answer_seq, why, sizeof why) != 0) {
           complain(d, GW_MSG_ERROR, d->session, 0, &d->peer, "%s", why);
           end_session(d, "failed");
           return 0;
         }
         send_answer(d, d->tx, d->tx_len, k);
+        const int64_t waited = waited_from >= 0 ? cpu_wait_ns(d) - waited_from : 0;
+        if (1e9 * (cfs_now_s() - made_from) - (double)waited > SLOW_ANSWER_NS) d->answers_slow++;
         d->next_due[k] += period;
         if (d->next_due[k] < now) { /* more than a period late: skip, do not burst */
           d->n.overruns++;

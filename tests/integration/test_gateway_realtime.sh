@@ -6,22 +6,28 @@
 # only: each is one sample of the take-off transient (t < 0.2 s), where a single mixer or
 # attitude step taken a period late -- what free running means -- moves the peak by 10-40%.
 #
-# What it claims holds only for a flight whose answers came in time: an output from a late
-# answer is a controller step applied a period (or more) late, a different loop. A flight is
-# judged when at most LATE_MAX_PERCENT of its outputs came from late answers (the gateway's
-# count) and at most LATE_MAX_PERCENT of the device's steps ran on the inputs of the step
-# before (the device's count). A later flight is one of two things:
-#  - the machine made it late: it kept the device waiting for a CPU (runnable, not running;
-#    the kernel's schedstat, which the device prints) before at least LOADED_MIN_PERCENT of its
-#    answers, and those answers plus the device's steps on old inputs (inputs the loaded run
-#    sent late) account for all but at most UNEXPLAINED_MAX_PERCENT of the outputs. Such a
-#    flight is printed, not judged, and flown again (at most ATTEMPTS times); if none could be
-#    judged the test says so and exits 77 (ctest: skipped, never passed). Not all of a loaded
-#    machine's late answers show as a wait of the device (the gateway waits too, and the
-#    loopback slows), hence the margin (measured: up to 17 % of the outputs at load 5-35);
-#  - else the device or the gateway is slow, and the test fails: a device holding every answer
-#    2 ms does, on a loaded machine or not; on a machine that did not keep the device waiting,
-#    any late flight does.
+# Every flight is first asked whether the device is slow: it counts the answers that took it
+# over 0.5 ms to make and send, its waits for a CPU (runnable, not running: the kernel's
+# schedstat) not counted. More than LATE_MAX_PERCENT of them fails the test, whatever the
+# statistics: a device holding every answer 2 ms still flies within the bounds (pitch max
+# -10 %, the rest within 3 %), so the statistics alone would not catch it.
+# Otherwise a flight within the bounds passes, however late its answers came (once in the
+# suite: 1245 of 4253 outputs from late answers, 34 of them after a wait of the device, every
+# statistic within 0.1 %: the delays were the gateway's and the loopback's). A flight off the
+# bounds can be the machine's doing, though: an output from a late answer is a controller step
+# applied a period (or more) late, a different loop. So a flight off the bounds fails when its
+# answers came in time: at most LATE_MAX_PERCENT of its outputs came from late answers (the
+# gateway's count) and at most LATE_MAX_PERCENT of the device's steps ran on the inputs of the
+# step before (the device's count). A later flight off the bounds is one of two things:
+#  - the machine made it late: it kept the device waiting for a CPU before at least
+#    LOADED_MIN_PERCENT of its answers, and those answers plus the device's steps on old inputs
+#    (inputs the loaded run sent late) account for all but at most UNEXPLAINED_MAX_PERCENT of
+#    the outputs. Such a flight is printed, not judged, and flown again (at most ATTEMPTS
+#    times); if none could be judged the test says so and exits 77 (ctest: skipped, never
+#    passed). Not all of a loaded machine's late answers show as a wait of the device (the
+#    gateway waits too, and the loopback slows), hence the margin (measured: up to 17 % of the
+#    outputs at load 5-35);
+#  - else the gateway or the loopback is slow, and the test fails.
 # Measured on 2 shared cores at load 4-9 (diff against the all-DDS run): flights with up to 12 %
 # of the outputs from late answers had pitch max -10..+22 %; the one that failed the suite at
 # load 2-3 had 38 % and +59.8 %; the means and stds stayed within 8 % throughout.
@@ -77,22 +83,28 @@ steps = re.findall(r"task '\w+': (\d+) steps on new inputs, (\d+) on those of th
 old = sum(int(b) for a, b in steps)
 all_steps = sum(int(a) + int(b) for a, b in steps)
 m = re.search(r"(\d+) of (\d+) answers made after a wait of more than", dev)
+slow = re.search(r"(\d+) of (\d+) answers took over [0-9.]+ ms to make and send", dev)
 why = "%d of %d outputs from late answers, %d of %d device steps on old inputs" % (
     late, outputs, old, all_steps)
 pct = lambda n, of: 100.0 * n / max(of, 1)
-if pct(late, outputs) <= late_max and pct(old, all_steps) <= late_max:
+if not slow:
+    print("slow", why + "; the device did not say how long its answers took to make")
+elif pct(int(slow.group(1)), int(slow.group(2))) > late_max:
+    print("slow", why + "; %s of %s answers took the device over 0.5 ms to make and send, "
+          "waits for a CPU not counted" % (slow.group(1), slow.group(2)))
+elif pct(late, outputs) <= late_max and pct(old, all_steps) <= late_max:
     print("in_time", why)
 elif not m:  # no schedstat: the load average is all there is to go by
     load = os.getloadavg()[0]
-    print("loaded" if load > cores else "slow", why + "; the device did not say how long it "
-          "waited for a CPU (no schedstat), load average %.1f on %d cores" % (load, cores))
+    print("loaded" if load > cores else "unexplained", why + "; the device did not say how "
+          "long it waited for a CPU (no schedstat), load average %.1f on %d cores" % (load, cores))
 else:
     waited, answers = int(m.group(1)), int(m.group(2))
     why += "; %d of %d answers made after waiting for a CPU, %d late outputs not accounted " \
         "for by those" % (waited, answers, max(late - waited - old, 0))
     unexplained = late - waited - old
     loaded = pct(waited, answers) >= loaded_min and pct(unexplained, outputs) <= unexplained_max
-    print("loaded" if loaded else "slow", why)
+    print("loaded" if loaded else "unexplained", why)
 PY
 }
 
@@ -120,21 +132,27 @@ PY
 for ((attempt = 1; attempt <= ATTEMPTS; attempt++)); do
   fly
   read -r verdict why <<<"$(timeliness)"
+  grep -F "to make and send" "$WORK/device.log" || true
+  if [ "$verdict" = slow ]; then
+    judge || true
+    fail_show "the device is slow to answer (flight $attempt: $why)"
+  fi
+  if judge; then
+    # within the bounds: what the test claims holds, however late the answers came
+    echo "flight $attempt: within the bounds ($verdict); $why"
+    exit 0
+  fi
   case "$verdict" in
   in_time)
-    judge || fail_show "the real-time statistics are off (flight $attempt: $why)"
-    echo "flight $attempt: within the bounds; $why"
-    exit 0
+    fail_show "the real-time statistics are off (flight $attempt: $why)"
     ;;
   loaded)
-    echo "flight $attempt: answers late on a loaded machine, not judged: $why"
-    judge || true
+    echo "flight $attempt: off the bounds with answers late on a loaded machine, not judged: $why"
     ;;
   *)
-    judge || true
-    fail_show "the device's answers came late, more than the machine's waits account for: the device or the gateway is slow (flight $attempt: $why)"
+    fail_show "the statistics are off and the device's answers came late, more than the machine's waits account for: the gateway or the loopback is slow (flight $attempt: $why)"
     ;;
   esac
 done
-echo "NOT JUDGED: in each of $ATTEMPTS flights more than $LATE_MAX_PERCENT % of the answers came late because the machine kept the device waiting for a CPU (a loaded machine); the statistics say nothing about the loop there"
+echo "NOT JUDGED: in each of $ATTEMPTS flights the statistics were off with more than $LATE_MAX_PERCENT % of the answers late because the machine kept the device waiting for a CPU (a loaded machine); the statistics say nothing about the loop there"
 exit 77
