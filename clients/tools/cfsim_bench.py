@@ -17,9 +17,11 @@ Writes JSON (default
 out/bench.json) and prints a table with the machine it ran on. Ratios between figures of one
 run are what to compare; absolute times drift on shared machines."""
 import argparse
+import atexit
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -177,6 +179,8 @@ def main():
     a = ap.parse_args()
     src = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
     work = tempfile.mkdtemp(prefix="cfsim-bench.")
+    # its runs are only measured (a swarm/64 log is 54 MB): gone at any exit, error included
+    atexit.register(shutil.rmtree, work, True)
     result = {"machine": machine(), "load_average_start": os.getloadavg()[0], "runs": {}}
     if a.vec_only:
         result["vec_env"] = vec_env_speed(src)
