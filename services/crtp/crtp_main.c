@@ -19,9 +19,9 @@
  *   - crtp.ext_pos = 1 or 2: the task also reads the `mocap` topic (services/mocap) and sends
  *     each new frame as the firmware's external position (port 6 ch 0) or pose (ch 1, type 8),
  *     after selecting the Kalman estimator at connect (stabilizer.estimator = 2, then
- *     kalman.resetEstimation = 1), the path of a
- *     ground station with a motion-capture system; setpoints go first, a frame takes the next
- *     gap, and the keep-alive period counts setpoints only. */
+ *     kalman.resetEstimation = 1), the path of a ground station with a motion-capture system;
+ *     setpoints go first, a frame takes the next gap, and the keep-alive period counts
+ *     setpoints only. */
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>

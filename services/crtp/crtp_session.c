@@ -181,15 +181,13 @@ static int read_tocs(crtp_session *s, char *err, size_t errlen) {
       snprintf(err, errlen, "%s: malformed reply to %s", s->link->uri, what);
       return -1;
     }
-    if (strcmp(item.group, "stabilizer") == 0 && strcmp(item.name, "estimator") == 0) {
-      s->have_estimator = 1;
-      s->estimator_id = item.id;
-      s->estimator_type = item.type;
-    }
-    if (strcmp(item.group, "kalman") == 0 && strcmp(item.name, "resetEstimation") == 0) {
-      s->have_kalman_reset = 1;
-      s->kalman_reset_id = item.id;
-      s->kalman_reset_type = item.type;
+    crtp_param_ref *const written[] = {&s->estimator, &s->kalman_reset};
+    for (size_t i = 0; i < sizeof written / sizeof written[0]; i++) {
+      crtp_param_ref *w = written[i];
+      if (strcmp(item.group, w->group) != 0 || strcmp(item.name, w->name) != 0) continue;
+      w->found = 1;
+      w->id = item.id;
+      w->type = item.type;
     }
     if (!is_gain(item.name) || s->n_gains == CRTP_MAX_GAINS) continue;
     crtp_param_value pv;
@@ -273,6 +271,8 @@ int crtp_session_connect(crtp_session *s, crtp_link *link, double timeout_s, uns
   memset(s, 0, sizeof *s);
   s->link = link;
   s->timeout_s = timeout_s;
+  s->estimator = (crtp_param_ref){.group = "stabilizer", .name = "estimator"};
+  s->kalman_reset = (crtp_param_ref){.group = "kalman", .name = "resetEstimation"};
   if (read_tocs(s, err, errlen) != 0) return -1;
   return start_blocks(s, period_ms, err, errlen);
 }
@@ -283,29 +283,26 @@ static int same_write(const crtp_packet *q, const crtp_packet *r) {
          memcmp(r->data, q->data, q->len) == 0;
 }
 
+/* p = value, an integer param found in the TOC, and the Crazyflie's answer (the request back). */
+static int write_int_param(crtp_session *s, const crtp_param_ref *p, int value, const char *why,
+                           char *err, size_t errlen) {
+  crtp_packet q, r;
+  if (!p->found) {
+    snprintf(err, errlen, "%s: the param TOC has no %s.%s", s->link->uri, p->group, p->name);
+    return -1;
+  }
+  if (crtp_param_write_encode(&q, p->id, p->type, value) != 0) {
+    snprintf(err, errlen, "%s: %s.%s has type 0x%02x, not an integer", s->link->uri, p->group,
+             p->name, p->type);
+    return -1;
+  }
+  char what[96];
+  snprintf(what, sizeof what, "the write of %s.%s = %d%s", p->group, p->name, value, why);
+  return request(s, &q, same_write, &r, what, err, errlen);
+}
+
 int crtp_session_select_kalman(crtp_session *s, char *err, size_t errlen) {
   enum { KALMAN = 2 };
-  crtp_packet q, r;
-  if (!s->have_estimator) {
-    snprintf(err, errlen, "%s: the param TOC has no stabilizer.estimator", s->link->uri);
-    return -1;
-  }
-  if (crtp_param_write_encode(&q, s->estimator_id, s->estimator_type, KALMAN) != 0) {
-    snprintf(err, errlen, "%s: stabilizer.estimator has type 0x%02x, not an integer", s->link->uri,
-             s->estimator_type);
-    return -1;
-  }
-  if (request(s, &q, same_write, &r, "the write of stabilizer.estimator = 2 (Kalman)", err,
-              errlen) != 0)
-    return -1;
-  if (!s->have_kalman_reset) {
-    snprintf(err, errlen, "%s: the param TOC has no kalman.resetEstimation", s->link->uri);
-    return -1;
-  }
-  if (crtp_param_write_encode(&q, s->kalman_reset_id, s->kalman_reset_type, 1) != 0) {
-    snprintf(err, errlen, "%s: kalman.resetEstimation has type 0x%02x, not an integer",
-             s->link->uri, s->kalman_reset_type);
-    return -1;
-  }
-  return request(s, &q, same_write, &r, "the write of kalman.resetEstimation = 1", err, errlen);
+  if (write_int_param(s, &s->estimator, KALMAN, " (Kalman)", err, errlen) != 0) return -1;
+  return write_int_param(s, &s->kalman_reset, 1, "", err, errlen);
 }

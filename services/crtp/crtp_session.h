@@ -45,6 +45,14 @@ typedef struct {
 } crtp_pose;
 
 #define CRTP_MAX_GAINS 32
+/* A param found in the TOC by group and name: its id and type (found 0: not listed). */
+typedef struct {
+  const char *group, *name;
+  int found;
+  uint16_t id;
+  uint8_t type;
+} crtp_param_ref;
+
 typedef struct {
   crtp_link *link;
   double timeout_s;
@@ -56,12 +64,9 @@ typedef struct {
   double gain[CRTP_MAX_GAINS];
   crtp_pose pose;
   uint64_t bad_data, other_packets, resent;
-  int have_estimator; /* the param TOC's stabilizer.estimator: its id and type */
-  uint16_t estimator_id;
-  uint8_t estimator_type;
-  int have_kalman_reset; /* the param TOC's kalman.resetEstimation: its id and type */
-  uint16_t kalman_reset_id;
-  uint8_t kalman_reset_type;
+  /* params written by name after connect, as the param TOC lists them */
+  crtp_param_ref estimator;    /* stabilizer.estimator */
+  crtp_param_ref kalman_reset; /* kalman.resetEstimation */
 } crtp_session;
 
 /* Connects: log TOC (every item), the variables above, param TOC and every gain (*_kp, *_ki,
