@@ -234,7 +234,7 @@ static void close_model(device *d) {
 /* How long this thread has waited, runnable, for a CPU in all (ns), from the kernel's
  * schedstat (Linux); -1 where the kernel does not say. Real time: an answer comes late either
  * because the device is slow or because the machine kept it waiting for a CPU, and only this
- * tells the two apart (a test judges a real-time flight only when the machine did not). */
+ * tells the two apart (tests/integration/test_gateway_realtime.sh). */
 static int64_t cpu_wait_ns(const device *d) {
   char text[96];
   long long on_cpu_ns, waited_ns;
@@ -540,7 +540,8 @@ static double run_due(device *d) {
           return 0;
         }
         send_answer(d, d->tx, d->tx_len, k);
-        const int64_t waited = waited_from >= 0 ? cpu_wait_ns(d) - waited_from : 0;
+        const int64_t waited_to = cpu_wait_ns(d);
+        const int64_t waited = waited_from >= 0 && waited_to >= 0 ? waited_to - waited_from : 0;
         if (1e9 * (cfs_now_s() - made_from) - (double)waited > SLOW_ANSWER_NS) d->answers_slow++;
         d->next_due[k] += period;
         if (d->next_due[k] < now) { /* more than a period late: skip, do not burst */
