@@ -222,3 +222,47 @@ fail_show() {
   done
   fail "$@"
 }
+
+# relay_flight SCENARIO FAKECF_ARGS... -- LAUNCH_ARGS...: a real-time `object: crazyflie` flight
+# of SCENARIO into $WORK/cf (output in $WORK/cf.log) on a fresh cfsim-fakecf (FAKECF_ARGS
+# added), through the relay that decodes every packet with the firmware's struct layouts
+# (tests/crtp/fw_layout_proxy.py, records in $WORK/packets.jsonl); both end after the stop
+# setpoint. Sets behind: how far cfsim-crtp fell behind the wall clock, ms.
+relay_flight() {
+  local scenario="$1" dev_port relay_port
+  shift
+  local fake_args=()
+  while [ "$#" -gt 0 ] && [ "$1" != -- ]; do
+    fake_args+=("$1")
+    shift
+  done
+  [ "$#" -gt 0 ] && shift
+  dev_port=$(free_port)
+  relay_port=$(free_port)
+  start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60 \
+    "${fake_args[@]}"
+  start relay python3 "$SRC/tests/crtp/fw_layout_proxy.py" "$relay_port" "$dev_port" \
+    "$WORK/packets.jsonl" 60
+  "$BIN/cfsim-launch" "$scenario" --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
+    --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$relay_port" \
+    --set crtp.watchdog_s=1 --set crtp.data_timeout_s=5 "$@" \
+    >"$WORK/cf.log" 2>&1 || fail_show "the $scenario crazyflie run failed"
+  wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
+  wait_gone "$PID_relay" 6000 || fail_show "the relay did not end after the stop setpoint"
+  cat "$WORK/fakecf.log"
+  expect_in "$WORK/fakecf.log" "cfsim-fakecf: flight over (stop setpoint)"
+  behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" |
+    head -n 1)"
+}
+
+# exit_judged RC WHAT: the end of a test whose flight is judged only when it kept up with the
+# wall clock: RC 77 (its packets were right, the flight not judged) exits 77, which ctest shows
+# as skipped, never passed; any other non-zero RC fails.
+exit_judged() {
+  if [ "$1" -eq 77 ]; then
+    echo "SKIP: packets as the firmware reads them, but $2 was flown on a loaded machine"
+    exit 77
+  fi
+  [ "$1" -eq 0 ] || fail_show "see above"
+  echo "PASS: $2 as the firmware reads it"
+}

@@ -18,26 +18,12 @@
 # sends the high-level stop in this mode, motors off as zero thrust is in the legacy one).
 . "$(dirname "$0")/lib.sh"
 
-dev_port=$(free_port)
-relay_port=$(free_port)
-start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60
-start relay python3 "$SRC/tests/crtp/fw_layout_proxy.py" "$relay_port" "$dev_port" \
-  "$WORK/packets.jsonl" 60
-"$BIN/cfsim-launch" firmware/figure_eight --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
-  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$relay_port" \
-  --set crtp.high_level=1 --set crtp.hl_go_to_s=0.25 --set crtp.watchdog_s=1 \
-  --set crtp.data_timeout_s=5 \
-  >"$WORK/cf.log" 2>&1 || fail_show "the high-level crazyflie run failed"
-wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
-wait_gone "$PID_relay" 6000 || fail_show "the relay did not end after the stop setpoint"
+relay_flight firmware/figure_eight -- --set crtp.high_level=1 --set crtp.hl_go_to_s=0.25
 grep -F "cfsim-crtp (" "$WORK/cf.log" | grep -v " gain "
-cat "$WORK/fakecf.log"
-expect_in "$WORK/fakecf.log" "cfsim-fakecf: flight over (stop setpoint)"
 expect_in "$WORK/cf.log" "(refused 0,"
 "$BIN/cfsim-export" "$WORK/cf" --topic setpoint --csv "$WORK/sp.csv" >/dev/null ||
   fail "export setpoint"
 "$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
-behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1)"
 rc=0
 python3 - "$WORK/packets.jsonl" "$WORK/sp.csv" "$WORK/st.csv" "${behind:-0}" <<'PY' || rc=$?
 import bisect, csv, json, math, struct, sys
@@ -111,9 +97,4 @@ for p in problems:
 # 77 (ctest: skipped, never passed): the packets were right but the flight was not judged
 sys.exit(1 if problems else (0 if judged else 77))
 PY
-if [ "$rc" -eq 77 ]; then
-  echo "SKIP: packets as the firmware reads them, but the tracking was flown on a loaded machine"
-  exit 77
-fi
-[ "$rc" -eq 0 ] || fail_show "see above"
-echo "PASS: the high-level path as the firmware reads it"
+exit_judged "$rc" "the high-level path (the tracking)"

@@ -35,28 +35,14 @@ position) fly=(--set crtp.ext_pos=1) ;;
 *) fail "mode $mode: pose or position" ;;
 esac
 
-dev_port=$(free_port)
-relay_port=$(free_port)
 mocap_port=$(free_port)
-start fakecf "$BIN/cfsim-fakecf" --listen "udp://127.0.0.1:$dev_port" --max-seconds 60 \
-  --mocap "udp://127.0.0.1:$mocap_port"
-start relay python3 "$SRC/tests/crtp/fw_layout_proxy.py" "$relay_port" "$dev_port" \
-  "$WORK/packets.jsonl" 60
-"$BIN/cfsim-launch" firmware/mocap --realtime 1 --out "$WORK/cf" --set run.lease_s=1 \
-  --set object=crazyflie --set "run.crazyflie_uri=udp://127.0.0.1:$relay_port" \
-  "${fly[@]}" --set crtp.watchdog_s=1 --set crtp.data_timeout_s=5 \
-  --set "mocap.udp_port=$mocap_port" --set mocap.offset_x_m=0.3 \
-  >"$WORK/cf.log" 2>&1 || fail_show "the motion-capture crazyflie run failed"
-wait_gone "$PID_fakecf" 5000 || fail_show "the fakecf did not end after the stop setpoint"
-wait_gone "$PID_relay" 6000 || fail_show "the relay did not end after the stop setpoint"
+relay_flight firmware/mocap --mocap "udp://127.0.0.1:$mocap_port" -- "${fly[@]}" \
+  --set "mocap.udp_port=$mocap_port" --set mocap.offset_x_m=0.3
 grep -E "cfsim-crtp \(|cfsim-mocap" "$WORK/cf.log" | grep -v " gain "
-cat "$WORK/fakecf.log"
-expect_in "$WORK/fakecf.log" "cfsim-fakecf: flight over (stop setpoint)"
 expect_in "$WORK/cf.log" "stabilizer.estimator = 2 (Kalman)"
 "$BIN/cfsim-export" "$WORK/cf" --topic mocap --csv "$WORK/mocap.csv" >/dev/null ||
   fail "export mocap"
 "$BIN/cfsim-export" "$WORK/cf" --topic state --csv "$WORK/st.csv" >/dev/null || fail "export state"
-behind="$(sed -n 's/.*behind the wall clock at most \([0-9.]*\) ms.*/\1/p' "$WORK/cf.log" | head -n 1)"
 steps="$(sed -n 's/.*crazyflie -> [^)]*): \([0-9]*\) steps.*/\1/p' "$WORK/cf.log" | head -n 1)"
 late="$(sed -n 's/.*steps late \([0-9]*\),.*/\1/p' "$WORK/cf.log" | head -n 1)"
 rc=0
@@ -146,9 +132,4 @@ for p in problems:
     print("PROBLEM:", p)
 sys.exit(1 if problems else (0 if judged else 77))
 PY
-if [ "$rc" -eq 77 ]; then
-  echo "SKIP: packets as the firmware reads them, but the flight ran on a loaded machine"
-  exit 77
-fi
-[ "$rc" -eq 0 ] || fail_show "see above"
-echo "PASS: motion capture through the gateway as the firmware reads it"
+exit_judged "$rc" "motion capture through the gateway (the flight)"
